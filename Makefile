@@ -1,0 +1,59 @@
+# Crack-exploration suite. `make help` lists the targets.
+# Everything runs inside .venv, built from environment.lock (hashed, --no-deps).
+
+PYTHON ?= python3.11
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+PROFILE ?= paper
+PYTEST_ARGS ?=
+
+.DEFAULT_GOAL := help
+.PHONY: help venv test test-fast report report-quick lint bench lock clean clean-venv
+
+help: ## List the targets
+	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | \
+		awk 'BEGIN {FS = ":.*## "}; {printf "  \033[36m%-14s\033[0m %s\n", $$1, $$2}'
+
+$(STAMP): environment.lock pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
+		{ echo "Python 3.11 is required (pybullet 3.2.7 has wheels only up to CPython 3.11); set PYTHON=/path/to/python3.11"; exit 1; }
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --require-hashes --no-deps -r environment.lock
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(BIN)/python -m pip check || true
+	touch $@
+
+venv: $(STAMP) ## Create .venv from environment.lock (only if missing or out of date)
+
+test: $(STAMP) ## Set up, then run the whole test suite (unit, doctests, notebook smoke run)
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+test-fast: $(STAMP) ## Tests without the notebook suite run
+	$(BIN)/python -m pytest -m "not slow" $(PYTEST_ARGS)
+
+report: $(STAMP) ## Set up, then run every notebook (paper profile) into reports/<run>/
+	$(BIN)/python -m cracklib suite --profile $(PROFILE)
+
+report-quick: $(STAMP) ## The notebook suite in the quick profile (minutes)
+	$(BIN)/python -m cracklib suite --profile quick
+
+lint: $(STAMP) ## ruff: style, imports, numpydoc docstrings (library, tests, notebooks)
+	$(BIN)/ruff check cracklib emulator tests benchmarks notebooks
+	$(BIN)/ruff format --check cracklib emulator tests benchmarks
+
+bench: $(STAMP) ## Print the speed and quality figures of benchmarks/
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+lock: ## Regenerate environment.lock (needs uv; see README)
+	uv pip compile requirements/requirements.in \
+		--override requirements/overrides.txt --constraint requirements/constraints.txt \
+		--generate-hashes --python-version 3.11 --python-platform x86_64-manylinux_2_28 \
+		-o environment.lock
+
+clean: ## Remove caches and regenerable data (data/raw, data/processed), keep reports
+	rm -rf .pytest_cache .ruff_cache .hypothesis
+	find data/raw data/processed -mindepth 1 ! -name .gitkeep -exec rm -rf {} +
+
+clean-venv: ## Remove the virtual environment
+	rm -rf $(VENV)

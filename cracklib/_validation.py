@@ -1,0 +1,168 @@
+"""One set of validators for every public function of cracklib.
+
+Each check raises ``ValueError`` or ``TypeError`` whose message names the
+parameter, what is allowed and what was received (the MNE-Python habit).
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Iterable
+
+import numpy as np
+
+__all__ = [
+    "check_option",
+    "check_image",
+    "check_mask",
+    "check_points",
+    "check_positive",
+    "check_rng",
+]
+
+
+def check_option(name: str, value, allowed: Iterable) -> object:
+    """Return ``value`` if it is one of ``allowed``, else raise ``ValueError``.
+
+    Examples
+    --------
+    >>> check_option("method", "paper", ("paper", "robust"))
+    'paper'
+    >>> check_option("method", "fast", ("paper", "robust"))
+    Traceback (most recent call last):
+    ...
+    ValueError: Invalid value for the 'method' parameter. Allowed values are 'paper', ...
+    """
+    allowed = tuple(allowed)
+    if value not in allowed:
+        options = ", ".join(repr(a) for a in allowed)
+        raise ValueError(
+            f"Invalid value for the {name!r} parameter. Allowed values are "
+            f"{options}, but got {value!r} instead."
+        )
+    return value
+
+
+def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a float if it is a finite positive number.
+
+    Examples
+    --------
+    >>> check_positive("speed_m_s", 0.01)
+    0.01
+    >>> check_positive("speed_m_s", -1)
+    Traceback (most recent call last):
+    ...
+    ValueError: 'speed_m_s' must be a finite number > 0, got -1.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name!r} must be a real number, got {type(value).__name__}.")
+    ok = np.isfinite(value) and (value >= 0 if allow_zero else value > 0)
+    if not ok:
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name!r} must be a finite number {bound}, got {value!r}.")
+    return float(value)
+
+
+def check_image(name: str, image, *, min_size: int = 2) -> np.ndarray:
+    """Validate an image: (M, N) grey or (M, N, 3) RGB, numeric, finite.
+
+    Returns the image as an ndarray (not a copy: callers must not modify it).
+
+    Examples
+    --------
+    >>> check_image("image", np.zeros((4, 5), np.uint8)).shape
+    (4, 5)
+    >>> check_image("image", np.zeros((4, 5, 2)))
+    Traceback (most recent call last):
+    ...
+    ValueError: 'image' must be a 2D grey (M, N) or 3D RGB (M, N, 3) image, got shape (4, 5, 2).
+    """
+    if not isinstance(image, np.ndarray):
+        raise TypeError(f"{name!r} must be a numpy ndarray, got {type(image).__name__}.")
+    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] != 3):
+        raise ValueError(
+            f"{name!r} must be a 2D grey (M, N) or 3D RGB (M, N, 3) image, "
+            f"got shape {image.shape}."
+        )
+    if image.size == 0:
+        raise ValueError(f"{name!r} is empty (shape {image.shape}).")
+    if min(image.shape[:2]) < min_size:
+        raise ValueError(
+            f"{name!r} must be at least {min_size} x {min_size} pixels, "
+            f"got {image.shape[0]} x {image.shape[1]}."
+        )
+    if image.dtype == bool or not (
+        np.issubdtype(image.dtype, np.integer) or np.issubdtype(image.dtype, np.floating)
+    ):
+        raise TypeError(
+            f"{name!r} must have an integer or floating dtype (uint8 0-255 or float "
+            f"0-1), got {image.dtype}."
+        )
+    if np.issubdtype(image.dtype, np.floating) and not np.all(np.isfinite(image)):
+        raise ValueError(f"{name!r} contains NaN or infinite values.")
+    return image
+
+
+def check_mask(name: str, mask, *, min_size: int = 1) -> np.ndarray:
+    """Validate a 2D boolean mask and return it as ``bool``.
+
+    Examples
+    --------
+    >>> int(check_mask("mask", np.eye(3, dtype=bool)).sum())
+    3
+    >>> check_mask("mask", np.eye(3))
+    Traceback (most recent call last):
+    ...
+    TypeError: 'mask' must be a boolean array, got float64.
+    """
+    if not isinstance(mask, np.ndarray):
+        raise TypeError(f"{name!r} must be a numpy ndarray, got {type(mask).__name__}.")
+    if mask.ndim != 2:
+        raise ValueError(f"{name!r} must be a 2D (M, N) array, got {mask.ndim}D.")
+    if mask.size == 0 or min(mask.shape) < min_size:
+        raise ValueError(f"{name!r} is empty or too small (shape {mask.shape}).")
+    if mask.dtype != bool:
+        raise TypeError(f"{name!r} must be a boolean array, got {mask.dtype}.")
+    return mask
+
+
+def check_points(name: str, points, *, dim: int = 2, allow_empty: bool = True) -> np.ndarray:
+    """Validate an (N, dim) array of finite points; return it as float64.
+
+    Examples
+    --------
+    >>> check_points("points", [[0, 0], [1, 2]]).shape
+    (2, 2)
+    >>> check_points("points", [[0, 0, 1]])
+    Traceback (most recent call last):
+    ...
+    ValueError: 'points' must have shape (N, 2), got (1, 3).
+    """
+    arr = np.asarray(points, dtype=float)
+    if arr.ndim == 1 and arr.size == 0:
+        arr = arr.reshape(0, dim)
+    if arr.ndim != 2 or arr.shape[1] != dim:
+        raise ValueError(f"{name!r} must have shape (N, {dim}), got {arr.shape}.")
+    if not allow_empty and len(arr) == 0:
+        raise ValueError(f"{name!r} must hold at least one point, got none.")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name!r} contains NaN or infinite coordinates.")
+    return arr
+
+
+def check_rng(rng) -> np.random.Generator:
+    """Turn ``None``, an int seed or a Generator into a ``np.random.Generator``.
+
+    Examples
+    --------
+    >>> bool(check_rng(0).integers(10) == check_rng(0).integers(10))
+    True
+    """
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if rng is None or (isinstance(rng, numbers.Integral) and not isinstance(rng, bool)):
+        return np.random.default_rng(rng)
+    raise TypeError(
+        f"'rng' must be None, an int seed or a numpy Generator, got {type(rng).__name__}."
+    )

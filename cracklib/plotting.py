@@ -1,0 +1,157 @@
+"""Figures for the notebooks (matplotlib, imported only here and lazily).
+
+Plotting is kept out of the computational modules; every function takes the
+result objects of those modules and an optional matplotlib ``Axes``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cracklib._graph_types import CrackGraph
+
+__all__ = ["plot_crack_graph", "plot_midpoint_graph", "plot_processing_stages"]
+
+
+def _axes(ax):
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots()
+    return ax
+
+
+def plot_crack_graph(graph: CrackGraph, image=None, *, ax=None, show_normals: bool = True):
+    """Draw a crack graph: branches, vertices, midpoints (red) and normals.
+
+    Parameters
+    ----------
+    graph : CrackGraph
+        From :func:`cracklib.vision.analyse`.
+    image : (M, N) or (M, N, 3) ndarray, optional
+        Background image; the skeleton when omitted.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure when omitted.
+    show_normals : bool
+        Draw each branch's normal at its midpoint (the scan direction).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    bg = graph.skeleton if image is None else image
+    ax.imshow(bg, cmap="gray")
+    for b in graph.branches:
+        ax.plot(b.points_px[:, 0], b.points_px[:, 1], lw=1.5)
+    if len(graph.nodes_px):
+        ax.plot(*graph.nodes_px.T, "o", ms=4, mfc="none", mec="cyan", label="vertices")
+    mids = graph.midpoints_px
+    if len(mids):
+        ax.plot(*mids.T, "o", ms=5, color="red", label="midpoints")
+        if show_normals:
+            scale = 0.04 * max(graph.mask.shape)
+            for b in graph.branches:
+                p, n = b.midpoint_px, b.normal * scale
+                ax.plot([p[0] - n[0], p[0] + n[0]], [p[1] - n[1], p[1] + n[1]], "r-", lw=0.8)
+    ax.set_axis_off()
+    return ax
+
+
+def plot_midpoint_graph(graph: CrackGraph, *, ax=None, shape=None):
+    """Draw the fully connected graph of branch midpoints (the paper's panel h).
+
+    Parameters
+    ----------
+    graph : CrackGraph
+        From :func:`cracklib.vision.analyse`.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw.
+    shape : (int, int), optional
+        Image shape for the axis limits; the mask's shape by default.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    g = graph.midpoint_graph()
+    mids = graph.midpoints_px
+    for i, j in g.edges:
+        ax.plot(*np.array([mids[i], mids[j]]).T, "-", color="0.6", lw=0.8)
+    if len(mids):
+        ax.plot(*mids.T, "o", color="red", ms=6)
+        for i, p in enumerate(mids):
+            ax.annotate(str(i), p, textcoords="offset points", xytext=(4, 4), fontsize=8)
+    h, w = shape if shape is not None else graph.mask.shape
+    ax.set_xlim(0, w)
+    ax.set_ylim(h, 0)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return ax
+
+
+_PAPER_PANELS = (
+    ("padded", "(a) original, padded"),
+    ("binary", "(b) Otsu + binary"),
+    ("canny_dilated", "(c) Canny + dilation"),
+    ("contours", "(d) contours"),
+    ("mask", "(e) mask"),
+)
+_ROBUST_PANELS = (
+    ("grey", "(a) greyscale"),
+    ("response", "(b) ridge response"),
+    ("mask", "(e) mask"),
+)
+
+
+def plot_processing_stages(graph: CrackGraph, *, axes=None, title: str | None = None):
+    """The paper's figure of processing stages for one image.
+
+    Panels: the front end's stages (original, binary, Canny, contours, mask
+    for ``'paper'``; grey, ridge response, mask for ``'robust'``), then the
+    pruned skeleton, the graph with midpoints, and the midpoint graph.
+
+    Parameters
+    ----------
+    graph : CrackGraph
+        From :func:`cracklib.vision.analyse` (carries its stages).
+    axes : sequence of matplotlib.axes.Axes, optional
+        One per panel (8 for 'paper', 6 for 'robust'); a new row when omitted.
+    title : str, optional
+        Figure row label.
+
+    Returns
+    -------
+    list of matplotlib.axes.Axes
+    """
+    panels = _PAPER_PANELS if graph.method == "paper" else _ROBUST_PANELS
+    n = len(panels) + 3
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(1, n, figsize=(2.4 * n, 2.6))
+    axes = list(np.ravel(axes))
+    if len(axes) < n:
+        raise ValueError(
+            f"'axes' must hold at least {n} axes for method {graph.method!r}, got {len(axes)}."
+        )
+    for ax, (key, label) in zip(axes, panels, strict=False):
+        img = graph.stages.get(key)
+        if img is not None:
+            ax.imshow(img, cmap="gray")
+        ax.set_title(label, fontsize=9)
+        ax.set_axis_off()
+    ax_sk, ax_g, ax_m = axes[len(panels) : len(panels) + 3]
+    ax_sk.imshow(graph.skeleton, cmap="gray")
+    ax_sk.set_title("(f) pruned skeleton", fontsize=9)
+    ax_sk.set_axis_off()
+    plot_crack_graph(graph, graph.mask, ax=ax_g)
+    ax_g.set_title(f"(g) graph: {graph.n_branches} branches", fontsize=9)
+    plot_midpoint_graph(graph, ax=ax_m)
+    ax_m.set_title("(h) midpoint graph", fontsize=9)
+    if title:
+        axes[0].text(-0.15, 0.5, title, transform=axes[0].transAxes, rotation=90,
+                     va="center", ha="right", fontsize=10)  # fmt: skip
+    return axes[:n]

@@ -1,0 +1,17 @@
+# Notebook parameters per profile, used by `python -m cracklib suite --profile NAME`.
+# `all` applies to every notebook; a notebook's own section overrides it.
+# Only the parameters a notebook declares in its `parameters` cell are passed.
+quick:
+  all:
+    seed: 0
+    profile: quick
+  10_image_processing:
+    n_real_images: 3
+    n_timing_repeats: 1
+paper:
+  all:
+    seed: 0
+    profile: paper
+  10_image_processing:
+    n_real_images: 12
+    n_timing_repeats: 5

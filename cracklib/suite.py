@@ -1,0 +1,301 @@
+"""The notebook suite runner: every notebook, in order, through papermill.
+
+``python -m cracklib suite --profile quick|paper`` executes
+``notebooks/NN_*.ipynb`` in name order with the profile's parameters
+(``cracklib/profiles.yaml``) and writes the executed copies to
+``reports/<run>/``. It stops at the first failing notebook, naming it and
+its cell, and keeps everything that already ran. ``reports/<run>/suite.json``
+records each notebook's status and time as it goes, and ``reports/latest``
+points to the newest run.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import platform
+import re
+import time
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+
+from cracklib import paths
+from cracklib._validation import check_option
+from cracklib.io import atomic_write_text
+
+__all__ = [
+    "PROFILES",
+    "NotebookFailed",
+    "SuiteResult",
+    "list_notebooks",
+    "load_profiles",
+    "notebook_parameters",
+    "package_versions",
+    "run_suite",
+]
+
+PROFILES = ("quick", "paper")
+_NOTEBOOK_RE = re.compile(r"^\d{2}_[a-z0-9_]+\.ipynb$")
+_VERSIONED = (
+    "numpy", "scipy", "opencv-python-headless", "plantcv", "sknw", "networkx",
+    "scikit-image", "scikit-learn", "pywavelets", "torch", "torchvision",
+    "pybullet", "papermill", "pandas",
+)  # fmt: skip
+
+
+class NotebookFailed(RuntimeError):
+    """A notebook of the suite raised; names the notebook and its cell."""
+
+    def __init__(self, notebook: str, cell: int | None, error: str, output: Path):
+        self.notebook, self.cell, self.error, self.output = notebook, cell, error, output
+        where = f"code cell {cell}" if cell is not None else "start-up"
+        super().__init__(
+            f"notebook {notebook!r} failed in {where}: {error}\n"
+            f"The executed copy (with the traceback) is {output}; the notebooks "
+            f"before it completed and are kept."
+        )
+
+
+@dataclass
+class SuiteResult:
+    """What a suite run did.
+
+    Attributes
+    ----------
+    run_dir : Path
+        ``reports/<run>``.
+    timings_s : dict of str to float
+        Seconds per executed notebook, in order.
+    """
+
+    run_dir: Path
+    profile: str
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def total_s(self) -> float:
+        """Total seconds over all notebooks."""
+        return float(sum(self.timings_s.values()))
+
+
+def load_profiles() -> dict:
+    """Read ``cracklib/profiles.yaml``.
+
+    Examples
+    --------
+    >>> sorted(load_profiles())
+    ['paper', 'quick']
+    """
+    import yaml
+
+    with open(Path(__file__).with_name("profiles.yaml"), encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+def list_notebooks(notebooks_dir: str | os.PathLike = paths.NOTEBOOKS) -> list[Path]:
+    """The suite's notebooks (``NN_verb_noun.ipynb``) in execution order.
+
+    Examples
+    --------
+    >>> [p.name for p in list_notebooks()][:1]
+    ['10_image_processing.ipynb']
+    """
+    folder = Path(notebooks_dir)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"notebook folder not found: {folder}")
+    return sorted(p for p in folder.iterdir() if _NOTEBOOK_RE.match(p.name))
+
+
+def notebook_parameters(profile: str, notebook: str, *, overrides: dict | None = None) -> dict:
+    """The parameters ``profile`` gives ``notebook`` (before filtering).
+
+    Examples
+    --------
+    >>> notebook_parameters("quick", "10_image_processing")["profile"]
+    'quick'
+    """
+    check_option("profile", profile, PROFILES)
+    prof = load_profiles()[profile]
+    params = dict(prof.get("all", {}))
+    params.update(prof.get(notebook, {}) or {})
+    params.update(overrides or {})
+    return params
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python and of the suite's main packages."""
+    out = {"python": platform.python_version()}
+    for name in _VERSIONED:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def _link_latest(reports_dir: Path, run_dir: Path) -> None:
+    latest = reports_dir / "latest"
+    tmp = reports_dir / f".latest.{os.getpid()}"
+    tmp.unlink(missing_ok=True)
+    tmp.symlink_to(run_dir.name)
+    os.replace(tmp, latest)
+
+
+def run_suite(
+    profile: str = "paper",
+    *,
+    run_name: str | None = None,
+    only: list[str] | None = None,
+    overrides: dict | None = None,
+    notebooks_dir: str | os.PathLike = paths.NOTEBOOKS,
+    reports_dir: str | os.PathLike = paths.REPORTS,
+    kernel_name: str = "python3",
+    progress: bool = True,
+) -> SuiteResult:
+    """Execute the notebook suite with papermill.
+
+    Parameters
+    ----------
+    profile : {'quick', 'paper'}
+        Parameter set from ``cracklib/profiles.yaml``.
+    run_name : str, optional
+        Folder name under ``reports_dir``; default ``<UTC time>-<profile>``.
+    only : list of str, optional
+        Notebook names (without ``.ipynb``) to run, in suite order.
+    overrides : dict, optional
+        Parameters given to every notebook that declares them.
+    notebooks_dir, reports_dir : path-like
+        Where the notebooks are and where runs go.
+    kernel_name : str
+        Jupyter kernel.
+    progress : bool
+        Show a progress bar over the notebooks.
+
+    Returns
+    -------
+    SuiteResult
+
+    Raises
+    ------
+    NotebookFailed
+        At the first failing notebook, naming it and its cell.
+    """
+    check_option("profile", profile, PROFILES)
+    notebooks = list_notebooks(notebooks_dir)
+    if only is not None:
+        names = {p.stem for p in notebooks}
+        unknown = sorted(set(only) - names)
+        if unknown:
+            raise ValueError(
+                f"Invalid value for the 'only' parameter: no notebook named "
+                f"{', '.join(unknown)}. Allowed values are {', '.join(sorted(names))}."
+            )
+        notebooks = [p for p in notebooks if p.stem in set(only)]
+    reports_dir = Path(reports_dir)
+    if run_name is None:
+        stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%d-%H%M%S")
+        run_name = f"{stamp}-{profile}"
+    if not run_name or "/" in run_name or run_name in (".", "..", "latest"):
+        raise ValueError(f"'run_name' must be a plain folder name, got {run_name!r}.")
+    run_dir = reports_dir / run_name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    _link_latest(reports_dir, run_dir)
+
+    result = SuiteResult(run_dir=run_dir, profile=profile)
+    record = {
+        "profile": profile,
+        "run": run_name,
+        "started_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "versions": package_versions(),
+        "notebooks": [],
+    }
+    _write_record(run_dir, record)
+
+    from tqdm import tqdm
+
+    bar = tqdm(notebooks, desc=f"suite ({profile})", unit="notebook", disable=not progress)
+    for nb in bar:
+        bar.set_postfix_str(nb.stem)
+        entry = {"name": nb.stem, "status": "running", "seconds": None}
+        record["notebooks"].append(entry)
+        _write_record(run_dir, record)
+        params = _declared(nb, notebook_parameters(profile, nb.stem, overrides=overrides))
+        if "run_dir" in _declared_names(nb):
+            params["run_dir"] = str(run_dir.resolve())
+        entry["parameters"] = params
+        output = run_dir / nb.name
+        t0 = time.perf_counter()
+        try:
+            _execute(nb, output, params, kernel_name, cwd=Path(notebooks_dir))
+        except Exception as exc:  # noqa: BLE001 - re-raised with the notebook named
+            entry.update(status="failed", seconds=round(time.perf_counter() - t0, 2))
+            cell, error = _describe_failure(exc, output)
+            entry["error"] = error
+            entry["cell"] = cell
+            _write_record(run_dir, record)
+            raise NotebookFailed(nb.stem, cell, error, output) from exc
+        seconds = time.perf_counter() - t0
+        entry.update(status="ok", seconds=round(seconds, 2))
+        result.timings_s[nb.stem] = seconds
+        _write_record(run_dir, record)
+    record["total_seconds"] = round(result.total_s, 2)
+    _write_record(run_dir, record)
+    return result
+
+
+def _declared_names(nb: Path) -> set[str]:
+    import papermill as pm
+
+    return set(pm.inspect_notebook(str(nb)))
+
+
+def _declared(nb: Path, params: dict) -> dict:
+    names = _declared_names(nb)
+    return {k: v for k, v in params.items() if k in names}
+
+
+def _execute(nb: Path, output: Path, params: dict, kernel_name: str, *, cwd: Path) -> None:
+    import papermill as pm
+
+    pm.execute_notebook(
+        str(nb),
+        str(output),
+        parameters=params,
+        kernel_name=kernel_name,
+        progress_bar=False,
+        cwd=str(cwd),
+    )
+
+
+def _describe_failure(exc: Exception, output: Path) -> tuple[int | None, str]:
+    """The failing cell as the n-th code cell of the source notebook, and the error.
+
+    Papermill inserts an ``injected-parameters`` cell, so the execution count
+    in the executed copy is one more than the cell's place in the source.
+    """
+    from papermill.exceptions import PapermillExecutionError
+
+    if not isinstance(exc, PapermillExecutionError):
+        return None, f"{type(exc).__name__}: {exc}"
+    first = next((ln for ln in (exc.source or "").splitlines() if ln.strip()), "")
+    error = f"{exc.ename}: {exc.evalue} (cell starts: {first.strip()!r})"
+    try:
+        import nbformat
+
+        n = 0
+        for cell in nbformat.read(output, as_version=4).cells:
+            if cell.cell_type != "code":
+                continue
+            if "injected-parameters" not in cell.metadata.get("tags", []):
+                n += 1
+            if any(o.get("output_type") == "error" for o in cell.get("outputs", [])):
+                break
+    except Exception:  # noqa: BLE001 - the executed copy may be unreadable
+        n = exc.exec_count
+    return n, error
+
+
+def _write_record(run_dir: Path, record: dict) -> None:
+    atomic_write_text(run_dir / "suite.json", json.dumps(record, indent=2) + "\n")

@@ -1,0 +1,71 @@
+"""The installed environment matches the lock: one OpenCV (headless), Python 3.11."""
+
+from __future__ import annotations
+
+import re
+import sys
+from importlib import metadata
+
+import pytest
+
+from cracklib import paths
+
+REQUIRED = [
+    "jupyterlab", "papermill", "opencv-python-headless", "plantcv", "sknw", "networkx",
+    "pywavelets", "scikit-learn", "scipy", "scikit-image", "matplotlib", "pandas",
+    "pyarrow", "tqdm", "torch", "torchvision", "pybullet", "pytest", "hypothesis",
+]  # fmt: skip
+
+
+def lock_pins() -> dict[str, str]:
+    text = (paths.ROOT / "environment.lock").read_text()
+    return {m[1].lower(): m[2] for m in re.finditer(r"^([A-Za-z0-9_.\-]+)==(\S+)", text, re.M)}
+
+
+def test_python_is_311():
+    assert sys.version_info[:2] == (3, 11)
+
+
+def test_gui_opencv_is_not_installed():
+    """plantcv asks for opencv-python; two cv2 wheels in one folder break each other."""
+    with pytest.raises(metadata.PackageNotFoundError):
+        metadata.version("opencv-python")
+    assert metadata.version("opencv-python-headless")
+
+
+def test_cv2_is_the_headless_build():
+    import cv2
+
+    assert cv2.__version__ == metadata.version("opencv-python-headless").rsplit(".", 1)[0]
+    gui = re.search(r"GUI:\s*(\S+)", cv2.getBuildInformation())
+    assert gui is not None and gui[1].upper() == "NONE"
+
+
+def test_lock_pins_every_required_package_with_hashes():
+    pins = lock_pins()
+    for name in REQUIRED:
+        assert name in pins, f"{name} missing from environment.lock"
+    assert "opencv-python" not in pins
+    text = (paths.ROOT / "environment.lock").read_text()
+    blocks = re.split(r"\n(?=[A-Za-z0-9])", text.split("\n", 1)[1])
+    for block in blocks:
+        if "==" in block.split("\n", 1)[0]:
+            assert "--hash=sha256:" in block, block.split("\n", 1)[0]
+    assert pins["torch"] == "2.14.1" and pins["torchvision"] == "0.29.1"
+
+
+@pytest.mark.parametrize("name", REQUIRED)
+def test_installed_versions_match_the_lock(name):
+    assert metadata.version(name) == lock_pins()[name]
+
+
+def test_importing_cracklib_is_cheap():
+    import subprocess
+
+    code = (
+        "import sys, cracklib, cracklib.vision, cracklib.planning, cracklib.io; "
+        "heavy = {'torch', 'cv2', 'plantcv', 'matplotlib', 'pybullet'} & set(sys.modules); "
+        "print(sorted(heavy))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

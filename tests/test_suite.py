@@ -1,0 +1,116 @@
+"""The papermill suite runner: order, parameters, failure reporting, the quick profile."""
+
+from __future__ import annotations
+
+import json
+
+import nbformat
+import pytest
+
+from cracklib import io, paths
+from cracklib.__main__ import main
+from cracklib.suite import NotebookFailed, list_notebooks, notebook_parameters, run_suite
+
+
+def make_notebook(path, parameters: str, body: str):
+    nb = nbformat.v4.new_notebook()
+    p = nbformat.v4.new_code_cell(parameters)
+    p.metadata["tags"] = ["parameters"]
+    nb.cells = [p, nbformat.v4.new_code_cell(body)]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, path)
+
+
+@pytest.fixture
+def tiny_suite(tmp_path):
+    nbs = tmp_path / "notebooks"
+    nbs.mkdir()
+    params = 'seed: int = 1  # seed\nrun_dir: str = ""  # run folder'
+    make_notebook(
+        nbs / "10_first_step.ipynb",
+        params,
+        "from cracklib import io\nio.write_results(run_dir, '10_first_step', {'seed': seed})",
+    )
+    make_notebook(nbs / "20_second_step.ipynb", params, "x = 1\nraise RuntimeError('boom')")
+    make_notebook(nbs / "30_third_step.ipynb", params, "y = 2")
+    (nbs / "README.md").write_text("not a notebook")
+    return nbs, tmp_path / "reports"
+
+
+def test_list_notebooks_in_order(tiny_suite):
+    nbs, _ = tiny_suite
+    assert [p.name for p in list_notebooks(nbs)] == [
+        "10_first_step.ipynb", "20_second_step.ipynb", "30_third_step.ipynb",
+    ]  # fmt: skip
+
+
+@pytest.mark.slow
+def test_stops_at_first_failure_and_keeps_what_ran(tiny_suite):
+    nbs, reports = tiny_suite
+    with pytest.raises(
+        NotebookFailed, match=r"'20_second_step' failed in code cell 2: RuntimeError: boom"
+    ) as info:
+        run_suite("quick", run_name="t", notebooks_dir=nbs, reports_dir=reports, progress=False)
+    assert info.value.notebook == "20_second_step"
+    run = reports / "t"
+    assert (run / "10_first_step.ipynb").is_file()
+    assert (run / "20_second_step.ipynb").is_file()  # executed copy with the traceback
+    assert not (run / "30_third_step.ipynb").exists()
+    # Parameters came from the profile; the runner gave the run folder.
+    assert io.read_results(run, "10_first_step") == {"seed": 0}
+    record = json.loads((run / "suite.json").read_text())
+    assert [n["status"] for n in record["notebooks"]] == ["ok", "failed"]
+    assert record["notebooks"][1]["cell"] == 2
+    assert (reports / "latest").resolve() == run.resolve()
+
+
+@pytest.mark.slow
+def test_only_and_overrides(tiny_suite):
+    nbs, reports = tiny_suite
+    result = run_suite(
+        "paper", run_name="o", only=["10_first_step"], overrides={"seed": 7},
+        notebooks_dir=nbs, reports_dir=reports, progress=False,
+    )  # fmt: skip
+    assert list(result.timings_s) == ["10_first_step"]
+    assert io.read_results(result.run_dir, "10_first_step") == {"seed": 7}
+
+
+def test_bad_arguments(tiny_suite):
+    nbs, reports = tiny_suite
+    with pytest.raises(ValueError, match="'profile' parameter"):
+        run_suite("fast", notebooks_dir=nbs, reports_dir=reports)
+    with pytest.raises(ValueError, match="no notebook named 99_missing"):
+        run_suite("quick", only=["99_missing"], notebooks_dir=nbs, reports_dir=reports)
+    with pytest.raises(ValueError, match="run_name"):
+        run_suite("quick", run_name="a/b", notebooks_dir=nbs, reports_dir=reports)
+    with pytest.raises(FileNotFoundError, match="notebook folder"):
+        list_notebooks(nbs / "nowhere")
+
+
+def test_profiles_cover_every_notebook():
+    for profile in ("quick", "paper"):
+        for nb in list_notebooks():
+            params = notebook_parameters(profile, nb.stem)
+            assert params["profile"] == profile and "seed" in params
+
+
+def test_cli_rejects_bad_parameter(capsys):
+    with pytest.raises(SystemExit):
+        main(["suite", "--profile", "quick", "-p", "novalue"])
+    assert "NAME=VALUE" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_whole_suite_quick_profile(tmp_path):
+    """Every notebook of the project runs in the quick profile and writes its results."""
+    result = run_suite("quick", run_name="smoke", reports_dir=tmp_path, progress=False)
+    names = [p.stem for p in list_notebooks(paths.NOTEBOOKS)]
+    assert list(result.timings_s) == names
+    for name in names:
+        executed = nbformat.read(result.run_dir / f"{name}.ipynb", as_version=4)
+        assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")
+        assert io.read_results(result.run_dir, name)

@@ -1,0 +1,275 @@
+"""cracklib.vision: synthetic shapes with exact geometry, properties, bad input."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapes import arm_mask, bar_mask
+
+from cracklib.vision import analyse, graph_from_mask, segment, segment_stages, to_grey
+
+METHODS = ("paper", "robust")
+
+
+def angle_diff_deg(a, b):
+    """Difference of two orientations modulo pi, in degrees."""
+    d = np.mod(a - b, np.pi)
+    return np.degrees(min(d, np.pi - d))
+
+
+def no_2x2(skel):
+    return not np.any(skel[:-1, :-1] & skel[1:, :-1] & skel[:-1, 1:] & skel[1:, 1:])
+
+
+# ---------------------------------------------------------------------------
+# Known geometry
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("width", [3, 5, 9])
+@pytest.mark.parametrize("angle_deg", [0, 17, 30, 45, 90, 118, 160])
+def test_straight_bar(angle_deg, width):
+    length = 150.0
+    mask = bar_mask((200, 200), (100, 100), length, width, np.radians(angle_deg))
+    g = graph_from_mask(mask)
+    assert g.n_branches == 1
+    b = g.branches[0]
+    assert b.length_px == pytest.approx(length, rel=0.03)
+    assert angle_diff_deg(b.orientation_rad, np.radians(angle_deg)) < 2.0
+    assert np.hypot(*(b.midpoint_px - 100)) < 3.0
+    # The normal is a unit vector across the bar.
+    assert np.linalg.norm(b.normal) == pytest.approx(1.0)
+    t = np.array([np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg))])
+    assert abs(b.normal @ t) < np.sin(np.radians(3))
+    # Rasterised, an oblique bar is wider than its polygon: compare with area / length.
+    assert b.width_px == pytest.approx(mask.sum() / length, abs=1.0)
+    assert len(g.endpoints_px) == 2 and len(g.junctions_px) == 0
+
+
+@pytest.mark.parametrize("rotation_deg", [0, 25, 70])
+def test_y_shape(rotation_deg):
+    arm = 80.0
+    centre = (110, 110)
+    angles = np.radians(rotation_deg + np.array([90.0, 210.0, 330.0]))
+    mask = np.zeros((220, 220), bool)
+    for a in angles:
+        mask |= arm_mask(mask.shape, centre, arm, 5, a)
+    g = graph_from_mask(mask)
+    assert g.n_branches == 3
+    assert len(g.junctions_px) == 1 and len(g.endpoints_px) == 3
+    assert np.hypot(*(g.junctions_px[0] - centre)) < 3.0
+    lengths = sorted(b.length_px for b in g.branches)
+    assert lengths == pytest.approx([arm] * 3, rel=0.03)
+    for a in angles:
+        assert min(angle_diff_deg(b.orientation_rad, a) for b in g.branches) < 2.0
+
+
+def test_ring_is_one_branch():
+    mask = np.zeros((120, 120), np.uint8)
+    cv2.circle(mask, (60, 60), 40, 1, thickness=5)
+    g = graph_from_mask(mask.astype(bool))
+    assert g.n_branches == 1
+    b = g.branches[0]
+    assert b.start_node == b.end_node
+    assert b.length_px == pytest.approx(2 * np.pi * 40, rel=0.03)
+
+
+@pytest.mark.parametrize("arms", [(60, 90), (100, 40)])
+def test_l_shape(arms):
+    a, b = arms
+    corner = (30, 120)
+    mask = arm_mask((160, 160), corner, a, 5, 0.0) | arm_mask((160, 160), corner, b, 5, -np.pi / 2)
+    # The corner square is shared; a 90 degree corner has no junction.
+    g = graph_from_mask(mask)
+    assert g.n_branches == 1
+    assert len(g.junctions_px) == 0
+    # Arms are measured from the corner's centre line, so each loses half a width.
+    assert g.branches[0].length_px == pytest.approx(a + b - 2.5, rel=0.03)
+
+
+def test_two_parallel_edges_survive():
+    """A loop between two junctions gives two edges between the same vertices."""
+    mask = np.zeros((100, 200), np.uint8)
+    cv2.ellipse(mask, (100, 50), (50, 25), 0, 0, 360, 1, thickness=3)
+    cv2.line(mask, (10, 50), (50, 50), 1, thickness=3)
+    cv2.line(mask, (150, 50), (190, 50), 1, thickness=3)
+    g = graph_from_mask(mask.astype(bool))
+    assert g.n_branches == 4
+    pairs = [tuple(sorted((b.start_node, b.end_node))) for b in g.branches]
+    assert max(pairs.count(p) for p in set(pairs)) == 2
+
+
+def test_prune_removes_short_spur():
+    mask = bar_mask((100, 200), (100, 50), 160, 3, 0.0)
+    mask |= arm_mask(mask.shape, (100, 50), 6, 3, np.pi / 2)  # a 6 px barb
+    assert graph_from_mask(mask, prune_px=0).n_branches == 3
+    assert graph_from_mask(mask, prune_px=10).n_branches == 1
+
+
+def test_midpoint_graph_is_complete():
+    mask = np.zeros((220, 220), bool)
+    for a in np.radians([90.0, 210.0, 330.0]):
+        mask |= arm_mask(mask.shape, (110, 110), 80, 5, a)
+    g = graph_from_mask(mask).midpoint_graph()
+    assert g.number_of_nodes() == 3 and g.number_of_edges() == 3
+    assert all(d["weight"] > 0 for *_, d in g.edges(data=True))
+
+
+# ---------------------------------------------------------------------------
+# Images through both front ends
+# ---------------------------------------------------------------------------
+def synthetic_image(mask, *, dark=40, light=200):
+    img = np.where(mask, dark, light).astype(np.uint8)
+    return np.repeat(img[..., None], 3, axis=2)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_dark_bar_image(method):
+    mask = bar_mask((120, 200), (100, 60), 160, 5, np.radians(10))
+    g = analyse(synthetic_image(mask), method=method)
+    assert g.n_branches == 1
+    assert g.branches[0].length_px == pytest.approx(160, rel=0.1)
+    assert angle_diff_deg(g.branches[0].orientation_rad, np.radians(10)) < 2.0
+    assert g.method == method
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("value", [0, 128, 255])
+def test_blank_image_is_no_crack(method, value):
+    g = analyse(np.full((60, 80, 3), value, np.uint8), method=method)
+    assert g.is_empty and not g.mask.any() and not g.skeleton.any()
+    assert g.midpoints_px.shape == (0, 2)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_float_and_grey_inputs_agree(method):
+    mask = bar_mask((80, 120), (60, 40), 90, 5, 0.3)
+    rgb = synthetic_image(mask)
+    a = segment(rgb, method=method)
+    b = segment(rgb[..., 0], method=method)
+    c = segment(rgb.astype(float) / 255.0, method=method)
+    assert np.array_equal(a, b) and np.array_equal(a, c)
+
+
+def test_paper_stages_in_order():
+    mask = bar_mask((80, 120), (60, 40), 90, 5, 0.3)
+    stages = segment_stages(synthetic_image(mask), method="paper")
+    assert list(stages) == [
+        "padded", "grey", "blur", "binary", "dilated", "canny", "canny_dilated",
+        "contours", "mask",
+    ]  # fmt: skip
+    assert stages["mask"].shape == mask.shape and stages["mask"].dtype == bool
+
+
+def test_to_grey_does_not_modify():
+    img = np.random.default_rng(0).integers(0, 255, (5, 6, 3)).astype(np.uint8)
+    before = img.copy()
+    grey = to_grey(img)
+    assert grey.shape == (5, 6) and np.array_equal(img, before)
+
+
+# ---------------------------------------------------------------------------
+# Properties
+# ---------------------------------------------------------------------------
+@st.composite
+def blob_masks(draw):
+    h = draw(st.integers(8, 64))
+    w = draw(st.integers(8, 64))
+    mask = np.zeros((h, w), np.uint8)
+    for _ in range(draw(st.integers(0, 6))):
+        kind = draw(st.sampled_from(["line", "circle", "rect"]))
+        x0, x1 = draw(st.integers(0, w - 1)), draw(st.integers(0, w - 1))
+        y0, y1 = draw(st.integers(0, h - 1)), draw(st.integers(0, h - 1))
+        t = draw(st.integers(1, 6))
+        if kind == "line":
+            cv2.line(mask, (x0, y0), (x1, y1), 1, t)
+        elif kind == "circle":
+            cv2.circle(mask, (x0, y0), draw(st.integers(1, 20)), 1, draw(st.sampled_from([-1, t])))
+        else:
+            cv2.rectangle(mask, (x0, y0), (x1, y1), 1, draw(st.sampled_from([-1, t])))
+    return mask.astype(bool)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mask=blob_masks(), prune=st.sampled_from([0, 5, 10]))
+def test_random_blobs_graph_properties(mask, prune):
+    before = mask.copy()
+    g = graph_from_mask(mask, prune_px=prune)
+    assert np.array_equal(mask, before)
+    assert no_2x2(g.skeleton)
+    assert not (g.skeleton & ~mask).any()
+    for b in g.branches:
+        assert b.length_px >= 0 and 0 <= b.orientation_rad < np.pi
+        assert np.linalg.norm(b.normal) == pytest.approx(1.0)
+        assert b.points_px.ndim == 2 and b.points_px.shape[1] == 2
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mask=blob_masks(), method=st.sampled_from(METHODS), seed=st.integers(0, 2**16))
+def test_random_images_never_crash(mask, method, seed):
+    rng = np.random.default_rng(seed)
+    img = synthetic_image(mask).astype(float) + rng.normal(0, 8, mask.shape + (3,))
+    img = np.clip(img, 0, 255).astype(np.uint8)
+    before = img.copy()
+    g = analyse(img, method=method)
+    assert np.array_equal(img, before)
+    assert g.mask.shape == mask.shape and g.skeleton.dtype == bool
+    assert no_2x2(g.skeleton)
+
+
+# ---------------------------------------------------------------------------
+# Bad input
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize(
+    ("image", "error", "match"),
+    [
+        (np.zeros((0, 5)), ValueError, "empty"),
+        (np.zeros(10), ValueError, "2D grey"),
+        (np.zeros((4, 4, 4, 3)), ValueError, "2D grey"),
+        (np.zeros((4, 4, 2)), ValueError, "2D grey"),
+        (np.zeros((1, 1), np.uint8), ValueError, "at least 2 x 2"),
+        (np.array([[0.1, np.nan], [0.2, 0.3]]), ValueError, "NaN"),
+        (np.array([[0.1, np.inf], [0.2, 0.3]]), ValueError, "NaN or infinite"),
+        (np.zeros((4, 4), bool), TypeError, "dtype"),
+        (np.array([["a", "b"], ["c", "d"]]), TypeError, "dtype"),
+        ([[1, 2], [3, 4]], TypeError, "ndarray"),
+    ],
+)
+def test_bad_images(image, error, match, method):
+    with pytest.raises(error, match=match):
+        analyse(image, method=method)
+
+
+def test_bad_options():
+    img = np.zeros((10, 10), np.uint8)
+    with pytest.raises(ValueError, match="'method' parameter.*'paper', 'robust'.*'fast'"):
+        analyse(img, method="fast")
+    with pytest.raises(ValueError, match="prune_px"):
+        analyse(img, prune_px=-1)
+    with pytest.raises(TypeError, match="boolean"):
+        graph_from_mask(img)
+
+
+# ---------------------------------------------------------------------------
+# Real photographs
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("method", METHODS)
+def test_real_images_run(real_cracks, method):
+    for image, truth in real_cracks.values():
+        g = analyse(image, method=method)
+        assert g.mask.shape == truth.shape
+        assert no_2x2(g.skeleton)
+
+
+def test_robust_beats_paper_on_real_images(real_cracks):
+    from cracklib.evaluate import skeleton_prf
+
+    f1 = {m: [] for m in METHODS}
+    for image, truth in real_cracks.values():
+        for m in METHODS:
+            f1[m].append(skeleton_prf(analyse(image, method=m).skeleton, truth)[2])
+    # The issue's target for the robust front end, and the paper chain's collapse.
+    assert np.mean(f1["robust"]) >= 0.80
+    assert np.mean(f1["robust"]) > np.mean(f1["paper"]) + 0.3
