@@ -44,8 +44,8 @@ def main() -> None:
         crop_ms, full_ms = [], []
         for image, _ in images.values():
             crop = image[110:210, 140:340]
-            crop_ms.append(median_ms(lambda c=crop: vision.analyse(c, method=method)))
-            full_ms.append(median_ms(lambda im=image: vision.analyse(im, method=method)))
+            crop_ms.append(median_ms(lambda c=crop, m=method: vision.analyse(c, method=m)))
+            full_ms.append(median_ms(lambda im=image, m=method: vision.analyse(im, method=m)))
         print(f"{method:<8s} {np.median(crop_ms):14.1f} {np.median(full_ms):14.1f}")
 
     print("\nskeleton precision / recall / F1 within 5 px, 12 development photographs")

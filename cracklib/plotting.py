@@ -10,7 +10,13 @@ import numpy as np
 
 from cracklib._graph_types import CrackGraph
 
-__all__ = ["plot_crack_graph", "plot_midpoint_graph", "plot_processing_stages"]
+__all__ = [
+    "plot_crack_graph",
+    "plot_exploration",
+    "plot_midpoint_graph",
+    "plot_processing_stages",
+    "plot_raster",
+]
 
 
 def _axes(ax):
@@ -77,12 +83,14 @@ def plot_midpoint_graph(graph: CrackGraph, *, ax=None, shape=None):
     ax = _axes(ax)
     g = graph.midpoint_graph()
     mids = graph.midpoints_px
+    lw = 0.8 if len(mids) <= 30 else 0.1
     for i, j in g.edges:
-        ax.plot(*np.array([mids[i], mids[j]]).T, "-", color="0.6", lw=0.8)
+        ax.plot(*np.array([mids[i], mids[j]]).T, "-", color="0.6", lw=lw)
     if len(mids):
-        ax.plot(*mids.T, "o", color="red", ms=6)
-        for i, p in enumerate(mids):
-            ax.annotate(str(i), p, textcoords="offset points", xytext=(4, 4), fontsize=8)
+        ax.plot(*mids.T, "o", color="red", ms=6 if len(mids) <= 30 else 3)
+        if len(mids) <= 30:  # beyond that the labels are only clutter
+            for i, p in enumerate(mids):
+                ax.annotate(str(i), p, textcoords="offset points", xytext=(4, 4), fontsize=8)
     h, w = shape if shape is not None else graph.mask.shape
     ax.set_xlim(0, w)
     ax.set_ylim(h, 0)
@@ -137,21 +145,95 @@ def plot_processing_stages(graph: CrackGraph, *, axes=None, title: str | None = 
         raise ValueError(
             f"'axes' must hold at least {n} axes for method {graph.method!r}, got {len(axes)}."
         )
-    for ax, (key, label) in zip(axes, panels, strict=False):
+    letters = "abcdefghij"
+    for k, (ax, (key, label)) in enumerate(zip(axes, panels, strict=False)):
         img = graph.stages.get(key)
         if img is not None:
             ax.imshow(img, cmap="gray")
-        ax.set_title(label, fontsize=9)
+        ax.set_title(f"({letters[k]}) {label}", fontsize=9)
         ax.set_axis_off()
-    ax_sk, ax_g, ax_m = axes[len(panels) : len(panels) + 3]
+    k = len(panels)
+    ax_sk, ax_g, ax_m = axes[k : k + 3]
     ax_sk.imshow(graph.skeleton, cmap="gray")
-    ax_sk.set_title("(f) pruned skeleton", fontsize=9)
+    ax_sk.set_title(f"({letters[k]}) pruned skeleton", fontsize=9)
     ax_sk.set_axis_off()
     plot_crack_graph(graph, graph.mask, ax=ax_g)
-    ax_g.set_title(f"(g) graph: {graph.n_branches} branches", fontsize=9)
+    ax_g.set_title(f"({letters[k + 1]}) graph: {graph.n_branches} branches", fontsize=9)
     plot_midpoint_graph(graph, ax=ax_m)
-    ax_m.set_title("(h) midpoint graph", fontsize=9)
+    ax_m.set_title(f"({letters[k + 2]}) midpoint graph", fontsize=9)
     if title:
         axes[0].text(-0.15, 0.5, title, transform=axes[0].transAxes, rotation=90,
                      va="center", ha="right", fontsize=10)  # fmt: skip
     return axes[:n]
+
+
+def plot_exploration(plan, image=None, *, ax=None, shape=None):
+    """Draw an exploration plan over the crack: scans, order and travel legs.
+
+    Parameters
+    ----------
+    plan : cracklib.planning.ExplorationPlan
+        From :func:`cracklib.planning.plan_exploration`.
+    image : (M, N) or (M, N, 3) ndarray, optional
+        Background (the crack image the nodes came from).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw.
+    shape : (int, int), optional
+        Image shape for the axis limits when no image is given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    if image is not None:
+        ax.imshow(image, cmap="gray")
+    for leg in plan.legs_px:
+        ax.annotate(
+            "", xy=leg[1], xytext=leg[0],
+            arrowprops={"arrowstyle": "->", "color": "tab:orange", "lw": 1.2},
+        )  # fmt: skip
+    for k, s in enumerate(plan.scans):
+        ax.plot(*np.array([s.start_px, s.end_px]).T, "-", color="tab:blue", lw=2)
+        ax.plot(*s.start_px, "o", color="tab:green", ms=5)
+        ax.plot(*s.end_px, "s", color="tab:red", ms=4)
+        ax.plot(*s.node.midpoint_px, ".", color="k", ms=4)
+        ax.annotate(str(k + 1), s.start_px, textcoords="offset points", xytext=(3, 3), fontsize=8)
+    if shape is not None and image is None:
+        ax.set_xlim(0, shape[1])
+        ax.set_ylim(shape[0], 0)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return ax
+
+
+def plot_raster(raster, *, px_per_m: float, image=None, ax=None):
+    """Draw a raster plan (world metres in the tile's frame) over the tile image.
+
+    Parameters
+    ----------
+    raster : cracklib.planning.RasterPlan
+        From :func:`cracklib.planning.raster_plan`, with the tile's corner at
+        the world origin.
+    px_per_m : float
+        Image resolution, pixels per metre.
+    image : (M, N) or (M, N, 3) ndarray, optional
+        The tile image.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    if image is not None:
+        ax.imshow(image, cmap="gray")
+    pts = raster.waypoints_m[:, :2] * px_per_m
+    ax.plot(pts[:, 0], pts[:, 1], "-", color="tab:blue", lw=1.2)
+    ax.plot(*pts[0], "o", color="tab:green", ms=5)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return ax

@@ -8,6 +8,8 @@ quick:
   10_image_processing:
     n_real_images: 3
     n_timing_repeats: 1
+  20_path_planning:
+    n_tiles_per_kind: 1
 paper:
   all:
     seed: 0
@@ -15,3 +17,5 @@ paper:
   10_image_processing:
     n_real_images: 12
     n_timing_repeats: 5
+  20_path_planning:
+    n_tiles_per_kind: 3
