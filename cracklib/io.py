@@ -178,3 +178,181 @@ def load_real_crack(image_id: str) -> tuple[np.ndarray, np.ndarray]:
     return read_image(root / "image" / f"{image_id}.jpg"), read_mask(
         root / "mask" / f"{image_id}.png"
     )
+
+
+# ---------------------------------------------------------------------------
+# Recordings: data sets (Parquet + manifest) and CSV
+# ---------------------------------------------------------------------------
+_TABLE = "recordings.parquet"
+_MANIFEST = "manifest.json"
+
+
+def dataset_key(params: Mapping) -> str:
+    """A stable hash of the parameters that made a data set (hex, 16 characters).
+
+    Examples
+    --------
+    >>> dataset_key({"seed": 0, "n": 3}) == dataset_key({"n": 3, "seed": 0})
+    True
+    """
+    import hashlib
+
+    text = json.dumps(_to_jsonable(params), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def write_dataset(folder: str | os.PathLike, recordings, *, params: Mapping | None = None) -> Path:
+    """Write recordings as one Parquet table plus a JSON manifest, atomically.
+
+    The data set is assembled in a hidden temporary folder beside ``folder``
+    and renamed into place, so a run killed half-way leaves the previous data
+    set (or none), never a partial one.
+
+    Parameters
+    ----------
+    folder : path-like
+        Data set folder (created; replaced if it exists).
+    recordings : iterable of Recording
+        Their ``acquisition_id`` values must be unique.
+    params : mapping, optional
+        The parameters that made the data set; stored with their
+        :func:`dataset_key` so a cache can tell whether it is still valid.
+
+    Returns
+    -------
+    Path
+        ``folder``.
+    """
+    import shutil
+    import uuid
+
+    import pandas as pd
+
+    folder = Path(folder)
+    recordings = list(recordings)
+    ids = [r.name for r in recordings]
+    if len(set(ids)) != len(ids):
+        dup = sorted({i for i in ids if ids.count(i) > 1})
+        raise ValueError(f"'recordings' must have unique acquisition ids; repeated: {dup[:5]}")
+    frames = []
+    for r in recordings:
+        f = r.to_frame()
+        f.insert(0, "acquisition_id", r.name)
+        frames.append(f)
+    table = (
+        pd.concat(frames, ignore_index=True) if frames else pd.DataFrame({"acquisition_id": []})
+    )
+    manifest = {
+        "format": "cracklib-recordings/1",
+        "n_acquisitions": len(recordings),
+        "params": _to_jsonable(dict(params or {})),
+        "key": dataset_key(params or {}),
+        "acquisitions": [_to_jsonable(dict(r.meta)) for r in recordings],
+    }
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = folder.parent / f".{folder.name}.tmp-{uuid.uuid4().hex[:8]}"
+    tmp.mkdir()
+    try:
+        table.to_parquet(tmp / _TABLE, index=False)
+        atomic_write_text(tmp / _MANIFEST, json.dumps(manifest, indent=1, allow_nan=False) + "\n")
+        old = None
+        if folder.exists():
+            old = folder.parent / f".{folder.name}.old-{uuid.uuid4().hex[:8]}"
+            os.replace(folder, old)
+        os.replace(tmp, folder)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder
+
+
+def read_manifest(folder: str | os.PathLike) -> dict:
+    """The manifest of a data set written by :func:`write_dataset`."""
+    path = Path(folder) / _MANIFEST
+    if not path.is_file():
+        raise FileNotFoundError(f"no data set at {folder} (missing {_MANIFEST})")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def read_dataset(folder: str | os.PathLike) -> list:
+    """Read the recordings of a data set written by :func:`write_dataset`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from cracklib.recording import Recording
+    >>> rec = Recording(np.arange(3) / 400.0, {"P": np.ones(3)}, {"acquisition_id": "a"})
+    >>> folder = write_dataset(Path(tempfile.mkdtemp()) / "ds", [rec], params={"seed": 1})
+    >>> back = read_dataset(folder)
+    >>> back[0].name, back[0].channels["P"].tolist()
+    ('a', [1.0, 1.0, 1.0])
+    """
+    import pandas as pd
+
+    from cracklib.recording import Recording
+
+    manifest = read_manifest(folder)
+    table = pd.read_parquet(Path(folder) / _TABLE)
+    groups = {k: g for k, g in table.groupby("acquisition_id", sort=False)}
+    out = []
+    for meta in manifest["acquisitions"]:
+        g = groups.get(meta["acquisition_id"])
+        if g is None:
+            raise ValueError(f"data set {folder}: no samples for {meta['acquisition_id']!r}")
+        g = g.drop(columns="acquisition_id").dropna(axis=1, how="all")
+        out.append(Recording.from_frame(g.reset_index(drop=True), meta))
+    return out
+
+
+def write_csv_recording(path: str | os.PathLike, recording) -> Path:
+    """Export one recording as CSV (columns t, channels, pose) plus a ``.json`` sidecar."""
+    path = Path(path)
+    atomic_write_text(path, recording.to_frame().to_csv(index=False))
+    meta = json.dumps(_to_jsonable(dict(recording.meta)), indent=1, allow_nan=False)
+    atomic_write_text(path.with_suffix(".json"), meta + "\n")
+    return path
+
+
+def read_csv_recording(
+    path: str | os.PathLike, *, meta: Mapping | None = None, time_unit: str = "s"
+):
+    """Import a recording from CSV: a collaborator's own sensor data.
+
+    Parameters
+    ----------
+    path : path-like
+        CSV with a header: ``t`` and any of ``D1``, ``D2``, ``D3``, ``P``
+        (and optional ``x``, ``y``, ``z`` in m). A ``.json`` sidecar of the
+        same name, when present, supplies the metadata.
+    meta : mapping, optional
+        Metadata that overrides the sidecar (e.g. ``sample_rate_hz``,
+        ``setup``, ``label``). ``acquisition_id`` defaults to the file name.
+    time_unit : {'s', 'ms'}
+        Unit of the ``t`` column.
+
+    Returns
+    -------
+    Recording
+    """
+    import pandas as pd
+
+    from cracklib.recording import Recording
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"recording file not found: {path}")
+    if time_unit not in ("s", "ms"):
+        raise ValueError(
+            f"Invalid value for the 'time_unit' parameter. Allowed values are 's', 'ms', "
+            f"but got {time_unit!r} instead."
+        )
+    sidecar = path.with_suffix(".json")
+    info = json.loads(sidecar.read_text(encoding="utf-8")) if sidecar.is_file() else {}
+    info.update(meta or {})
+    info.setdefault("acquisition_id", path.stem)
+    frame = pd.read_csv(path)
+    if "t" in frame.columns and time_unit == "ms":
+        frame["t"] = frame["t"] / 1000.0
+    return Recording.from_frame(frame, info)

@@ -1,13 +1,25 @@
-"""Crack surfaces: procedural crack geometry and its rendering.
+"""Surfaces: 3D-printed tiles as height maps, albedo maps and ground truth.
 
-A crack is a set of branches, each a polyline in tile coordinates (metres,
-origin at the tile's top-left corner, x to the right, y down, as the camera
-sees it) with a width. Shapes are generated procedurally from a seed, as the
-paper's tiles were traced from real crack images: a trunk that wanders with
-smoothly varying heading, and side branches that leave it at junctions.
+Frames and units
+----------------
+A surface lives in its own **tile frame** (u, v), metres, origin at the
+tile's top-left corner as the camera sees it: u along the image columns, v
+along the image rows (down). Map pixel (row, col) covers the square
+[col, col + 1) x [row, row + 1) / ``px_per_m``. Heights are metres above the
+tile's nominal top face (0 on the flat print, negative in a groove,
+positive on a bump or a screw). :class:`TilePose` places a tile in the world
+(x, y, z metres, z up): v grows towards world -y, so the camera, looking down
+with its image "up" along world +y, sees the albedo map as it is stored.
 
-This module is the first piece of the emulator's surfaces; the height maps
-and the full tile set build on it.
+A crack is a set of branches, each a polyline in the tile frame with a width.
+Shapes are generated procedurally from a seed, as the paper's tiles were
+traced from real crack images: a trunk that wanders with smoothly varying
+heading, and side branches that leave it at junctions. Any binary crack mask
+can be a source too (:func:`surface_from_mask`).
+
+The surface holds everything the finger and the camera may use (geometry,
+reflectance, compliant cover) and, apart, the ground truth; the sensor
+models read only the maps.
 """
 
 from __future__ import annotations
@@ -16,9 +28,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CRACK_KINDS", "CrackBranchGeometry", "procedural_crack", "render_albedo"]
+__all__ = [
+    "CRACK_KINDS",
+    "SURFACE_KINDS",
+    "CrackBranchGeometry",
+    "Surface",
+    "TilePose",
+    "crack_surface",
+    "procedural_crack",
+    "render_albedo",
+    "surface_from_mask",
+]
 
 CRACK_KINDS = ("simple", "y", "complex")
+SURFACE_KINDS = (
+    "crack", "flat", "bumpy", "bump", "wavy", "painted", "occluded_screws", "occluded_textile",
+)  # fmt: skip
+#: Surface kinds whose geometry holds a real groove (the positive class for touch).
+GROOVE_KINDS = ("crack", "occluded_screws", "occluded_textile")
 
 #: Side length of the paper's tiles, in metres.
 TILE_SIZE_M = 0.125
@@ -31,7 +58,7 @@ class CrackBranchGeometry:
     Attributes
     ----------
     points_m : (N, 2) ndarray of float
-        Polyline in tile coordinates, metres (x right, y down).
+        Polyline in the tile frame (u, v), metres.
     width_m : float
         Crack width across the branch, metres.
     """
@@ -93,7 +120,8 @@ def procedural_crack(
     ----------
     kind : {'simple', 'y', 'complex'}
         One branch; a Y (trunk split into two arms: three branches meeting at
-        a junction); or a trunk with three to five side branches.
+        a junction); or a trunk (two branches either side of a junction) with
+        one to four side branches.
     rng : None, int or numpy.random.Generator
         Random source (same seed, same crack).
     tile_size_m : float
@@ -131,7 +159,7 @@ def procedural_crack(
     width = lambda: float(rng.uniform(lo, hi))  # noqa: E731
 
     if kind == "simple":
-        half = rng.uniform(0.3, 0.4) * size
+        half = rng.uniform(0.3, 0.6) * size
         start = centre - half * np.array([np.cos(heading), np.sin(heading)])
         trunk = _clip_inside(_walk(rng, start, heading, 2 * half, step, 0.08), size, margin)
         return (CrackBranchGeometry(trunk, width()),)
@@ -155,7 +183,7 @@ def procedural_crack(
     cont = _walk(rng, junction, heading, rng.uniform(0.25, 0.35) * size, step, 0.08)
     cont = _clip_inside(cont, size, margin, anchored=True)
     branches.append(CrackBranchGeometry(cont, width()))
-    n_side = int(rng.integers(1, 4))
+    n_side = int(rng.integers(1, 5))
     for _ in range(n_side):
         host = branches[int(rng.integers(0, len(branches)))].points_m
         if len(host) < 6:
@@ -227,3 +255,390 @@ def render_albedo(
         noise = cv2.GaussianBlur(rng.normal(0.0, 1.0, (n, n)), (0, 0), 1.0)
         albedo = albedo + texture * noise / (noise.std() + 1e-12)
     return np.clip(albedo, 0.0, 1.0)
+
+
+# ---------------------------------------------------------------------------
+# Surfaces
+# ---------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Surface:
+    """A tile: height map, albedo map, compliant cover, and its ground truth.
+
+    Attributes
+    ----------
+    surface_id : str
+        Identifier (e.g. ``'panda-crack-y-2'``).
+    kind : str
+        One of :data:`SURFACE_KINDS`.
+    height_m : (M, N) ndarray of float
+        Height above the tile's nominal top face, m.
+    albedo : (M, N) ndarray of float
+        Diffuse reflectance of the material, 0-1 (paint and screws change it;
+        a groove does not: it only looks dark to the camera by shadowing).
+    px_per_m : float
+        Resolution of the maps, pixels per metre.
+    cover_m : (M, N) ndarray of float
+        Thickness of a compliant cover (textile) over the surface, m; zeros
+        when uncovered. Its top is at ``max(height_m, 0) + cover_m`` where
+        it lies.
+    cracks : tuple of CrackBranchGeometry
+        Ground truth: the crack's branches (also for a painted crack, whose
+        "branches" are paint only).
+    depth_m : float
+        Groove depth, m (0 when there is no groove).
+    thickness_m : float
+        Tile thickness, m (the paper's tiles: 5 mm).
+
+    Notes
+    -----
+    The sensor and camera models read only the maps; ``cracks``, ``kind``
+    and :attr:`has_groove` are ground truth for labels and scoring.
+    """
+
+    surface_id: str
+    kind: str
+    height_m: np.ndarray
+    albedo: np.ndarray
+    px_per_m: float
+    cover_m: np.ndarray
+    cracks: tuple = ()
+    depth_m: float = 0.0
+    thickness_m: float = 0.005
+
+    def __post_init__(self):
+        from cracklib._validation import check_option, check_positive
+
+        check_option("kind", self.kind, SURFACE_KINDS)
+        check_positive("px_per_m", self.px_per_m)
+        shape = np.shape(self.height_m)
+        for name in ("height_m", "albedo", "cover_m"):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.ndim != 2 or arr.shape != shape or arr.size == 0:
+                raise ValueError(
+                    f"Surface {self.surface_id!r}: {name!r} must be a non-empty 2D map of "
+                    f"shape {shape}, got {arr.shape}."
+                )
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"Surface {self.surface_id!r}: {name!r} holds NaN or inf.")
+            arr = arr.copy()
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+        if np.any((self.albedo < 0) | (self.albedo > 1)):
+            raise ValueError(f"Surface {self.surface_id!r}: 'albedo' must lie in [0, 1].")
+        if np.any(self.cover_m < 0):
+            raise ValueError(f"Surface {self.surface_id!r}: 'cover_m' must be >= 0.")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(M, N) size of the maps, pixels."""
+        return self.height_m.shape
+
+    @property
+    def size_m(self) -> tuple[float, float]:
+        """(width along u, length along v) of the tile, m."""
+        return self.shape[1] / self.px_per_m, self.shape[0] / self.px_per_m
+
+    @property
+    def has_groove(self) -> bool:
+        """Ground truth: whether the geometry holds a real crack (groove)."""
+        return self.kind in GROOVE_KINDS
+
+    def _sample(self, arr: np.ndarray, uv_m) -> np.ndarray:
+        from scipy.ndimage import map_coordinates
+
+        uv = np.asarray(uv_m, dtype=float)
+        flat = uv.reshape(-1, 2)
+        # Pixel centres sit at (index + 1/2) / px_per_m.
+        cols = flat[:, 0] * self.px_per_m - 0.5
+        rows = flat[:, 1] * self.px_per_m - 0.5
+        out = map_coordinates(arr, [rows, cols], order=1, mode="nearest")
+        return out.reshape(uv.shape[:-1])
+
+    def height_at(self, uv_m) -> np.ndarray:
+        """Bilinear height (m) at tile points ``uv_m`` (..., 2) in metres."""
+        return self._sample(self.height_m, uv_m)
+
+    def albedo_at(self, uv_m) -> np.ndarray:
+        """Bilinear albedo (0-1) at tile points ``uv_m`` (..., 2) in metres."""
+        return self._sample(self.albedo, uv_m)
+
+    def cover_at(self, uv_m) -> np.ndarray:
+        """Bilinear compliant-cover thickness (m) at tile points ``uv_m``."""
+        return self._sample(self.cover_m, uv_m)
+
+    def appearance(self) -> np.ndarray:
+        """What the camera sees: albedo darkened by shadowing inside grooves.
+
+        A groove of depth d in a white print looks dark because little light
+        reaches its bottom; the shading factor falls from 1 at the rim to 0.35
+        at 2 mm and deeper. Textile and screws show their own albedo.
+
+        Returns
+        -------
+        (M, N) ndarray of float
+            Grey level 0-1.
+        """
+        depth = np.clip(-self.height_m, 0.0, None)
+        shade = 1.0 - 0.65 * np.clip(depth / 0.002, 0.0, 1.0)
+        shade = np.where(self.cover_m > 0, 1.0, shade)
+        return np.clip(self.albedo * shade, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class TilePose:
+    """Where a tile lies in the world.
+
+    Attributes
+    ----------
+    centre_m : (float, float)
+        World (x, y) of the tile's centre, m.
+    yaw_rad : float
+        Rotation of the tile about world z, rad.
+    top_z_m : float
+        World height of the tile's nominal top face, m.
+    size_m : (float, float)
+        Tile (width along u, length along v), m.
+
+    Examples
+    --------
+    >>> pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=0.1)
+    >>> pose.tile_to_world([[0.0625, 0.0625]]).round(4).tolist()
+    [[0.5, 0.0, 0.1]]
+    >>> pose.world_to_tile([[0.5, 0.0, 0.1]]).round(4).tolist()
+    [[0.0625, 0.0625]]
+    """
+
+    centre_m: tuple = (0.5, 0.0)
+    yaw_rad: float = 0.0
+    top_z_m: float = 0.0
+    size_m: tuple = (TILE_SIZE_M, TILE_SIZE_M)
+
+    def _rot(self) -> np.ndarray:
+        c, s = np.cos(self.yaw_rad), np.sin(self.yaw_rad)
+        return np.array([[c, -s], [s, c]])
+
+    def tile_to_world(self, uv_m, height_m=0.0) -> np.ndarray:
+        """Tile points (N, 2) m (and heights above the top face) -> world (N, 3) m."""
+        uv = np.asarray(uv_m, dtype=float).reshape(-1, 2)
+        w, ln = self.size_m
+        local = np.column_stack([uv[:, 0] - w / 2, ln / 2 - uv[:, 1]])
+        xy = local @ self._rot().T + np.asarray(self.centre_m, float)
+        z = self.top_z_m + np.broadcast_to(np.asarray(height_m, float), (len(uv),))
+        return np.column_stack([xy, z])
+
+    def world_to_tile(self, xyz_m) -> np.ndarray:
+        """World points (N, 2 or 3) m -> tile points (N, 2) m."""
+        xy = np.asarray(xyz_m, dtype=float).reshape(len(np.atleast_2d(xyz_m)), -1)[:, :2]
+        local = (xy - np.asarray(self.centre_m, float)) @ self._rot()
+        w, ln = self.size_m
+        return np.column_stack([local[:, 0] + w / 2, ln / 2 - local[:, 1]])
+
+    def direction_to_tile(self, direction_xy) -> np.ndarray:
+        """World direction vectors (N, 2) -> tile-frame (u, v) directions (N, 2)."""
+        d = np.asarray(direction_xy, dtype=float).reshape(-1, 2) @ self._rot()
+        return np.column_stack([d[:, 0], -d[:, 1]])
+
+
+def _distance_to_polyline(points_m: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Distance (m) from grid points to a polyline, vectorised over segments."""
+    best = np.full(u.shape, np.inf)
+    for a, b in zip(points_m[:-1], points_m[1:], strict=True):
+        d = b - a
+        len2 = float(d @ d)
+        if len2 == 0:
+            t = np.zeros_like(u)
+        else:
+            t = np.clip(((u - a[0]) * d[0] + (v - a[1]) * d[1]) / len2, 0.0, 1.0)
+        dist = np.hypot(u - (a[0] + t * d[0]), v - (a[1] + t * d[1]))
+        np.minimum(best, dist, out=best)
+    return best
+
+
+def _grid(shape, px_per_m):
+    rows, cols = np.mgrid[0 : shape[0], 0 : shape[1]].astype(float)
+    return (cols + 0.5) / px_per_m, (rows + 0.5) / px_per_m
+
+
+def groove_height(
+    branches, shape, px_per_m: float, *, depth_m: float, chamfer_m: float = 2e-4
+) -> np.ndarray:
+    """Height map (m) of grooves cut along crack branches.
+
+    Each branch is a groove of its width, flat-bottomed at ``depth_m`` with a
+    ``chamfer_m`` slope at the rims (one printed layer is 0.2 mm).
+    """
+    u, v = _grid(shape, px_per_m)
+    height = np.zeros(shape)
+    for b in branches:
+        d = _distance_to_polyline(np.asarray(b.points_m, float), u, v)
+        inside = np.clip((b.width_m / 2 - d) / chamfer_m + 0.5, 0.0, 1.0)
+        height = np.minimum(height, -depth_m * inside)
+    return height
+
+
+def crack_surface(
+    branches,
+    *,
+    surface_id: str,
+    kind: str = "crack",
+    depth_m: float = 0.003,
+    tile_size_m=TILE_SIZE_M,
+    px_per_m: float = 4000.0,
+    base_albedo: float = 0.85,
+    paint_albedo: float = 0.12,
+    texture: float = 0.01,
+    rng=None,
+    screws: int = 3,
+    textile_m: float = 0.001,
+) -> Surface:
+    """A tile with a crack: a groove, painted, or occluded.
+
+    Parameters
+    ----------
+    branches : sequence of CrackBranchGeometry
+        The crack, in the tile frame.
+    surface_id : str
+        Identifier.
+    kind : {'crack', 'painted', 'occluded_screws', 'occluded_textile'}
+        A groove; paint only (albedo, no groove); a groove with screws
+        (raised cylinders, 2 mm radius, 1.5 mm high) standing over it; a groove
+        with a textile strip (``textile_m`` thick) laid across its middle.
+    depth_m : float
+        Groove depth, m (< the tile's 5 mm).
+    tile_size_m : float or (float, float)
+        Tile size, m.
+    px_per_m : float
+        Map resolution (4000 = 0.25 mm per pixel).
+    base_albedo, paint_albedo : float
+        Reflectance of the print and of the paint.
+    texture : float
+        Standard deviation of the print's reflectance texture.
+    rng : None, int or numpy.random.Generator
+        Random source (texture, screw positions).
+    screws : int
+        Number of screws for ``'occluded_screws'``.
+    textile_m : float
+        Textile thickness for ``'occluded_textile'``, m.
+
+    Returns
+    -------
+    Surface
+
+    Examples
+    --------
+    >>> br = procedural_crack("simple", rng=0)
+    >>> s = crack_surface(br, surface_id="demo", px_per_m=1000, rng=0)
+    >>> s.shape, round(float(s.height_m.min()), 4), s.has_groove
+    ((125, 125), -0.003, True)
+    >>> p = crack_surface(br, surface_id="paint", kind="painted", px_per_m=1000, rng=0)
+    >>> float(p.height_m.min()), p.has_groove, bool(p.albedo.min() < 0.2)
+    (0.0, False, True)
+    """
+    from cracklib._validation import check_option, check_positive, check_rng
+
+    check_option("kind", kind, ("crack", "painted", "occluded_screws", "occluded_textile"))
+    check_positive("depth_m", depth_m)
+    check_positive("px_per_m", px_per_m)
+    rng = check_rng(rng)
+    w, ln = (tile_size_m, tile_size_m) if np.isscalar(tile_size_m) else tile_size_m
+    shape = (int(round(ln * px_per_m)), int(round(w * px_per_m)))
+    groove = groove_height(branches, shape, px_per_m, depth_m=depth_m)
+    albedo = np.full(shape, base_albedo) + texture * _texture(shape, rng)
+    cover = np.zeros(shape)
+    height = groove
+    if kind == "painted":
+        height = np.zeros(shape)
+        paint = groove < -0.5 * depth_m
+        albedo = np.where(paint, paint_albedo, albedo)
+    elif kind == "occluded_screws":
+        u, v = _grid(shape, px_per_m)
+        pts = np.vstack([b.points_m for b in branches])
+        for i in rng.choice(len(pts), size=min(screws, len(pts)), replace=False):
+            c = pts[i] + rng.normal(0, 0.5e-3, 2)
+            head = np.hypot(u - c[0], v - c[1]) <= 2e-3
+            height = np.where(head, 1.5e-3, height)
+            albedo = np.where(head, 0.45, albedo)
+    elif kind == "occluded_textile":
+        pts = np.vstack([b.points_m for b in branches])
+        centre = pts[len(pts) // 2]
+        u, v = _grid(shape, px_per_m)
+        strip = np.abs((u - centre[0]) * 0.6 + (v - centre[1]) * 0.8) <= 0.012
+        cover = np.where(strip, textile_m, 0.0)
+        albedo = np.where(strip, 0.55, albedo)
+    return Surface(
+        surface_id=surface_id,
+        kind=kind,
+        height_m=height,
+        albedo=np.clip(albedo, 0.0, 1.0),
+        px_per_m=px_per_m,
+        cover_m=cover,
+        cracks=tuple(branches),
+        depth_m=0.0 if kind == "painted" else depth_m,
+    )
+
+
+def _texture(shape, rng) -> np.ndarray:
+    import cv2
+
+    noise = cv2.GaussianBlur(rng.normal(0.0, 1.0, shape), (0, 0), 1.5)
+    return noise / (noise.std() + 1e-12)
+
+
+def surface_from_mask(
+    mask,
+    *,
+    surface_id: str,
+    px_per_m: float,
+    depth_m: float = 0.003,
+    base_albedo: float = 0.85,
+) -> Surface:
+    """A tile whose groove is a binary crack mask (e.g. traced from a photograph).
+
+    Parameters
+    ----------
+    mask : (M, N) ndarray of bool
+        Crack pixels; the tile has the mask's size at ``px_per_m``.
+    surface_id : str
+        Identifier.
+    px_per_m : float
+        Resolution of the mask, pixels per metre.
+    depth_m : float
+        Groove depth, m.
+    base_albedo : float
+        Reflectance of the print.
+
+    Returns
+    -------
+    Surface
+        Its ground-truth branches come from the mask's skeleton graph
+        (:func:`cracklib.vision.graph_from_mask`), each with the mask's local width.
+
+    Examples
+    --------
+    >>> m = np.zeros((100, 100), bool)
+    >>> m[48:53, 10:90] = True
+    >>> s = surface_from_mask(m, surface_id="bar", px_per_m=1000)
+    >>> len(s.cracks), round(s.cracks[0].width_m * 1000, 1)  # 5 mm, within half a pixel
+    (1, 5.5)
+    """
+    from cracklib._validation import check_mask, check_positive
+    from cracklib.vision import graph_from_mask
+
+    mask = check_mask("mask", mask)
+    check_positive("px_per_m", px_per_m)
+    graph = graph_from_mask(mask)
+    branches = tuple(
+        CrackBranchGeometry((b.points_px + 0.5) / px_per_m, float(b.width_px) / px_per_m)
+        for b in graph.branches
+    )
+    height = np.where(mask, -depth_m, 0.0)
+    return Surface(
+        surface_id=surface_id,
+        kind="crack",
+        height_m=height,
+        albedo=np.full(mask.shape, base_albedo),
+        px_per_m=px_per_m,
+        cover_m=np.zeros(mask.shape),
+        cracks=branches,
+        depth_m=depth_m,
+    )

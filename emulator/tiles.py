@@ -1,0 +1,135 @@
+"""The tile sets of both setups, built from ``data/samples/tiles.yaml``.
+
+``panda``: the paper's 13 tiles (9 cracks: 3 simple, 3 Y, 3 complex; 3 bumpy;
+1 flat) plus the painted and occluded variants of the online experiments.
+``rig2020``: the authors' earlier surfaces (no crack, straight cracks 1, 2,
+5, 8 and 10 mm wide, a bump, a wavy pattern of 1 mm amplitude and 5 mm
+period).
+
+Examples
+--------
+>>> tile_ids("rig2020")[:3]
+['rig-flat', 'rig-crack-1mm', 'rig-crack-2mm']
+>>> s = build_tile("rig-crack-5mm", px_per_m=1000)
+>>> s.kind, s.size_m, round(s.cracks[0].width_m, 4)
+('crack', (0.06, 0.06), 0.005)
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from emulator.surfaces import (
+    CrackBranchGeometry,
+    Surface,
+    crack_surface,
+    procedural_crack,
+)
+
+__all__ = ["SETUPS", "build_tile", "tile_definition", "tile_ids"]
+
+SETUPS = ("panda", "rig2020")
+#: Default map resolution: 0.25 mm per pixel (a fifth of the thinnest crack).
+PX_PER_M = 4000.0
+#: Groove depth of every crack tile, m (the 5 mm print keeps a 2 mm floor).
+DEPTH_M = 0.003
+#: Reflectance of the white print.
+PRINT_ALBEDO = 0.85
+
+
+@lru_cache(maxsize=1)
+def _definitions() -> dict:
+    import yaml
+
+    from cracklib import paths
+
+    with open(paths.SAMPLES / "tiles.yaml", encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+def tile_ids(setup: str | None = None) -> list[str]:
+    """Tile identifiers of one setup (or of both, in file order)."""
+    from cracklib._validation import check_option
+
+    defs = _definitions()
+    setups = SETUPS if setup is None else (check_option("setup", setup, SETUPS),)
+    return [t["id"] for s in setups for t in defs[s]["tiles"]]
+
+
+def tile_definition(tile_id: str) -> dict:
+    """The YAML entry of a tile, with its ``setup`` and ``size_mm``."""
+    for setup in SETUPS:
+        block = _definitions()[setup]
+        for t in block["tiles"]:
+            if t["id"] == tile_id:
+                return {**t, "setup": setup, "size_mm": block["size_mm"]}
+    raise ValueError(
+        f"Invalid value for the 'tile_id' parameter. Allowed values are "
+        f"{', '.join(map(repr, tile_ids()))}, but got {tile_id!r} instead."
+    )
+
+
+def build_tile(tile_id: str, *, px_per_m: float = PX_PER_M) -> Surface:
+    """Build a tile's :class:`~emulator.surfaces.Surface` from its definition.
+
+    Deterministic: the definition's seed fixes the shape and the texture.
+    Results are cached (surfaces are immutable).
+    """
+    return _build(tile_id, float(px_per_m))
+
+
+@lru_cache(maxsize=32)
+def _build(tile_id: str, px_per_m: float) -> Surface:
+    d = tile_definition(tile_id)
+    size = tuple(v / 1000.0 for v in d["size_mm"])
+    rng = np.random.default_rng(d["seed"])
+    kind = d["kind"]
+    surface_id = f"{d['setup']}-{tile_id}"
+    if d["setup"] == "rig2020" and kind == "crack":
+        # A straight groove along v, across the sliding direction (u).
+        u0 = size[0] / 2
+        branch = CrackBranchGeometry(np.array([[u0, 0.0], [u0, size[1]]]), d["width_mm"] / 1000.0)
+        return crack_surface(
+            (branch,), surface_id=surface_id, depth_m=DEPTH_M, tile_size_m=size,
+            px_per_m=px_per_m, base_albedo=PRINT_ALBEDO, rng=rng,
+        )  # fmt: skip
+    if kind in ("crack", "painted", "occluded_screws", "occluded_textile"):
+        branches = procedural_crack(d["shape"], rng=rng, tile_size_m=size[0])
+        return crack_surface(
+            branches, surface_id=surface_id, kind=kind, depth_m=DEPTH_M, tile_size_m=size,
+            px_per_m=px_per_m, base_albedo=PRINT_ALBEDO, rng=rng,
+        )  # fmt: skip
+    shape = (int(round(size[1] * px_per_m)), int(round(size[0] * px_per_m)))
+    rows, cols = np.mgrid[0 : shape[0], 0 : shape[1]].astype(float)
+    u, v = (cols + 0.5) / px_per_m, (rows + 0.5) / px_per_m
+    height = np.zeros(shape)
+    if kind == "bumpy":
+        # Smooth printed bumps: 8-15 Gaussian domes, 0.5-1.5 mm high, sigma 3-8 mm.
+        for _ in range(int(rng.integers(8, 16))):
+            c = rng.uniform(0.1, 0.9, 2) * np.array(size)
+            a, sig = rng.uniform(0.5e-3, 1.5e-3), rng.uniform(3e-3, 8e-3)
+            height += a * np.exp(-((u - c[0]) ** 2 + (v - c[1]) ** 2) / (2 * sig**2))
+    elif kind == "bump":
+        sig = d["width_mm"] / 1000.0 / 2.355  # width as full width at half maximum
+        height = (
+            d["height_mm"] / 1000.0 * np.exp(-((u - size[0] / 2) ** 2) / (2 * sig**2))
+        )  # a ridge across the sliding direction
+    elif kind == "wavy":
+        height = d["amplitude_mm"] / 1000.0 * np.sin(2 * np.pi * u / (d["period_mm"] / 1000.0))
+    elif kind != "flat":
+        raise ValueError(f"tiles.yaml: tile {tile_id!r} has unknown kind {kind!r}")
+    texture = rng.normal(0.0, 1.0, shape)
+    from scipy.ndimage import gaussian_filter
+
+    texture = gaussian_filter(texture, 1.5)
+    albedo = np.clip(PRINT_ALBEDO + 0.01 * texture / (texture.std() + 1e-12), 0.0, 1.0)
+    return Surface(
+        surface_id=surface_id,
+        kind=kind,
+        height_m=height,
+        albedo=albedo,
+        px_per_m=px_per_m,
+        cover_m=np.zeros(shape),
+    )
