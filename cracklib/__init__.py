@@ -8,6 +8,10 @@ Modules
 -------
 vision
     Crack image -> mask -> pruned skeleton -> :class:`~cracklib.vision.CrackGraph`.
+planning
+    Crack graph -> scan nodes -> least-cost exploration plan; raster baseline.
+recording
+    :class:`~cracklib.recording.Recording`: one tactile scan and its metadata.
 evaluate
     Scores (skeleton precision / recall / F1, ...).
 io

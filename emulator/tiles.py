@@ -106,10 +106,10 @@ def _build(tile_id: str, px_per_m: float) -> Surface:
     u, v = (cols + 0.5) / px_per_m, (rows + 0.5) / px_per_m
     height = np.zeros(shape)
     if kind == "bumpy":
-        # Smooth printed bumps: 8-15 Gaussian domes, 0.5-1.5 mm high, sigma 3-8 mm.
+        # Smooth printed bumps: 8-15 Gaussian domes, 0.3-0.8 mm high, sigma 3-8 mm.
         for _ in range(int(rng.integers(8, 16))):
             c = rng.uniform(0.1, 0.9, 2) * np.array(size)
-            a, sig = rng.uniform(0.5e-3, 1.5e-3), rng.uniform(3e-3, 8e-3)
+            a, sig = rng.uniform(0.3e-3, 0.8e-3), rng.uniform(3e-3, 8e-3)
             height += a * np.exp(-((u - c[0]) ** 2 + (v - c[1]) ** 2) / (2 * sig**2))
     elif kind == "bump":
         sig = d["width_mm"] / 1000.0 / 2.355  # width as full width at half maximum

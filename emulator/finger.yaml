@@ -1,0 +1,83 @@
+# Physical constants of the fibre-optic finger emulator (emulator/finger.py).
+#
+# SI units throughout; every key ends with its unit (_m, _n_per_m, _hz, ...) and the
+# comment repeats it. Dimensionless quantities have no suffix and say so. These are
+# engineering estimates of a finger of the 2017 design (rigid 3D-printed phalanges
+# around a soft printed intermediate phalanx, 1 mm plastic optical fibres), chosen
+# from the physics described in shared/FINGER.md; none is fitted to the paper's
+# classification results. Change them here, not in code.
+
+finger:
+  # --- contact geometry ---
+  tip_radius_m: 4.0e-3                # m; rounded (hemispherical) distal tip, ~8 mm wide finger
+  max_contact_angle_deg: 40.0         # deg; steepest contact-normal tilt (soft skin, chamfered rims)
+
+  # --- soft intermediate phalanx ---
+  axial_stiffness_n_per_m: 4000.0     # N/m; 2-4 N compresses it by 0.5-1 mm (its design range)
+  bending_stiffness_nm_per_rad: 0.5   # N m/rad; 0.8 N at the tip bends it by ~0.03 rad
+  lever_arm_m: 20.0e-3                # m; tip contact to the middle of the soft phalanx
+  distal_mass_kg: 0.015               # kg; distal phalanx + fibre ends (sets the bending mode)
+  bending_damping_ratio: 0.15         # dimensionless; printed TPU is lossy but underdamped
+
+  # --- friction (soft printed tip on a PLA print) ---
+  friction_kinetic: 0.35              # dimensionless; sliding friction coefficient
+  friction_static: 0.50               # dimensionless; static coefficient (stick-slip excess 0.15)
+  stick_patch_m: 0.5e-3               # m; travel over which a contact-slope change counts as an edge
+  stick_slope_min: 0.20               # dimensionless; slope change over the patch that catches the tip
+  stick_slope_full: 1.0               # dimensionless; slope change giving the full static excess
+  moving_speed_min_m_s: 1.0e-4        # m/s; below this the tip is held by static friction
+
+  # --- fibre pairs and the reflected-intensity curve ---
+  fibre_angles_deg: [0.0, 120.0, 240.0]  # deg; D1, D2, D3 around the axis, from the finger x axis
+  fibre_radius_m: 5.0e-3              # m; distance of each D pair from the finger's axis
+  rest_gap_m: 3.5e-3                  # m; fibre-to-reflector gap of the unloaded phalanx (back slope)
+  curve_peak_m: 1.0e-3                # m; distance of peak intensity (~ the 1 mm fibre core)
+  curve_tail_exponent: 2.0            # dimensionless; back-slope fall-off ~ d^-n (n = 2: inverse square)
+  proximity_standoff_m: 2.0e-3        # m; P fibre ends recessed above the tip's lowest point
+  proximity_spot_radius_m: 0.75e-3    # m; radius of the P pair's overlap spot (Gaussian-weighted)
+
+  # --- compliant textile cover ---
+  textile_sag_fraction: 0.35          # dimensionless; share of an unsupported gap the textile sinks into
+  textile_smoothing_m: 1.5e-3         # m; textile bending length (distance from a rim to full sink)
+  textile_stiffness_n_per_m: 3000.0   # N/m; a 1 mm cloth under the tip (scales as 1/thickness)
+
+  # --- electronics (Arduino Mega ADK) ---
+  adc_max_counts: 1023                # counts; 10-bit ADC
+  sample_rate_hz: 400.0               # Hz; the paper's acquisition rate
+  jitter_sd_s: 1.0e-4                 # s; sample-time jitter of the serial loop (clipped to keep order)
+  led_drift_tau_s: 60.0               # s; correlation time of the LEDs' slow intensity drift
+
+setups:
+  panda:
+    # Franka Emika Panda: the tip is commanded below the surface by the preload.
+    contact_mode: pressed             # {pressed, weight}
+    preload_m: 0.6e-3                 # m; commanded depth below the top face (2.4 N on the flat)
+    weight_n: 0.0                     # N; unused in pressed mode
+    free_travel_m: 0.0                # m; unused in pressed mode
+    scan_speed_m_s: 5.0e-3            # m/s; the Panda's linear scan speed
+    gain_median_counts: [1200.0, 1250.0, 1150.0, 1400.0]  # counts per unit intensity; D1, D2, D3, P
+    gain_log_sd: 0.15                 # dimensionless; sd of log gain per mounting (cable coupling)
+    offset_mean_counts: [20.0, 25.0, 15.0, 20.0]  # counts; dark level; D1, D2, D3, P
+    offset_sd_counts: 10.0            # counts; sd of the dark level per mounting
+    noise_sd_counts: [2.0, 2.0, 2.0, 2.5]  # counts; white noise; D1, D2, D3, P
+    led_drift_rel_sd: 0.01            # dimensionless; sd of the relative LED drift
+    mains_amplitude_counts: 1.0       # counts; 50 Hz pickup (0 disables)
+    mains_frequency_hz: 50.0          # Hz; mains frequency
+    mount_yaw_sd_deg: 3.0             # deg; sd of the finger's yaw error about its axis per mounting
+
+  rig2020:
+    # 2020 rig (Phantom Omni): the finger rests on the surface under its own weight.
+    contact_mode: weight              # {pressed, weight}
+    preload_m: 0.0                    # m; unused in weight mode
+    weight_n: 1.96                    # N; the sensor's 200 g
+    free_travel_m: 8.0e-3             # m; vertical slide travel that lets the tip follow the surface
+    scan_speed_m_s: 3.89e-3           # m/s; the rig's sliding speed
+    gain_median_counts: [1000.0, 1350.0, 1150.0, 1000.0]  # counts per unit intensity; D1, D2, D3, P
+    gain_log_sd: 0.20                 # dimensionless; sd of log gain per mounting
+    offset_mean_counts: [40.0, 10.0, 30.0, 35.0]  # counts; dark level; D1, D2, D3, P
+    offset_sd_counts: 15.0            # counts; sd of the dark level per mounting
+    noise_sd_counts: [3.0, 3.0, 3.0, 3.0]  # counts; white noise; D1, D2, D3, P
+    led_drift_rel_sd: 0.015           # dimensionless; sd of the relative LED drift
+    mains_amplitude_counts: 2.0       # counts; 50 Hz pickup (0 disables)
+    mains_frequency_hz: 50.0          # Hz; mains frequency
+    mount_yaw_sd_deg: 5.0             # deg; sd of the finger's yaw error per mounting
