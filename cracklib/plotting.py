@@ -16,6 +16,7 @@ __all__ = [
     "plot_midpoint_graph",
     "plot_processing_stages",
     "plot_raster",
+    "plot_recording",
 ]
 
 
@@ -237,3 +238,36 @@ def plot_raster(raster, *, px_per_m: float, image=None, ax=None):
     ax.set_xticks([])
     ax.set_yticks([])
     return ax
+
+
+def plot_recording(recording, *, axes=None, channels=("D1", "D2", "D3", "P"), title=None):
+    """Plot a recording's channels against time, one panel per channel.
+
+    Parameters
+    ----------
+    recording : cracklib.recording.Recording
+        The acquisition.
+    axes : sequence of matplotlib.axes.Axes, optional
+        One per channel; a new column of panels when omitted.
+    channels : sequence of str
+        Channels to draw.
+    title : str, optional
+        Title of the first panel (default: the acquisition id).
+
+    Returns
+    -------
+    list of matplotlib.axes.Axes
+    """
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(len(channels), 1, figsize=(5, 1.4 * len(channels)), sharex=True)
+    axes = list(np.ravel(axes))
+    t = recording.t_s - recording.t_s[0]
+    unit = recording.meta.get("units", "")
+    for ax, c in zip(axes, channels, strict=False):
+        ax.plot(t, recording.channels[c], lw=0.8)
+        ax.set_ylabel(f"{c}" + (f"\n({unit.replace('_', ' ')})" if unit else ""), fontsize=8)
+    axes[0].set_title(title if title is not None else recording.name, fontsize=9)
+    axes[len(channels) - 1].set_xlabel("time (s)")
+    return axes

@@ -10,6 +10,8 @@ quick:
     n_timing_repeats: 1
   20_path_planning:
     n_tiles_per_kind: 1
+  30_emulated_acquisition:
+    n_per_class: 20
 paper:
   all:
     seed: 0
@@ -19,3 +21,5 @@ paper:
     n_timing_repeats: 5
   20_path_planning:
     n_tiles_per_kind: 3
+  30_emulated_acquisition:
+    n_per_class: 150

@@ -190,7 +190,7 @@ def run_exploration(world, sensor, plan, *, rng=None, meta=None, progress=False)
     parts, recs = [], []
     z_travel = world.tile_pose.top_z_m + sensor.setup.scan_tip_z_m + APPROACH_HEIGHT_M
     here = None
-    for scan in tqdm(plan.scans, desc="scans", disable=not progress):
+    for scan in tqdm(plan.scans, desc="scans", disable=not progress, mininterval=2.0):
         above = np.array([*scan.start_m[:2], z_travel])
         if here is not None:
             parts.append(
@@ -346,7 +346,10 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress):
     pos = [t for t in ids if tile_definition(t)["kind"] == "crack"]
     neg = [t for t in ids if tile_definition(t)["kind"] in ("flat", "bumpy")]
     recs = []
-    bar = tqdm(total=2 * n_per_class, desc="panda data set", unit="scan", disable=not progress)
+    bar = tqdm(
+        total=2 * n_per_class, desc="panda data set", unit="scan",
+        disable=not progress, mininterval=2.0,
+    )  # fmt: skip
     for label, pool in (("crack", pos), ("no_crack", neg)):
         done, session = 0, 0
         while done < n_per_class:
@@ -359,8 +362,9 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress):
                 size_m=surface.size_m,
             )
             sensor = FingerSensor(params, setups["panda"], rng=rng)
+            per_session = min(PANDA_SESSION, -(-n_per_class // len(pool)))  # spread over tiles
             with World(surface, tile_pose=pose) as world:
-                for _ in range(min(PANDA_SESSION, n_per_class - done)):
+                for _ in range(min(per_session, n_per_class - done)):
                     start_uv, end_uv, truth = _panda_scan_geometry(
                         surface, rng, positive=label == "crack"
                     )
@@ -407,7 +411,8 @@ def _rig2020_dataset(n_per_class, rng, px_per_m, progress):
             start_u = edge - rng.uniform(*RIG_START_M)
             v = rng.uniform(0.2, 0.8) * size[1]
             sensor = FingerSensor(params, setups["rig2020"], rng=rng)  # re-mounted per recording
-            n = min(RIG_MOVEMENTS, n_per_class - done)
+            # Small sets take fewer movements per recording, to cover every surface.
+            n = min(RIG_MOVEMENTS, -(-n_per_class // len(pool)), n_per_class - done)
             for k, (t, chans, uv) in enumerate(
                 rig2020_movements(
                     surface, sensor, start_u_m=start_u, v_m=v, rng=rng, n_movements=n
