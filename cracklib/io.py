@@ -356,3 +356,36 @@ def read_csv_recording(
     if "t" in frame.columns and time_unit == "ms":
         frame["t"] = frame["t"] / 1000.0
     return Recording.from_frame(frame, info)
+
+
+def write_table(frame, path: str | os.PathLike) -> Path:
+    """Write a DataFrame (with its index) to Parquet atomically.
+
+    Examples
+    --------
+    >>> import tempfile, pandas as pd
+    >>> p = write_table(pd.DataFrame({"a": [1]}), Path(tempfile.mkdtemp()) / "t.parquet")
+    >>> read_table(p).a.tolist()
+    [1]
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        frame.to_parquet(tmp, index=True)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_table(path: str | os.PathLike):
+    """Read a Parquet table written by :func:`write_table`."""
+    import pandas as pd
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"table not found: {path}")
+    return pd.read_parquet(path)
