@@ -12,6 +12,10 @@ quick:
     n_tiles_per_kind: 1
   30_emulated_acquisition:
     n_per_class: 20
+  40_feature_extraction:
+    n_per_class: 20
+    sweep_max_per_family: 1
+    cv_folds: 3
 paper:
   all:
     seed: 0
@@ -23,3 +27,7 @@ paper:
     n_tiles_per_kind: 3
   30_emulated_acquisition:
     n_per_class: 150
+  40_feature_extraction:
+    n_per_class: 150
+    sweep_max_per_family: 0
+    cv_folds: 5

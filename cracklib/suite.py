@@ -221,8 +221,18 @@ def run_suite(
         entry = {"name": nb.stem, "status": "running", "seconds": None}
         record["notebooks"].append(entry)
         _write_record(run_dir, record)
-        params = _declared(nb, notebook_parameters(profile, nb.stem, overrides=overrides))
-        if "run_dir" in _declared_names(nb):
+        declared = _declared_names(nb)
+        specific = load_profiles()[profile].get(nb.stem) or {}
+        unknown = sorted(set(specific) - declared)
+        if unknown:
+            raise ValueError(
+                f"profile {profile!r} sets {', '.join(unknown)} for notebook {nb.stem!r}, "
+                f"which declares only {', '.join(sorted(declared))} (a typo, or a parameter "
+                f"papermill could not parse in its parameters cell?)"
+            )
+        params = notebook_parameters(profile, nb.stem, overrides=overrides)
+        params = {k: v for k, v in params.items() if k in declared}
+        if "run_dir" in declared:
             params["run_dir"] = str(run_dir.resolve())
         entry["parameters"] = params
         output = run_dir / nb.name
@@ -249,11 +259,6 @@ def _declared_names(nb: Path) -> set[str]:
     import papermill as pm
 
     return set(pm.inspect_notebook(str(nb)))
-
-
-def _declared(nb: Path, params: dict) -> dict:
-    names = _declared_names(nb)
-    return {k: v for k, v in params.items() if k in names}
 
 
 def _execute(nb: Path, output: Path, params: dict, kernel_name: str, *, cwd: Path) -> None:

@@ -114,3 +114,13 @@ def test_whole_suite_quick_profile(tmp_path):
         executed = nbformat.read(result.run_dir / f"{name}.ipynb", as_version=4)
         assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")
         assert io.read_results(result.run_dir, name)
+
+
+def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
+    import cracklib.suite as suite
+
+    nbs, reports = tiny_suite
+    profiles = {"quick": {"all": {"seed": 0}, "10_first_step": {"sed": 3}}, "paper": {}}
+    monkeypatch.setattr(suite, "load_profiles", lambda: profiles)
+    with pytest.raises(ValueError, match="sets sed for notebook '10_first_step'"):
+        run_suite("quick", notebooks_dir=nbs, reports_dir=reports, progress=False)
