@@ -21,10 +21,12 @@ from cracklib import paths
 
 __all__ = [
     "atomic_write_text",
+    "load_model",
     "read_image",
     "read_mask",
     "read_results",
     "real_crack_ids",
+    "save_model",
     "load_real_crack",
     "write_results",
 ]
@@ -389,3 +391,105 @@ def read_table(path: str | os.PathLike):
     if not path.is_file():
         raise FileNotFoundError(f"table not found: {path}")
     return pd.read_parquet(path)
+
+
+def paper_results() -> dict:
+    """The paper's own figures (``data/samples/paper_results.yaml``), for comparison.
+
+    Examples
+    --------
+    >>> len(paper_results()["cross_setup"]["rows"])
+    18
+    """
+    import yaml
+
+    with open(paths.SAMPLES / "paper_results.yaml", encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+# ---------------------------------------------------------------------------
+# Trained models (data/processed/models/)
+# ---------------------------------------------------------------------------
+_MODEL_FORMAT = "cracklib-model/1"
+_MODEL_SUFFIXES = (".pt", ".pkl")
+
+
+def save_model(path: str | os.PathLike, obj, *, params: Mapping) -> Path:
+    """Save a trained model with the parameters that made it, atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        ``.pt`` (``torch.save`` of a dict of tensors and plain values: a
+        network's state) or ``.pkl`` (``pickle``: a scikit-learn model).
+    obj : object
+        What to store: for ``.pt`` only tensors, numbers, strings, lists and
+        dicts (it is read back with ``weights_only=True``).
+    params : mapping
+        The parameters that made it (JSON-able), stored beside it.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> p = save_model(Path(tempfile.mkdtemp()) / "m.pkl", {"w": [1, 2]}, params={"seed": 0})
+    >>> load_model(p)
+    ({'w': [1, 2]}, {'seed': 0})
+    """
+    path = Path(path)
+    if path.suffix not in _MODEL_SUFFIXES:
+        raise ValueError(
+            f"'path' must end with one of {', '.join(_MODEL_SUFFIXES)}, got {path.name!r}."
+        )
+    if not isinstance(params, Mapping):
+        raise TypeError(f"'params' must be a mapping, got {type(params).__name__}.")
+    payload = {"format": _MODEL_FORMAT, "params": _to_jsonable(dict(params)), "model": obj}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            if path.suffix == ".pt":
+                import torch
+
+                torch.save(payload, fh)
+            else:
+                import pickle
+
+                pickle.dump(payload, fh, protocol=pickle.HIGHEST_PROTOCOL)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def load_model(path: str | os.PathLike) -> tuple[object, dict]:
+    """Read a model written by :func:`save_model`: ``(obj, params)``.
+
+    ``.pt`` files are read with ``torch.load(weights_only=True)`` onto the
+    CPU; ``.pkl`` files are unpickled (only open files you trust).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"model file not found: {path}")
+    if path.suffix == ".pt":
+        import torch
+
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    elif path.suffix == ".pkl":
+        import pickle
+
+        with open(path, "rb") as fh:
+            payload = pickle.load(fh)
+    else:
+        raise ValueError(
+            f"'path' must end with one of {', '.join(_MODEL_SUFFIXES)}, got {path.name!r}."
+        )
+    if not isinstance(payload, dict) or payload.get("format") != _MODEL_FORMAT:
+        raise ValueError(f"{path} is not a model written by cracklib.io.save_model.")
+    return payload["model"], payload["params"]

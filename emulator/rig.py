@@ -1,0 +1,197 @@
+"""The emulated rig: what the online loop sees of the robot, camera and finger.
+
+:class:`EmulatedRig` implements the interface :mod:`cracklib.online` documents
+(``render``, ``pixel_to_world``, ``px_per_m``, ``clock_s``, ``execute``), so
+the loop runs on the emulator here and on a real rig with the same five
+members. Ground truth stays on this side: :meth:`EmulatedRig.truth` scores a
+finished scan from the tile's geometry, after the fact.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cracklib._validation import check_rng
+
+__all__ = ["EmulatedRig", "RigRun", "scan_truth"]
+
+
+@dataclass(frozen=True, eq=False)
+class RigRun:
+    """What executing a plan produced.
+
+    Attributes
+    ----------
+    recordings : tuple of Recording
+        One per completed scan, ``meta['node_id']`` = the node's index.
+    failures : tuple of dict
+        Scans skipped, each ``{'node_id', 'reason'}`` (e.g. unreachable).
+    robot_time_s : float
+        Simulated robot time of the run, s (travel included).
+    """
+
+    recordings: tuple
+    failures: tuple = field(default_factory=tuple)
+    robot_time_s: float = 0.0
+
+
+def _segment_polyline_distance(a, b, pts, n=64) -> float:
+    """Smallest distance between segment a-b and a polyline (sampled along a-b)."""
+    s = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+    best = np.inf
+    for p, q in zip(pts[:-1], pts[1:], strict=True):
+        d = q - p
+        len2 = float(d @ d)
+        t = np.zeros(len(s)) if len2 == 0 else np.clip(((s - p) @ d) / len2, 0.0, 1.0)
+        best = min(best, float(np.min(np.hypot(*(s - (p + t[:, None] * d)).T))))
+    return best
+
+
+def scan_truth(surface, start_uv_m, end_uv_m) -> dict:
+    """Ground truth of a scan from the tile's geometry (never seen by the sensor).
+
+    Parameters
+    ----------
+    surface : emulator.surfaces.Surface
+        The tile.
+    start_uv_m, end_uv_m : (2,) array_like of float
+        The scan's ends in the tile frame, m.
+
+    Returns
+    -------
+    dict
+        ``label`` ('crack' when the path crosses a groove, else 'no_crack'),
+        ``branch`` (index of the nearest ground-truth branch, or None),
+        ``width_m``, ``length_m`` and ``orientation_rad`` of that branch (its
+        end minus start, folded into [0, pi)), ``distance_m`` from the path to
+        its centre line, and ``painted`` (the path crosses paint only).
+
+    Examples
+    --------
+    >>> from emulator.surfaces import CrackBranchGeometry, crack_surface
+    >>> b = CrackBranchGeometry(np.array([[0.03, 0.0], [0.03, 0.06]]), 0.004)
+    >>> s = crack_surface((b,), surface_id="t", tile_size_m=0.06, px_per_m=1000, rng=0)
+    >>> scan_truth(s, [0.02, 0.03], [0.04, 0.03])["label"]
+    'crack'
+    >>> scan_truth(s, [0.005, 0.01], [0.01, 0.01])["label"]
+    'no_crack'
+    """
+    a, b = np.asarray(start_uv_m, float), np.asarray(end_uv_m, float)
+    out = {"label": "no_crack", "branch": None, "width_m": None, "length_m": None,
+           "orientation_rad": None, "distance_m": None, "painted": False}  # fmt: skip
+    if not surface.cracks:
+        return out
+    dists = [
+        _segment_polyline_distance(a, b, np.asarray(c.points_m, float)) for c in surface.cracks
+    ]
+    k = int(np.argmin(dists))
+    branch = surface.cracks[k]
+    crosses = dists[k] <= branch.width_m / 2
+    chord = branch.points_m[-1] - branch.points_m[0]
+    out.update(
+        branch=k,
+        width_m=float(branch.width_m),
+        length_m=float(branch.length_m),
+        orientation_rad=float(np.mod(np.arctan2(chord[1], chord[0]), np.pi)),
+        distance_m=float(dists[k]),
+    )
+    if crosses and surface.has_groove:
+        out["label"] = "crack"
+    elif crosses:
+        out["painted"] = True
+    return out
+
+
+class EmulatedRig:
+    """The emulator behind the online loop's interface.
+
+    Parameters
+    ----------
+    world : emulator.world.World
+        The scene (tile, robot, camera).
+    sensor : emulator.finger.FingerSensor
+        The mounted finger.
+    rng : None, int or numpy.random.Generator
+        Random source of the sensor's noise.
+
+    Examples
+    --------
+    >>> from emulator.finger import FingerSensor, load_params
+    >>> from emulator.tiles import build_tile
+    >>> from emulator.world import World
+    >>> params, setups = load_params()
+    >>> with World(build_tile("rig-crack-5mm", px_per_m=1000)) as world:
+    ...     rig = EmulatedRig(world, FingerSensor(params, setups["panda"], rng=0), rng=0)
+    ...     centre = rig.pixel_to_world([[319.5, 239.5]])[0]
+    >>> np.round(centre, 3).tolist()  # the camera looks at the tile's centre
+    [0.5, 0.0, 0.005]
+    """
+
+    def __init__(self, world, sensor, *, rng=None):
+        self.world = world
+        self.sensor = sensor
+        self.rng = check_rng(rng)
+
+    def render(self) -> np.ndarray:
+        """The camera image, (H, W, 3) uint8 RGB."""
+        return self.world.render()
+
+    @property
+    def px_per_m(self) -> float:
+        """Camera pixels per metre on the work surface."""
+        return float(self.world.camera.px_per_m)
+
+    @property
+    def clock_s(self) -> float:
+        """The robot's simulated clock, s."""
+        return float(self.world.clock_s)
+
+    def pixel_to_world(self, px) -> np.ndarray:
+        """Image points (N, 2) (x, y) px -> world points (N, 3) m on the tile's top face."""
+        return self.world.camera.pixel_to_world(px, z_m=self.world.tile_pose.top_z_m)
+
+    def execute(self, plan, *, meta=None) -> RigRun:
+        """Run an exploration plan; a scan the robot cannot reach is skipped, with its reason.
+
+        Parameters
+        ----------
+        plan : cracklib.planning.ExplorationPlan
+            In world coordinates (through :meth:`pixel_to_world`).
+        meta : dict, optional
+            Metadata added to every recording.
+
+        Returns
+        -------
+        RigRun
+        """
+        from emulator.acquire import APPROACH_HEIGHT_M, record_scan
+        from emulator.panda import UnreachableError
+
+        w, s = self.world, self.sensor
+        t0 = w.clock_s
+        z_travel = w.tile_pose.top_z_m + s.setup.scan_tip_z_m + APPROACH_HEIGHT_M
+        recs, failures, here = [], [], None
+        for scan in plan.scans:
+            above = np.array([*scan.start_m[:2], z_travel])
+            info = {"acquisition_id": f"node-{scan.node_index}", "node_id": int(scan.node_index)}
+            try:
+                if here is not None:
+                    w.panda.travel(here, above, speed_m_s=plan.time_model.travel_speed_m_s)
+                rec, _ = record_scan(
+                    w, s, start_m=scan.start_m, end_m=scan.end_m, rng=self.rng,
+                    meta={**info, **(meta or {})},
+                )  # fmt: skip
+            except UnreachableError as exc:
+                failures.append({"node_id": int(scan.node_index), "reason": str(exc)})
+                continue
+            recs.append(rec)
+            here = above
+        return RigRun(tuple(recs), tuple(failures), w.clock_s - t0)
+
+    def truth(self, recording) -> dict:
+        """Ground truth of a finished scan, from the tile's geometry."""
+        start, end = recording.meta["scan_start_m"], recording.meta["scan_end_m"]
+        uv = self.world.tile_pose.world_to_tile(np.array([start, end]))
+        return scan_truth(self.world.surface, uv[0], uv[1])

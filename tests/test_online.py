@@ -1,0 +1,131 @@
+"""cracklib.online: the closed loop on a fake rig and on the emulator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cracklib.online import explore_scene
+from cracklib.recording import CHANNELS, Recording
+
+
+class FakeRig:
+    """A rig whose camera sees a dark bar and whose scans record nothing special."""
+
+    def __init__(self, image, *, unreachable=()):
+        self.image = image
+        self.clock_s = 0.0
+        self.unreachable = set(unreachable)
+        self.plans = []
+
+    px_per_m = 2000.0
+
+    def render(self):
+        return self.image
+
+    def pixel_to_world(self, px):
+        px = np.asarray(px, float).reshape(-1, 2)
+        return np.column_stack([px / self.px_per_m, np.zeros(len(px))])
+
+    def execute(self, plan, *, meta=None):
+        from emulator.rig import RigRun
+
+        self.plans.append(plan)
+        recs, failures = [], []
+        for s in plan.scans:
+            if s.node_index in self.unreachable:
+                failures.append({"node_id": s.node_index, "reason": "out of reach"})
+                continue
+            t = np.arange(400) / 400.0
+            meta = {"acquisition_id": f"n{s.node_index}", "node_id": s.node_index}
+            recs.append(Recording(t, {c: np.zeros(400) for c in CHANNELS}, meta))
+        self.clock_s += plan.duration_s
+        return RigRun(tuple(recs), tuple(failures), plan.duration_s)
+
+
+class BoxDetector:
+    def __init__(self, boxes):
+        self.boxes = np.asarray(boxes, float).reshape(-1, 4)
+
+    def detect(self, image):
+        return self.boxes, np.ones(len(self.boxes))
+
+
+def y_image():
+    import cv2
+
+    img = np.full((200, 300, 3), 210, np.uint8)
+    cv2.line(img, (150, 100), (150, 30), (30, 30, 30), 5)
+    cv2.line(img, (150, 100), (90, 160), (30, 30, 30), 5)
+    cv2.line(img, (150, 100), (210, 160), (30, 30, 30), 5)
+    return img
+
+
+def test_loop_keeps_every_stage():
+    rig = FakeRig(y_image())
+    out = explore_scene(rig, detector=BoxDetector([[80, 20, 220, 170]]),
+                        classify=lambda recs: np.full(len(recs), 0.9))  # fmt: skip
+    (crack,) = out.cracks
+    assert crack.graph.n_branches == 3 and len(crack.nodes) == 3
+    assert crack.plan.n_scans == 3 and len(crack.recordings) == 3
+    assert crack.confirmed and crack.n_branches == 3
+    assert out.n_nodes == 3 and out.robot_time_s == pytest.approx(crack.plan.duration_s)
+    # Scan points were projected through the crop's offset into image pixels.
+    starts_px = np.array([s.start_m[:2] for s in crack.plan.scans]) * rig.px_per_m
+    assert np.all((starts_px[:, 0] > 60) & (starts_px[:, 0] < 240))
+
+
+def test_nothing_found_is_a_result():
+    out = explore_scene(FakeRig(np.full((100, 100, 3), 200, np.uint8)),
+                        detector=BoxDetector([]), classify=lambda r: np.zeros(len(r)))  # fmt: skip
+    assert out.found_nothing and out.cracks == () and out.robot_time_s == 0
+
+
+def test_empty_crop_is_reported_not_dropped():
+    img = y_image()
+    out = explore_scene(FakeRig(img), detector=BoxDetector([[5, 150, 40, 190]]),
+                        classify=lambda r: np.zeros(len(r)))  # fmt: skip
+    assert len(out.cracks) == 1 and out.cracks[0].note == "empty graph"
+    assert out.found_nothing
+
+
+def test_unreachable_scan_skipped_with_reason():
+    rig = FakeRig(y_image(), unreachable={1})
+    out = explore_scene(rig, detector=BoxDetector([[80, 20, 220, 170]]),
+                        classify=lambda recs: np.full(len(recs), 0.2))  # fmt: skip
+    crack = out.cracks[0]
+    assert len(crack.recordings) == 2
+    assert crack.failures == ({"node_id": 1, "reason": "out of reach"},)
+    assert not crack.confirmed
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="'threshold' must lie in"):
+        explore_scene(FakeRig(y_image()), detector=BoxDetector([]), classify=len, threshold=2)
+    with pytest.raises(ValueError, match="'vision_method' parameter"):
+        explore_scene(FakeRig(y_image()), detector=BoxDetector([]), classify=len,
+                      vision_method="deep")  # fmt: skip
+
+
+def test_on_the_emulator_with_ground_truth_boxes():
+    """The loop on the emulated robot; a crack scan's truth comes from the geometry."""
+    from emulator.finger import FingerSensor, load_params
+    from emulator.rig import EmulatedRig
+    from emulator.tiles import build_tile
+    from emulator.world import World
+
+    params, setups = load_params()
+    surface = build_tile("crack-y-1", px_per_m=2000)
+    with World(surface) as world:
+        rig = EmulatedRig(world, FingerSensor(params, setups["panda"], rng=0), rng=0)
+        pts = np.vstack([b.points_m for b in surface.cracks])
+        px = world.camera.world_to_pixel(world.tile_pose.tile_to_world(pts))
+        box = [*px.min(axis=0) - 8, *px.max(axis=0) + 8]
+        out = explore_scene(rig, detector=BoxDetector([box]),
+                            classify=lambda recs: np.full(len(recs), 0.5))  # fmt: skip
+        crack = out.cracks[0]
+        assert len(crack.recordings) >= 3
+        truths = [rig.truth(r) for r in crack.recordings]
+    # Each planned scan crosses the branch it was planned for.
+    assert sum(t["label"] == "crack" for t in truths) >= 3
+    assert out.robot_time_s == pytest.approx(crack.plan.duration_s, rel=0.05)
