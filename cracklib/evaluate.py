@@ -1,6 +1,9 @@
-"""Scores: skeleton precision / recall / F1 for the vision stage.
+"""Scores: skeleton precision / recall / F1 for the vision stage; classification.
 
-Later stages add classification metrics and mean relative errors here.
+Classification: :func:`classification_metrics` (percent, crack = positive),
+:func:`recall_first_threshold` (the decision threshold, from validation data),
+:func:`split_indices` (stratified 60/20/20), :func:`mean_std` (over seeds).
+Later stages add mean relative errors here.
 """
 
 from __future__ import annotations
@@ -13,7 +16,19 @@ import numpy as np
 from cracklib._skeleton_metrics import skeleton_prf
 from cracklib._validation import check_option, check_positive
 
-__all__ = ["skeleton_prf", "score_vision"]
+__all__ = [
+    "METRICS",
+    "classification_metrics",
+    "format_mean_std",
+    "mean_std",
+    "recall_first_threshold",
+    "score_vision",
+    "skeleton_prf",
+    "split_indices",
+]
+
+#: The keys of :func:`classification_metrics`, in the paper's column order.
+METRICS = ("accuracy", "precision", "recall", "f1")
 
 
 def score_vision(
@@ -83,3 +98,240 @@ def score_vision(
             }
         )
     return rows
+
+
+# ---------------------------------------------------------------------------
+# Classification
+# ---------------------------------------------------------------------------
+def _binary(name: str, values) -> np.ndarray:
+    """0/1 labels (crack = 1) from 'crack'/'no_crack', booleans or 0/1."""
+    arr = np.asarray(values)
+    if arr.ndim != 1:
+        raise ValueError(f"{name!r} must be 1D, got shape {arr.shape}.")
+    if arr.dtype.kind in "OUS":
+        allowed = ("crack", "no_crack")
+        for v in set(arr.tolist()):
+            check_option(name, v, allowed)
+        return (arr == "crack").astype(np.int64)
+    if arr.dtype.kind not in "biuf" or not np.all(np.isin(arr, (0, 1))):
+        raise ValueError(f"{name!r} must hold 0/1, booleans or 'crack'/'no_crack'.")
+    return arr.astype(np.int64)
+
+
+def _proba(name: str, values, n: int) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (n,):
+        raise ValueError(f"{name!r} must have shape ({n},) like the labels, got {arr.shape}.")
+    if not np.all(np.isfinite(arr)) or np.any((arr < 0) | (arr > 1)):
+        raise ValueError(f"{name!r} must hold probabilities in [0, 1].")
+    return arr
+
+
+def classification_metrics(y_true, proba, *, threshold: float = 0.5) -> dict:
+    """Accuracy, precision, recall and F1 of crack detection, in percent.
+
+    Parameters
+    ----------
+    y_true : (N,) array_like
+        True labels: 1 / True / ``'crack'`` is the positive class.
+    proba : (N,) array_like of float
+        P(crack) of each sample (``predict_proba`` of :mod:`cracklib.models`),
+        or hard 0/1 predictions.
+    threshold : float
+        A sample is predicted a crack when ``proba >= threshold``.
+
+    Returns
+    -------
+    dict
+        ``accuracy``, ``precision``, ``recall``, ``f1`` as percentages
+        (0-100, as the paper's tables). Degenerate cases are defined, without
+        warnings: precision is 0 with no predicted crack, recall is 0 with no
+        true crack, F1 is 0 when precision + recall is 0.
+
+    References
+    ----------
+    Palermo et al., tables "tb:offline_true" and the online results:
+    accuracy, precision, recall and F1 score, in percent.
+
+    Examples
+    --------
+    >>> m = classification_metrics([1, 1, 0, 0], [0.9, 0.2, 0.6, 0.1])
+    >>> [round(m[k], 2) for k in METRICS]
+    [50.0, 50.0, 50.0, 50.0]
+    >>> classification_metrics([1, 0], [0.1, 0.2])["precision"]  # nothing predicted
+    0.0
+    """
+    y = _binary("y_true", y_true)
+    if y.size == 0:
+        raise ValueError("'y_true' is empty.")
+    p = _proba("proba", proba, y.size)
+    threshold = check_positive("threshold", threshold, allow_zero=True)
+    return _metrics(y, p >= threshold)
+
+
+def _metrics(y: np.ndarray, pred: np.ndarray) -> dict:
+    tp = int(np.sum(pred & (y == 1)))
+    fp = int(np.sum(pred & (y == 0)))
+    fn = int(np.sum(~pred & (y == 1)))
+    precision = tp / (tp + fp) if tp + fp else 0.0
+    recall = tp / (tp + fn) if tp + fn else 0.0
+    f1 = 2 * precision * recall / (precision + recall) if precision + recall else 0.0
+    accuracy = float(np.mean(pred == (y == 1)))
+    return {
+        "accuracy": 100.0 * accuracy,
+        "precision": 100.0 * precision,
+        "recall": 100.0 * recall,
+        "f1": 100.0 * f1,
+    }
+
+
+def recall_first_threshold(y_val, proba_val, *, min_recall: float = 0.95) -> float:
+    """The highest decision threshold whose validation recall reaches ``min_recall``.
+
+    A missed crack weighs more than a false alarm (it grows unseen), so the
+    threshold is lowered from the top until at least ``min_recall`` of the
+    validation cracks score at or above it; among such thresholds the
+    highest keeps the most precision. Choose it on validation data only,
+    then apply it to the test data.
+
+    Parameters
+    ----------
+    y_val : (N,) array_like
+        Validation labels (crack = 1).
+    proba_val : (N,) array_like of float
+        Validation P(crack).
+    min_recall : float
+        Recall target, fraction in (0, 1].
+
+    Returns
+    -------
+    float
+        The ``ceil(min_recall * n_cracks)``-th highest P(crack) among the
+        validation cracks. Without any validation crack there is nothing to
+        tune, and the default 0.5 is returned.
+
+    Examples
+    --------
+    >>> y = [1, 1, 1, 1, 0, 0]
+    >>> p = [0.9, 0.8, 0.4, 0.3, 0.35, 0.1]
+    >>> recall_first_threshold(y, p, min_recall=0.75)  # 3 of 4 cracks
+    0.4
+    >>> recall_first_threshold(y, p, min_recall=1.0)
+    0.3
+    >>> recall_first_threshold([0, 0], [0.2, 0.7])  # no crack: the default
+    0.5
+    """
+    y = _binary("y_val", y_val)
+    p = _proba("proba_val", proba_val, y.size)
+    min_recall = check_positive("min_recall", min_recall)
+    if min_recall > 1:
+        raise ValueError(f"'min_recall' must be a fraction in (0, 1], got {min_recall!r}.")
+    pos = np.sort(p[y == 1])[::-1]
+    if pos.size == 0:
+        return 0.5
+    k = int(np.ceil(min_recall * pos.size - 1e-9))
+    return float(pos[max(k, 1) - 1])
+
+
+def split_indices(y, *, fractions=(0.6, 0.2, 0.2), seed) -> tuple:
+    """Stratified train / validation / test indices.
+
+    Parameters
+    ----------
+    y : (N,) array_like
+        Labels (any hashable values); each class is split in the same
+        proportions.
+    fractions : (3,) tuple of float
+        Train, validation and test shares, summing to 1 (the paper: 60/20/20);
+        validation or test may be 0.
+    seed : int or numpy.random.Generator
+        Shuffles each class.
+
+    Returns
+    -------
+    train, val, test : ndarray of int
+        Disjoint, sorted, together every index once. Per class, the counts
+        are rounded by largest remainder (the training share first on ties).
+
+    Examples
+    --------
+    >>> tr, va, te = split_indices([0] * 5 + [1] * 5, seed=0)
+    >>> len(tr), len(va), len(te)
+    (6, 2, 2)
+    """
+    from cracklib._validation import check_rng
+
+    labels = np.asarray(y)
+    if labels.ndim != 1 or labels.size == 0:
+        raise ValueError(f"'y' must be a non-empty 1D array, got shape {labels.shape}.")
+    fr = np.asarray(fractions, dtype=float)
+    if fr.shape != (3,) or np.any(fr < 0) or not np.isclose(fr.sum(), 1.0) or fr[0] <= 0:
+        raise ValueError(
+            f"'fractions' must be 3 non-negative shares summing to 1 with a positive "
+            f"training share, got {tuple(fractions)}."
+        )
+    rng = check_rng(seed)
+    parts = ([], [], [])
+    for cls in sorted(set(labels.tolist()), key=str):
+        idx = np.flatnonzero(labels == cls)
+        idx = idx[rng.permutation(idx.size)]
+        exact = fr * idx.size
+        counts = np.floor(exact).astype(int)
+        order = np.argsort(-(exact - counts), kind="stable")
+        counts[order[: idx.size - counts.sum()]] += 1
+        bounds = np.cumsum(counts)[:-1]
+        for part, chunk in zip(parts, np.split(idx, bounds), strict=True):
+            part.append(chunk)
+    return tuple(np.sort(np.concatenate(p)).astype(np.int64) for p in parts)
+
+
+def mean_std(rows: Iterable[Mapping], *, keys=None, ddof: int = 0) -> dict:
+    """Mean and standard deviation of each metric over rows (e.g. seeds).
+
+    Parameters
+    ----------
+    rows : iterable of mapping
+        One mapping of numbers per run (:func:`classification_metrics`).
+    keys : iterable of str, optional
+        Metrics to summarise; default every numeric key of the first row.
+    ddof : int
+        Delta degrees of freedom of the std (0: population, numpy's default).
+
+    Returns
+    -------
+    dict
+        ``key -> {'mean': float, 'std': float, 'n': int}``.
+
+    Examples
+    --------
+    >>> s = mean_std([{"f1": 80.0}, {"f1": 90.0}])
+    >>> s["f1"]
+    {'mean': 85.0, 'std': 5.0, 'n': 2}
+    >>> format_mean_std(s["f1"])
+    '85.00 ± 5.00'
+    """
+    rows = list(rows)
+    if not rows:
+        raise ValueError("'rows' must hold at least one row, got none.")
+    if keys is None:
+        keys = [k for k, v in rows[0].items() if isinstance(v, int | float | np.number)]
+    out = {}
+    for k in keys:
+        try:
+            vals = np.array([float(r[k]) for r in rows])
+        except KeyError:
+            raise ValueError(f"every row must hold {k!r}.") from None
+        std = float(np.std(vals, ddof=ddof)) if vals.size > ddof else float("nan")
+        out[k] = {"mean": float(np.mean(vals)), "std": std, "n": int(vals.size)}
+    return out
+
+
+def format_mean_std(summary: Mapping, *, digits: int = 2) -> str:
+    """``'mean ± std'`` of one entry of :func:`mean_std`, as the paper's tables.
+
+    Examples
+    --------
+    >>> format_mean_std({"mean": 88.564, "std": 0.831})
+    '88.56 ± 0.83'
+    """
+    return f"{summary['mean']:.{digits}f} ± {summary['std']:.{digits}f}"

@@ -16,6 +16,11 @@ quick:
     n_per_class: 20
     sweep_max_per_family: 1
     cv_folds: 3
+  50_model_training:
+    n_per_class: 20
+    n_seeds_rf: 2
+    n_seeds_cnn: 1
+    epochs: 2
 paper:
   all:
     seed: 0
@@ -31,3 +36,8 @@ paper:
     n_per_class: 150
     sweep_max_per_family: 0
     cv_folds: 5
+  50_model_training:
+    n_per_class: 150
+    n_seeds_rf: 10
+    n_seeds_cnn: 3
+    epochs: 50
