@@ -23,6 +23,7 @@ __all__ = [
     "offline_experiment",
     "predict",
     "prepare_setup",
+    "score_models",
     "summarise",
     "trained_model",
 ]
@@ -278,3 +279,57 @@ def predict(model: str, net, sensors: str, data: SetupData, rows=slice(None)) ->
     """P(crack) of a trained model on (rows of) a setup's data."""
     check_option("model", model, MODELS)
     return _proba(model, net, sensors, data, rows)
+
+
+def score_models(
+    test: SetupData,
+    train: SetupData,
+    *,
+    models=("RF", "CNN", "M-CNN"),
+    subsets=None,
+    seeds=(0,),
+    epochs: int = 50,
+    batch_size: int = 16,
+    threshold: float = 0.5,
+):
+    """Score the trained models of :func:`offline_experiment` on new acquisitions.
+
+    The online experiments reuse the models trained on the panda data (from
+    the cache) to classify the nodes the robot scanned.
+
+    Parameters
+    ----------
+    test : SetupData
+        The new acquisitions, labelled from their ground truth.
+    train : SetupData
+        The training setup the models were trained on.
+    models, subsets, seeds : sequences
+        What to score (default subsets: the paper's six).
+    epochs, batch_size : int
+        As in the training (they are part of the models' cache keys).
+    threshold : float
+        Decision threshold on P(crack).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (model, sensors, seed): accuracy, precision, recall, F1
+        (percent) and ``n`` (nodes scored).
+    """
+    import pandas as pd
+
+    from cracklib.evaluate import classification_metrics
+    from cracklib.features import SENSOR_SUBSETS
+
+    subsets = list(SENSOR_SUBSETS) if subsets is None else list(subsets)
+    rows = []
+    for model in models:
+        for sensors in subsets:
+            for seed in seeds:
+                net, _ = trained_model(model, sensors, seed, train, epochs=epochs,
+                                       batch_size=batch_size)  # fmt: skip
+                proba = predict(model, net, sensors, test)
+                scores = classification_metrics(test.y, proba, threshold=threshold)
+                rows.append({"model": model, "sensors": sensors, "seed": int(seed),
+                             "n": len(test.y), **scores})  # fmt: skip
+    return pd.DataFrame(rows)
