@@ -15,7 +15,7 @@ import numpy as np
 
 from cracklib._validation import check_rng
 
-__all__ = ["EmulatedRig", "RigRun", "scan_truth"]
+__all__ = ["EmulatedRig", "RigRun", "explore_surface", "scan_truth"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,3 +195,79 @@ class EmulatedRig:
         start, end = recording.meta["scan_start_m"], recording.meta["scan_end_m"]
         uv = self.world.tile_pose.world_to_tile(np.array([start, end]))
         return scan_truth(self.world.surface, uv[0], uv[1])
+
+
+def explore_surface(
+    surface,
+    tile_pose,
+    *,
+    detector,
+    classify,
+    rng=None,
+    meta=None,
+    threshold: float = 0.5,
+    vision_method: str = "paper",
+    offset_m: float = 0.015,
+):
+    """Run the online loop on one surface and label its scans from the geometry.
+
+    The loop (:func:`cracklib.online.explore_scene`) runs on a fresh World with
+    a newly mounted panda finger. Afterwards each recording gets, in its
+    metadata, its ground truth (:func:`scan_truth`; ``label``) and what vision
+    measured of the branch it scanned (``measured``: the branch's length and
+    orientation in the tile frame, from its pixels projected through the camera).
+
+    Parameters
+    ----------
+    surface : emulator.surfaces.Surface
+        The tile or board.
+    tile_pose : emulator.surfaces.TilePose
+        Where it lies.
+    detector, classify
+        As for :func:`cracklib.online.explore_scene`.
+    rng : None, int or numpy.random.Generator
+        Random source of the mounting and the sensor noise.
+    meta : dict, optional
+        Added to every recording (exploration id, modality...).
+    threshold, vision_method, offset_m
+        As for :func:`cracklib.online.explore_scene`.
+
+    Returns
+    -------
+    result : cracklib.online.SceneResult
+    recordings : list of Recording
+        Every completed scan, labelled.
+    """
+    from cracklib.geometry import orientation_rad, polyline_length
+    from cracklib.online import explore_scene
+    from cracklib.recording import Recording
+    from emulator.finger import FingerSensor, load_params
+    from emulator.world import World
+
+    rng = check_rng(rng)
+    params, setups = load_params()
+    labelled = []
+    with World(surface, tile_pose=tile_pose) as world:
+        rig = EmulatedRig(world, FingerSensor(params, setups["panda"], rng=rng), rng=rng)
+        result = explore_scene(
+            rig, detector=detector, classify=classify, threshold=threshold,
+            vision_method=vision_method, offset_m=offset_m, meta=meta,
+        )  # fmt: skip
+        for k, crack in enumerate(result.cracks):
+            for rec, p in zip(crack.recordings, crack.proba, strict=True):
+                node = int(rec.meta["node_id"])
+                branch = crack.graph.branches[node]
+                world_pts = rig.pixel_to_world(branch.points_px + crack.offset_px)
+                uv = tile_pose.world_to_tile(world_pts)
+                truth = rig.truth(rec)
+                info = {
+                    **rec.meta,
+                    "acquisition_id": f"{(meta or {}).get('exploration', 'x')}-d{k}-n{node}",
+                    "label": truth["label"],
+                    "truth": truth,
+                    "measured": {"length_m": polyline_length(uv),
+                                 "orientation_rad": orientation_rad(uv[0], uv[-1]),
+                                 "online_proba": float(p)},
+                }  # fmt: skip
+                labelled.append(Recording(rec.t_s, rec.channels, info, rec.pose_m))
+    return result, labelled

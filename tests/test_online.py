@@ -129,3 +129,26 @@ def test_on_the_emulator_with_ground_truth_boxes():
     # Each planned scan crosses the branch it was planned for.
     assert sum(t["label"] == "crack" for t in truths) >= 3
     assert out.robot_time_s == pytest.approx(crack.plan.duration_s, rel=0.05)
+
+
+def test_explore_surface_labels_from_geometry():
+    from emulator.rig import explore_surface
+    from emulator.surfaces import TilePose
+    from emulator.tiles import build_tile
+
+    surface = build_tile("painted-y", px_per_m=2000)
+    pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.3, top_z_m=surface.thickness_m,
+                    size_m=surface.size_m)  # fmt: skip
+    from emulator.world import World
+
+    with World(surface, tile_pose=pose) as world:
+        pts = np.vstack([b.points_m for b in surface.cracks])
+        px = world.camera.world_to_pixel(pose.tile_to_world(pts))
+    box = [*px.min(axis=0) - 8, *px.max(axis=0) + 8]
+    result, recs = explore_surface(surface, pose, detector=BoxDetector([box]),
+                                   classify=lambda r: np.full(len(r), 0.7), rng=0,
+                                   meta={"exploration": "p0"})  # fmt: skip
+    assert len(recs) == result.n_nodes >= 3
+    # Paint: vision found it, the geometry says no groove; vision's branch lengths are kept.
+    assert all(r.label == "no_crack" and r.meta["truth"]["painted"] for r in recs)
+    assert all(r.meta["measured"]["length_m"] > 0.005 for r in recs)
