@@ -25,6 +25,8 @@ from cracklib._validation import check_option, check_points, check_positive
 
 __all__ = [
     "WIDTH_METHODS",
+    "branch_count_errors",
+    "characterise_nodes",
     "PassWidth",
     "WidthEstimate",
     "estimate_width",
@@ -320,3 +322,89 @@ def mean_relative_error(measured, true) -> float:
     if not ok.any():
         return float("nan")
     return float(np.mean(np.abs(m[ok] - t[ok]) / np.abs(t[ok])))
+
+
+def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
+    """Width, length and orientation of every scanned node, beside its ground truth.
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        Online scans whose ``meta`` holds ``truth`` (``label``, ``width_m``,
+        ``length_m``, ``orientation_rad`` of the nearest true branch) and
+        ``measured`` (``length_m``, ``orientation_rad`` of the branch vision
+        found, in the same frame).
+    methods : sequence of str
+        Width methods (:data:`WIDTH_METHODS`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per recording, indexed by acquisition id: the truth, the
+        measurements, ``width_<method>_m`` (NaN with ``width_<method>_reason``
+        when a scan shows no clear edges) and the relative errors
+        ``rel_err_width_<method>``, ``rel_err_length``, ``rel_err_orientation``
+        and ``orientation_err_deg`` (NaN where the scan crossed no true crack).
+    """
+    import pandas as pd
+
+    rows = []
+    for rec in recordings:
+        truth, meas = rec.meta.get("truth", {}), rec.meta.get("measured", {})
+        row = {"acquisition_id": rec.name, "label": rec.label,
+               "exploration": rec.meta.get("exploration"), "modality": rec.meta.get("modality"),
+               "true_width_m": truth.get("width_m"), "true_length_m": truth.get("length_m"),
+               "true_orientation_rad": truth.get("orientation_rad"),
+               "length_m": meas.get("length_m"),
+               "orientation_rad": meas.get("orientation_rad")}  # fmt: skip
+        crack = rec.label == "crack"
+        for m in methods:
+            est = estimate_width(rec, method=m)
+            row[f"width_{m}_m"] = np.nan if est.width_m is None else est.width_m
+            row[f"width_{m}_reason"] = est.reason
+            row[f"rel_err_width_{m}"] = (
+                abs(est.width_m - truth["width_m"]) / truth["width_m"]
+                if crack and est.width_m is not None else np.nan
+            )  # fmt: skip
+        if crack and meas.get("length_m") is not None:
+            row["rel_err_length"] = abs(meas["length_m"] - truth["length_m"]) / truth["length_m"]
+            err = float(orientation_error_rad(meas["orientation_rad"], truth["orientation_rad"]))
+            row["orientation_err_deg"] = float(np.degrees(err))
+            row["rel_err_orientation"] = err / (np.pi / 2)
+        else:
+            for key in ("rel_err_length", "orientation_err_deg", "rel_err_orientation"):
+                row[key] = np.nan
+        rows.append(row)
+    return pd.DataFrame(rows).set_index("acquisition_id")
+
+
+def branch_count_errors(nodes, is_crack, true_branches):
+    """Relative error of the paper's branch count, per exploration.
+
+    Parameters
+    ----------
+    nodes : pandas.DataFrame
+        From :func:`characterise_nodes` (its ``exploration`` column).
+    is_crack : (N,) array_like of bool
+        A model's decision per node (same order as ``nodes``).
+    true_branches : mapping of str to int
+        Exploration -> number of true branches (explorations with none are
+        left out: a relative error needs a true count).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``exploration``, ``counted`` (+1 per node classified crack), ``true``,
+        ``rel_err``.
+    """
+    import pandas as pd
+
+    counted = (
+        pd.Series(np.asarray(is_crack, bool), index=nodes.index)
+        .groupby(nodes["exploration"])
+        .sum()
+    )
+    rows = [{"exploration": e, "counted": int(counted.get(e, 0)), "true": int(n),
+             "rel_err": abs(int(counted.get(e, 0)) - n) / n}
+            for e, n in true_branches.items() if n > 0]  # fmt: skip
+    return pd.DataFrame(rows)
