@@ -98,3 +98,27 @@ def test_length_orientation_and_mre():
     assert np.isnan(geo.mean_relative_error([None], [1.0]))
     with pytest.raises(ValueError, match="non-zero"):
         geo.mean_relative_error([1.0], [0.0])
+
+
+def test_characterise_nodes_and_branch_counts():
+    crack = scan_recording(0.004)
+    crack = Recording(crack.t_s, crack.channels, {
+        **crack.meta, "acquisition_id": "c", "label": "crack", "exploration": "e0",
+        "truth": {"width_m": 0.005, "length_m": 0.05, "orientation_rad": 0.1},
+        "measured": {"length_m": 0.045, "orientation_rad": np.pi - 0.1},
+    }, crack.pose_m)  # fmt: skip
+    flat = Recording(crack.t_s, {**crack.channels, "P": np.full(crack.n_samples, 600.0)}, {
+        **crack.meta, "acquisition_id": "f", "label": "no_crack", "exploration": "e0",
+        "truth": {}, "measured": {"length_m": 0.02, "orientation_rad": 0.0},
+    }, crack.pose_m)  # fmt: skip
+    nodes = geo.characterise_nodes([crack, flat])
+    assert nodes.loc["c", "width_paper_m"] == pytest.approx(0.004, rel=0.05)
+    assert nodes.loc["c", "rel_err_width_paper"] == pytest.approx(0.2, abs=0.01)
+    assert nodes.loc["c", "rel_err_length"] == pytest.approx(0.1)
+    assert nodes.loc["c", "orientation_err_deg"] == pytest.approx(np.degrees(0.2))
+    assert np.isnan(nodes.loc["f", "width_paper_m"]) and nodes.loc["f", "width_paper_reason"]
+    assert np.isnan(nodes.loc["f", "rel_err_length"])
+    counts = geo.branch_count_errors(nodes, [True, True], {"e0": 1, "e1": 0})
+    assert counts.to_dict("records") == [
+        {"exploration": "e0", "counted": 2, "true": 1, "rel_err": 1.0}
+    ]
