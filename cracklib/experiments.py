@@ -88,7 +88,8 @@ def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=F
     processed = preprocess_many(recordings)
     table = features.feature_table(processed)
     time_table = features.time_features(processed, sensors="D1,2,3+P")
-    y = models.encode_labels(table["label"])
+    # Unlabelled acquisitions (the online loop deciding) get y = -1.
+    y = models.encode_labels(table["label"]) if "label" in table else np.full(len(table), -1)
     images = None
     if with_images:
         chunks = []
@@ -96,7 +97,7 @@ def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=F
             batch = processed[i : i + 50]
             chunks.append(features.cnn_images_many(batch, channels=features.CHANNELS))
         images = np.concatenate(chunks).astype(np.float32)
-    digest = hashlib.sha256(table.drop(columns="label").to_numpy(float).tobytes())
+    digest = hashlib.sha256(table.drop(columns="label", errors="ignore").to_numpy(float).tobytes())
     digest.update("|".join(table.index.astype(str)).encode())
     return SetupData(name, tuple(table.index.astype(str)), y, table, time_table, images,
                      digest.hexdigest()[:16])  # fmt: skip

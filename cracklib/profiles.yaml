@@ -21,6 +21,20 @@ quick:
     n_seeds_rf: 2
     n_seeds_cnn: 1
     epochs: 2
+  60_online_experiment:
+    n_per_class: 20
+    epochs: 2
+    n_train_scenes: 160
+    n_test_scenes: 10
+    detector_epochs: 8
+    detector_lr: 0.003
+    n_orientations: 1
+    n_multi: 1
+    n_occluded: 1
+    n_painted: 1
+  70_geometry_mre:
+    n_per_class: 20
+    epochs: 2
 paper:
   all:
     seed: 0
@@ -40,4 +54,18 @@ paper:
     n_per_class: 150
     n_seeds_rf: 10
     n_seeds_cnn: 3
+    epochs: 50
+  60_online_experiment:
+    n_per_class: 150
+    epochs: 50
+    n_train_scenes: 400
+    n_test_scenes: 60
+    detector_epochs: 10
+    detector_lr: 0.002
+    n_orientations: 10
+    n_multi: 10
+    n_occluded: 10
+    n_painted: 10
+  70_geometry_mre:
+    n_per_class: 150
     epochs: 50
