@@ -7,7 +7,10 @@ The paper's section "Crack characterisation via geometrical inspection":
   speed is the width; the mean over the forward and backward passes
   (:func:`estimate_width`, ``method='paper'``). Beyond the paper,
   ``method='subsample'`` refines each edge between samples (parabola through
-  the slope peak), reported in its own column;
+  the slope peak), and ``method='fused'`` averages that with the width of the
+  event in the sum of the deformation channels (where the bending terms of
+  three pairs 120 degrees apart cancel, leaving the axial drop of the tip into
+  the groove); each is reported in its own column;
 - **length**: Euclidean polyline over the branch points (:func:`polyline_length`);
 - **orientation**: atan2 of end minus start, compared modulo pi
   (:func:`orientation_rad`, :func:`orientation_error_rad`);
@@ -39,7 +42,7 @@ __all__ = [
     "width_from_pass",
 ]
 
-WIDTH_METHODS = ("paper", "subsample")
+WIDTH_METHODS = ("paper", "subsample", "fused")
 #: A slope counts as an edge when it exceeds this many robust standard deviations
 #: of the pass's derivative (noise level from the median absolute deviation).
 EDGE_Z = 6.0
@@ -212,9 +215,11 @@ def estimate_width(recording, *, speed_m_s=None, method: str = "paper", processe
         A start -> end -> start scan with its pose.
     speed_m_s : float, optional
         Scan speed, m/s; default ``recording.meta['speed_m_s']``.
-    method : {'paper', 'subsample'}
+    method : {'paper', 'subsample', 'fused'}
         ``'paper'``: the steepest fall and rise of the P derivative, at sample
         resolution. ``'subsample'``: the same edges refined between samples.
+        ``'fused'``: the mean of the sub-sample P width and the width of the
+        event in D1 + D2 + D3 (either polarity), P alone when D shows none.
     processed : ProcessedRecording, optional
         The low-passed recording (:func:`cracklib.signals.preprocess`); made
         here when omitted. The edges are found on the low-passed signals.
@@ -232,7 +237,8 @@ def estimate_width(recording, *, speed_m_s=None, method: str = "paper", processe
     if processed is None:
         from cracklib.signals import preprocess
 
-        processed = preprocess(recording, channels=("P",))
+        chans = ("D1", "D2", "D3", "P") if method == "fused" else ("P",)
+        processed = preprocess(recording, channels=chans)
     passes = split_passes(recording)
     t_raw = recording.t_s
     out = []
@@ -244,7 +250,15 @@ def estimate_width(recording, *, speed_m_s=None, method: str = "paper", processe
         if len(t) < 5:
             out.append(PassWidth(None, None, "pass too short"))
             continue
-        out.append(width_from_pass(t, p, speed_m_s=speed, subsample=method == "subsample"))
+        w = width_from_pass(t, p, speed_m_s=speed, subsample=method != "paper")
+        if method == "fused" and w.width_m is not None:
+            dsum = sum(processed.filtered[c][sel] for c in ("D1", "D2", "D3"))
+            wd = width_from_pass(t, dsum, speed_m_s=speed, subsample=True)
+            if wd.width_m is None:
+                wd = width_from_pass(t, -dsum, speed_m_s=speed, subsample=True)
+            if wd.width_m is not None:
+                w = PassWidth((w.width_m + wd.width_m) / 2, w.edges_s, "")
+        out.append(w)
     good = [p.width_m for p in out if p.width_m is not None]
     if not good:
         reasons = "; ".join(p.reason for p in out) or "no pass long enough"
