@@ -8,6 +8,7 @@ truncated one.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -32,6 +33,22 @@ __all__ = [
 ]
 
 
+@contextlib.contextmanager
+def _atomic(path: Path, mode: str):
+    """Open a temporary file beside ``path``; rename it into place if the block succeeds."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     """Write ``text`` to ``path`` atomically, creating parent folders.
 
@@ -43,17 +60,8 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     'hello'
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with _atomic(path, "w") as fh:
+        fh.write(text)
     return path
 
 
@@ -371,15 +379,8 @@ def write_table(frame, path: str | os.PathLike) -> Path:
     [1]
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        frame.to_parquet(tmp, index=True)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with _atomic(path, "wb") as fh:
+        frame.to_parquet(fh, index=True)
     return path
 
 
@@ -447,24 +448,15 @@ def save_model(path: str | os.PathLike, obj, *, params: Mapping) -> Path:
     if not isinstance(params, Mapping):
         raise TypeError(f"'params' must be a mapping, got {type(params).__name__}.")
     payload = {"format": _MODEL_FORMAT, "params": _to_jsonable(dict(params)), "model": obj}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            if path.suffix == ".pt":
-                import torch
+    with _atomic(path, "wb") as fh:
+        if path.suffix == ".pt":
+            import torch
 
-                torch.save(payload, fh)
-            else:
-                import pickle
+            torch.save(payload, fh)
+        else:
+            import pickle
 
-                pickle.dump(payload, fh, protocol=pickle.HIGHEST_PROTOCOL)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+            pickle.dump(payload, fh, protocol=pickle.HIGHEST_PROTOCOL)
     return path
 
 
