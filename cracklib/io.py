@@ -26,11 +26,16 @@ __all__ = [
     "read_image",
     "read_mask",
     "read_results",
+    "read_run",
     "real_crack_ids",
     "save_model",
     "load_real_crack",
     "write_results",
 ]
+
+
+_UMASK = os.umask(0)
+os.umask(_UMASK)
 
 
 @contextlib.contextmanager
@@ -43,6 +48,7 @@ def _atomic(path: Path, mode: str):
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual permissions
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -126,6 +132,46 @@ def read_results(run_dir: str | os.PathLike, notebook: str) -> dict:
     if not path.is_file():
         raise FileNotFoundError(f"no results file for notebook {notebook!r}: {path}")
     return json.loads(path.read_text(encoding="utf-8"))
+
+
+def read_run(run_dir: str | os.PathLike) -> dict:
+    """Everything a run's notebooks wrote: their results files and the runner's record.
+
+    Parameters
+    ----------
+    run_dir : path-like
+        ``reports/<run>``, or ``reports/latest``.
+
+    Returns
+    -------
+    dict
+        ``results``: notebook name -> its results (``results/*.json``, not
+        ``summary.json``); ``suite``: ``suite.json`` (empty when the notebooks
+        ran one by one, outside the runner); ``run_dir``: the resolved folder.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> _ = write_results(d, "10_demo", {"f1": 0.5})
+    >>> run = read_run(d)
+    >>> run["results"], run["suite"]
+    ({'10_demo': {'f1': 0.5}}, {})
+    """
+    folder = Path(run_dir)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"run folder not found: {folder}")
+    results = {}
+    for path in sorted((folder / "results").glob("*.json")):
+        if path.stem == "summary":
+            continue
+        try:
+            results[path.stem] = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"results file {path} is not valid JSON: {exc}") from None
+    record = folder / "suite.json"
+    suite = json.loads(record.read_text(encoding="utf-8")) if record.is_file() else {}
+    return {"results": results, "suite": suite, "run_dir": folder.resolve()}
 
 
 def read_image(path: str | os.PathLike) -> np.ndarray:

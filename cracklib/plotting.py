@@ -11,12 +11,14 @@ import numpy as np
 from cracklib._graph_types import CrackGraph
 
 __all__ = [
+    "plot_beside_paper",
     "plot_crack_graph",
     "plot_exploration",
     "plot_midpoint_graph",
     "plot_processing_stages",
     "plot_raster",
     "plot_recording",
+    "plot_timings",
 ]
 
 
@@ -271,3 +273,80 @@ def plot_recording(recording, *, axes=None, channels=("D1", "D2", "D3", "P"), ti
     axes[0].set_title(title if title is not None else recording.name, fontsize=9)
     axes[len(channels) - 1].set_xlabel("time (s)")
     return axes
+
+
+def plot_beside_paper(
+    labels, here, paper, *, here_err=None, paper_err=None, ylabel: str = "", ax=None,
+    here_label: str = "here (emulator)",
+):  # fmt: skip
+    """Grouped bars: each measured figure beside the paper's (NaN: no paper figure).
+
+    Parameters
+    ----------
+    labels : sequence of str
+        One per group (e.g. ``'RF D1,2+P'``).
+    here, paper : sequence of float
+        Measured and published values; a NaN paper value draws no bar.
+    here_err, paper_err : sequence of float, optional
+        Error bars (e.g. std over seeds).
+    ylabel : str
+        Axis label.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> ax = plot_beside_paper(["a", "b"], [90, 80], [88, float("nan")], ylabel="F1 (%)")
+    >>> len(ax.patches)
+    4
+    """
+    ax = _axes(ax)
+    x = np.arange(len(labels))
+    paper = np.asarray(paper, dtype=float)
+    ax.bar(x - 0.2, here, 0.4, yerr=here_err, capsize=2, label=here_label, color="tab:blue")
+    ax.bar(x + 0.2, np.nan_to_num(paper, nan=0.0), 0.4, yerr=paper_err, capsize=2,
+           label="paper", color="tab:orange")  # fmt: skip
+    ax.set_xticks(x, labels, fontsize=7)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_timings(seconds, *, ax=None, target_s: float | None = None):
+    """Horizontal bars of seconds per notebook, with an optional budget line.
+
+    Parameters
+    ----------
+    seconds : mapping of str to float
+        Notebook name -> seconds.
+    target_s : float, optional
+        Drawn as the cumulative budget (the profile's time target).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> len(plot_timings({"10_a": 3.0, "20_b": 5.0}).patches)
+    2
+    """
+    ax = _axes(ax)
+    names = list(seconds)[::-1]
+    values = [seconds[n] / 60 for n in names]
+    ax.barh(names, values, color="tab:blue")
+    for y, v in enumerate(values):
+        ax.text(v, y, f" {v:.1f} min", va="center", fontsize=8)
+    total = sum(values)
+    title = f"total {total:.1f} min"
+    if target_s is not None:
+        title += f" (target {target_s / 60:.0f} min)"
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("minutes")
+    return ax

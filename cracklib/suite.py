@@ -6,7 +6,8 @@
 ``reports/<run>/``. It stops at the first failing notebook, naming it and
 its cell, and keeps everything that already ran. ``reports/<run>/suite.json``
 records each notebook's status and time as it goes, and ``reports/latest``
-points to the newest run.
+points to the newest run. When the report notebook (``90_report``) has run,
+its executed copy is rendered without code to ``reports/<run>/report.html``.
 """
 
 from __future__ import annotations
@@ -27,16 +28,19 @@ from cracklib.io import atomic_write_text
 
 __all__ = [
     "PROFILES",
+    "REPORT_NOTEBOOK",
     "NotebookFailed",
     "SuiteResult",
     "list_notebooks",
     "load_profiles",
     "notebook_parameters",
     "package_versions",
+    "render_html",
     "run_suite",
 ]
 
 PROFILES = ("quick", "paper")
+REPORT_NOTEBOOK = "90_report"
 _NOTEBOOK_RE = re.compile(r"^\d{2}_[a-z0-9_]+\.ipynb$")
 _VERSIONED = (
     "numpy", "scipy", "opencv-python-headless", "plantcv", "sknw", "networkx",
@@ -171,7 +175,8 @@ def run_suite(
     kernel_name : str
         Jupyter kernel.
     progress : bool
-        Show a progress bar over the notebooks.
+        Show a progress bar over the notebooks, and one over each notebook's
+        cells (the bars inside the notebooks go to the executed copies).
 
     Returns
     -------
@@ -184,6 +189,7 @@ def run_suite(
     """
     check_option("profile", profile, PROFILES)
     notebooks = list_notebooks(notebooks_dir)
+    order = [p.stem for p in notebooks]
     if only is not None:
         names = {p.stem for p in notebooks}
         unknown = sorted(set(only) - names)
@@ -211,7 +217,12 @@ def run_suite(
         "versions": package_versions(),
         "notebooks": [],
     }
-    _write_record(run_dir, record)
+    # Re-running part of an existing run (``only``) keeps the other notebooks' entries.
+    previous = _read_record(run_dir)
+    record["kept"] = {
+        n["name"]: n for n in previous.get("notebooks", []) if n.get("name") in order
+    }
+    _write_record(run_dir, record, order)
 
     from tqdm import tqdm
 
@@ -220,7 +231,7 @@ def run_suite(
         bar.set_postfix_str(nb.stem)
         entry = {"name": nb.stem, "status": "running", "seconds": None}
         record["notebooks"].append(entry)
-        _write_record(run_dir, record)
+        _write_record(run_dir, record, order)
         declared = _declared_names(nb)
         specific = load_profiles()[profile].get(nb.stem) or {}
         unknown = sorted(set(specific) - declared)
@@ -238,20 +249,24 @@ def run_suite(
         output = run_dir / nb.name
         t0 = time.perf_counter()
         try:
-            _execute(nb, output, params, kernel_name, cwd=Path(notebooks_dir))
+            _execute(nb, output, params, kernel_name, cwd=Path(notebooks_dir), progress=progress)
         except Exception as exc:  # noqa: BLE001 - re-raised with the notebook named
             entry.update(status="failed", seconds=round(time.perf_counter() - t0, 2))
             cell, error = _describe_failure(exc, output)
             entry["error"] = error
             entry["cell"] = cell
-            _write_record(run_dir, record)
+            _write_record(run_dir, record, order)
             raise NotebookFailed(nb.stem, cell, error, output) from exc
         seconds = time.perf_counter() - t0
         entry.update(status="ok", seconds=round(seconds, 2))
+        if nb.stem == REPORT_NOTEBOOK:
+            entry["html"] = render_html(output, run_dir / "report.html").name
         result.timings_s[nb.stem] = seconds
-        _write_record(run_dir, record)
-    record["total_seconds"] = round(result.total_s, 2)
-    _write_record(run_dir, record)
+        _write_record(run_dir, record, order)
+    record["total_seconds"] = round(
+        sum(n["seconds"] or 0 for n in _merged(record, order) if n["status"] == "ok"), 2
+    )
+    _write_record(run_dir, record, order)
     return result
 
 
@@ -261,7 +276,9 @@ def _declared_names(nb: Path) -> set[str]:
     return set(pm.inspect_notebook(str(nb)))
 
 
-def _execute(nb: Path, output: Path, params: dict, kernel_name: str, *, cwd: Path) -> None:
+def _execute(
+    nb: Path, output: Path, params: dict, kernel_name: str, *, cwd: Path, progress: bool = False
+) -> None:
     import papermill as pm
 
     pm.execute_notebook(
@@ -269,9 +286,41 @@ def _execute(nb: Path, output: Path, params: dict, kernel_name: str, *, cwd: Pat
         str(output),
         parameters=params,
         kernel_name=kernel_name,
-        progress_bar=False,
+        progress_bar={"desc": f"  {nb.stem}", "leave": False} if progress else False,
         cwd=str(cwd),
     )
+
+
+def render_html(executed: str | os.PathLike, html_path: str | os.PathLike) -> Path:
+    """Render an executed notebook to a standalone HTML page without its code cells.
+
+    Markdown, tables and figures stay; input cells and prompts go. Written
+    atomically.
+
+    Parameters
+    ----------
+    executed : path-like
+        An executed notebook (``.ipynb``).
+    html_path : path-like
+        The page to write.
+
+    Returns
+    -------
+    Path
+        ``html_path``.
+    """
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    executed = Path(executed)
+    if not executed.is_file():
+        raise FileNotFoundError(f"executed notebook not found: {executed}")
+    nb = nbformat.read(executed, as_version=4)
+    exporter = HTMLExporter(
+        exclude_input=True, exclude_input_prompt=True, exclude_output_prompt=True
+    )
+    body, _ = exporter.from_notebook_node(nb)
+    return atomic_write_text(html_path, body)
 
 
 def _describe_failure(exc: Exception, output: Path) -> tuple[int | None, str]:
@@ -302,5 +351,22 @@ def _describe_failure(exc: Exception, output: Path) -> tuple[int | None, str]:
     return n, error
 
 
-def _write_record(run_dir: Path, record: dict) -> None:
-    atomic_write_text(run_dir / "suite.json", json.dumps(record, indent=2) + "\n")
+def _read_record(run_dir: Path) -> dict:
+    path = run_dir / "suite.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+    except json.JSONDecodeError:
+        return {}
+
+
+def _merged(record: dict, order: list[str]) -> list[dict]:
+    """The entries of this call and the kept ones of earlier calls, in suite order."""
+    new = {n["name"]: n for n in record["notebooks"]}
+    return [new.get(name) or record["kept"][name] for name in order
+            if name in new or name in record["kept"]]  # fmt: skip
+
+
+def _write_record(run_dir: Path, record: dict, order: list[str]) -> None:
+    out = {k: v for k, v in record.items() if k != "kept"}
+    out["notebooks"] = _merged(record, order)
+    atomic_write_text(run_dir / "suite.json", json.dumps(out, indent=2) + "\n")

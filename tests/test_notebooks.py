@@ -8,7 +8,7 @@ import re
 import nbformat
 import pytest
 
-from cracklib.suite import list_notebooks
+from cracklib.suite import REPORT_NOTEBOOK, list_notebooks
 
 NOTEBOOKS = list_notebooks()
 
@@ -50,4 +50,5 @@ def test_parameters_cell_first(path):
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_named_with_gaps(path):
-    assert re.match(r"^\d0_[a-z]+(_[a-z0-9]+)+\.ipynb$", path.name)
+    # NN_verb_noun; the report notebook's name (90_report) is fixed by its issue.
+    assert re.match(r"^\d0_[a-z]+(_[a-z0-9]+)+\.ipynb$", path.name) or path.stem == REPORT_NOTEBOOK

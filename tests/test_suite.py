@@ -7,7 +7,7 @@ import json
 import nbformat
 import pytest
 
-from cracklib import io, paths
+from cracklib import io, paths, report
 from cracklib.__main__ import main
 from cracklib.suite import NotebookFailed, list_notebooks, notebook_parameters, run_suite
 
@@ -113,7 +113,17 @@ def test_whole_suite_quick_profile(tmp_path):
     for name in names:
         executed = nbformat.read(result.run_dir / f"{name}.ipynb", as_version=4)
         assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")
-        assert io.read_results(result.run_dir, name)
+        assert io.read_results(result.run_dir, "summary" if name == "90_report" else name)
+    # The report: every finding measured, timings of the notebooks before it, HTML without code.
+    summary = io.read_results(result.run_dir, "summary")
+    assert summary["profile"] == "quick" and summary["seed"] == 0
+    assert [f["id"] for f in summary["findings"]] == list(report.FINDING_IDS)
+    assert all(f["measured"] is not None for f in summary["findings"])
+    assert set(summary["timings"]["notebooks"]) == set(names) - {"90_report"}
+    assert summary["versions"]["torch"] != "not installed"
+    html = (result.run_dir / "report.html").read_text()
+    assert "planned exploration is much faster" in html
+    assert "io.read_run(" not in html  # no code cells
 
 
 def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
@@ -124,3 +134,36 @@ def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
     monkeypatch.setattr(suite, "load_profiles", lambda: profiles)
     with pytest.raises(ValueError, match="sets sed for notebook '10_first_step'"):
         run_suite("quick", notebooks_dir=nbs, reports_dir=reports, progress=False)
+
+
+@pytest.mark.slow
+def test_partial_rerun_keeps_the_other_entries(tiny_suite):
+    nbs, reports = tiny_suite
+    (nbs / "20_second_step.ipynb").unlink()
+    run_suite("quick", run_name="r", notebooks_dir=nbs, reports_dir=reports, progress=False)
+    run_suite(
+        "quick", run_name="r", only=["30_third_step"], notebooks_dir=nbs, reports_dir=reports,
+        progress=False,
+    )  # fmt: skip
+    record = json.loads((reports / "r" / "suite.json").read_text())
+    assert [n["name"] for n in record["notebooks"]] == ["10_first_step", "30_third_step"]
+    assert record["total_seconds"] == pytest.approx(
+        sum(n["seconds"] for n in record["notebooks"]), abs=0.02
+    )
+
+
+@pytest.mark.slow
+def test_report_notebook_renders_html_without_code(tmp_path):
+    nbs = tmp_path / "notebooks"
+    nbs.mkdir()
+    make_notebook(
+        nbs / "90_report.ipynb",
+        'seed: int = 1  # seed\nrun_dir: str = ""  # run folder',
+        "print('the report body')",
+    )
+    result = run_suite("quick", run_name="h", notebooks_dir=nbs, reports_dir=tmp_path / "rep",
+                       progress=False)  # fmt: skip
+    html = (result.run_dir / "report.html").read_text()
+    assert "the report body" in html and "print(" not in html
+    record = json.loads((result.run_dir / "suite.json").read_text())
+    assert record["notebooks"][0]["html"] == "report.html"

@@ -1,0 +1,541 @@
+"""The report: the paper's findings, checked against a run's results files.
+
+Notebook ``90_report`` calls this module. It reads nothing but the results
+files the notebooks wrote (``reports/<run>/results/<notebook>.json``, read by
+:func:`cracklib.io.read_run`) and the runner's record (``suite.json``), and
+turns them into
+
+- :func:`findings`: one row per claim of the paper, with the paper's figure,
+  the measured one, the rule that decides ``reproduced`` and the verdict;
+- :func:`summary`: the findings, timings per notebook, profile, seed and
+  package versions, for ``reports/<run>/results/summary.json``;
+- :func:`comparison_tables`: every reproduced table beside the paper's numbers.
+
+A finding whose notebook did not run has ``measured`` and ``reproduced`` set
+to ``None``: the report says "not run" rather than guessing.
+
+Tolerances
+----------
+Where the paper gives a level ("F1 ~93.5", "length MRE ~18 %"), a finding is
+*reproduced* when the emulator does at least as well within a tolerance:
+scores at least the paper's minus :data:`SCORE_TOLERANCE` points, errors at
+most the paper's plus :data:`ERROR_TOLERANCE` points. Both are stated in
+each finding's ``criterion``. Doing much better than the paper counts as
+reproduced (the method works at least as claimed) but the report shows both
+numbers, so an emulator that is easier than the real rig is visible.
+
+Examples
+--------
+>>> rows = findings({})  # nothing ran yet
+>>> rows[0]["id"], rows[0]["reproduced"]
+('planning_speed', None)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+__all__ = [
+    "ERROR_TOLERANCE",
+    "FINDING_IDS",
+    "SCORE_TOLERANCE",
+    "comparison_tables",
+    "findings",
+    "findings_frame",
+    "offline_findings",
+    "summary",
+    "timings",
+]
+
+SCORE_TOLERANCE = 5.0  # percentage points below the paper's F1 / recall still reproduce it
+ERROR_TOLERANCE = 5.0  # percentage points above the paper's MRE still reproduce it
+WITH_P = ("P", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
+D_PLUS_P = ("D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
+_MODELS = ("RF", "CNN", "M-CNN")
+_ONLINE = ("RF", "D1,2+P")  # the paper's online classifier (and notebook 60's default)
+
+FINDING_IDS = (
+    "planning_speed",
+    "rf_most_balanced",
+    "d_only_generalise_worst",
+    "p_fixes_d_only",
+    "time_features_degrade",
+    "online_f1",
+    "online_recall",
+    "occluded_found",
+    "painted_fool_p",
+    "mre_length",
+    "mre_width",
+    "mre_orientation",
+    "mre_branches",
+)
+
+
+def _frame(records):
+    import pandas as pd
+
+    if isinstance(records, pd.DataFrame):
+        return records
+    return pd.DataFrame(records if records is not None else [])
+
+
+def _finding(id_, claim, source, paper, criterion, measured=None, reproduced=None):
+    return {
+        "id": id_,
+        "claim": claim,
+        "source": source,
+        "paper": paper,
+        "measured": measured,
+        "criterion": criterion,
+        "reproduced": None if reproduced is None else bool(reproduced),
+    }
+
+
+# ---------------------------------------------------------------------------
+# The offline table's findings (notebook 50): shared with that notebook
+# ---------------------------------------------------------------------------
+def offline_findings(cross) -> list[dict]:
+    """The four findings of the cross-setup table (train panda, test rig 2020).
+
+    Parameters
+    ----------
+    cross : pandas.DataFrame or list of dict
+        :func:`cracklib.experiments.summarise` of the cross-setup evaluation:
+        columns ``model``, ``sensors``, ``f1_mean``, ``f1_std``; rows for
+        RF, CNN and M-CNN over the six subsets and RF-time over the subsets
+        with P.
+
+    Returns
+    -------
+    list of dict
+        Findings ``rf_most_balanced``, ``d_only_generalise_worst``,
+        ``p_fixes_d_only``, ``time_features_degrade`` (see :func:`findings`).
+
+    Examples
+    --------
+    >>> rows = []
+    >>> for m, base in (("RF", 86), ("CNN", 75), ("M-CNN", 80), ("RF-time", 60)):
+    ...     for s in ("P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P"):
+    ...         rows.append({"model": m, "sensors": s, "f1_std": 1.0 if m == "RF" else 4.0,
+    ...                      "f1_mean": 10.0 if s == "D1,2,3" else float(base)})
+    >>> [f["reproduced"] for f in offline_findings(rows)]
+    [True, True, True, True]
+    """
+    cross = _frame(cross)
+    out = []
+    claim = {
+        "rf_most_balanced": "RF with DWT + FFT features is the most balanced model across setups "
+        "(highest mean F1 and lowest spread over seeds, subsets with P)",
+        "d_only_generalise_worst": "deformation-only sensors (D1,2,3) generalise worst across "
+        "setups, for every model",
+        "p_fixes_d_only": "adding P fixes it: every D+P subset beats D1,2,3 by more than 10 F1 "
+        "points, for every model",
+        "time_features_degrade": "time-domain features degrade across setups where the frequency "
+        "features hold (RF, mean F1 over subsets with P, at least 5 points lower)",
+    }
+    paper = {
+        "rf_most_balanced": "RF F1 88.0-88.3 (std <= 1.0); CNN 68.7-77.2; M-CNN 62.0-80.3",
+        "d_only_generalise_worst": "D1,2,3 F1: RF 39.8, CNN 44.7, M-CNN 47.0",
+        "p_fixes_d_only": "D+P F1: RF >= 88.0, CNN >= 68.7, M-CNN >= 73.2",
+        "time_features_degrade": "the authors' earlier time-domain features did not transfer",
+    }
+    criterion = {
+        "rf_most_balanced": "RF's mean F1 over subsets with P is the highest and its mean seed "
+        "std the lowest of the three models",
+        "d_only_generalise_worst": "each model's D1,2,3 F1 is at most its lowest F1 with P",
+        "p_fixes_d_only": "each model's lowest D+P F1 > its D1,2,3 F1 + 10",
+        "time_features_degrade": "RF-time mean F1 (subsets with P) < RF mean F1 - 5",
+    }
+    needed = {"model", "sensors", "f1_mean", "f1_std"}
+    have = set(cross["model"]) if "model" in cross else set()
+    if not needed <= set(cross.columns) or not set(_MODELS) <= have:
+        return [_finding(k, claim[k], "50_model_training", paper[k], criterion[k]) for k in claim]
+    f1 = cross.set_index(["model", "sensors"])["f1_mean"]
+    std = cross.set_index(["model", "sensors"])["f1_std"]
+
+    def subset(series, model, sensors):
+        return series[model].reindex(list(sensors)).dropna()
+
+    balance = {
+        m: (float(subset(f1, m, WITH_P).mean()), float(subset(std, m, WITH_P).mean()))
+        for m in _MODELS
+    }
+    rf_best = balance["RF"][0] >= max(b[0] for b in balance.values()) and balance["RF"][1] <= min(
+        b[1] for b in balance.values()
+    )
+    out.append(
+        _finding(
+            "rf_most_balanced",
+            claim["rf_most_balanced"],
+            "50_model_training",
+            paper["rf_most_balanced"],
+            criterion["rf_most_balanced"],
+            "; ".join(f"{m}: F1 {b[0]:.1f}, seed std {b[1]:.1f}" for m, b in balance.items()),
+            rf_best,
+        )  # fmt: skip
+    )
+    d_only = {m: float(f1.get((m, "D1,2,3"), np.nan)) for m in _MODELS}
+    worst = all(d_only[m] <= subset(f1, m, WITH_P).min() for m in _MODELS)
+    out.append(
+        _finding(
+            "d_only_generalise_worst",
+            claim["d_only_generalise_worst"],
+            "50_model_training",
+            paper["d_only_generalise_worst"],
+            criterion["d_only_generalise_worst"],
+            "D1,2,3 F1: " + ", ".join(f"{m} {d_only[m]:.1f}" for m in _MODELS),
+            worst,
+        )  # fmt: skip
+    )
+    dp_min = {m: float(subset(f1, m, D_PLUS_P).min()) for m in _MODELS}
+    fixes = all(dp_min[m] > d_only[m] + 10 for m in _MODELS)
+    out.append(
+        _finding(
+            "p_fixes_d_only",
+            claim["p_fixes_d_only"],
+            "50_model_training",
+            paper["p_fixes_d_only"],
+            criterion["p_fixes_d_only"],
+            "lowest D+P F1: " + ", ".join(f"{m} {dp_min[m]:.1f}" for m in _MODELS),
+            fixes,
+        )  # fmt: skip
+    )
+    if "RF-time" in have:
+        t_mean = float(subset(f1, "RF-time", WITH_P).mean())
+        measured = f"RF-time {t_mean:.1f} vs RF {balance['RF'][0]:.1f}"
+        degrades = t_mean < balance["RF"][0] - 5
+    else:
+        measured = degrades = None
+    out.append(
+        _finding(
+            "time_features_degrade",
+            claim["time_features_degrade"],
+            "50_model_training",
+            paper["time_features_degrade"],
+            criterion["time_features_degrade"],
+            measured,
+            degrades,
+        )  # fmt: skip
+    )
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Every finding
+# ---------------------------------------------------------------------------
+def _planning(results, paper):
+    claim = (
+        "planned exploration is much faster than the raster scan (~30 s per branch against "
+        "~5 min per tile)"
+    )
+    p = paper.get("timing", {})
+    paper_text = (
+        f"raster {p.get('raster_scan_s', 300)} s; planned "
+        f"{p.get('planned_per_branch_s', 30)} s per branch"
+    )
+    crit = "planned time per branch within 30 % of 30 s and at least 2x faster than the raster"
+    s = results.get("20_path_planning", {}).get("summary")
+    if not s:
+        return _finding("planning_speed", claim, "20_path_planning", paper_text, crit)
+    per_branch = float(s["planned_s_per_branch_mean"])
+    ref = float(p.get("planned_per_branch_s", 30))
+    ok = abs(per_branch - ref) / ref <= 0.3 and float(s["speedup_mean"]) >= 2
+    measured = (
+        f"raster {s['raster_s']:.0f} s; planned {per_branch:.1f} s per branch, "
+        f"{s['planned_s_mean']:.0f} s per tile (x{s['speedup_mean']:.1f} faster)"
+    )
+    return _finding("planning_speed", claim, "20_path_planning", paper_text, crit, measured, ok)
+
+
+def _online_row(scores, modality, model, sensors):
+    if scores.empty or "modality" not in scores:
+        return None
+    sel = scores[
+        (scores["modality"].str.startswith(modality))
+        & (scores["model"] == model)
+        & (scores["sensors"] == sensors)
+    ]
+    return None if sel.empty else sel.iloc[0]
+
+
+def _online(results, paper):
+    res = results.get("60_online_experiment", {})
+    scores = _frame(res.get("scores"))
+    p = paper.get("online", {})
+    m1 = p.get("modality1", {})
+    out = []
+    ref = float(m1.get("best_f1", {}).get("f1", 93.5))
+    r = _online_row(scores, "1", "RF", "D1,2+P")
+    out.append(
+        _finding(
+            "online_f1",
+            "online, on single and multiple cracks (modality 1), RF on D1,2+P reaches F1 ~93.5",
+            "60_online_experiment",
+            f"F1 {ref:.1f}",
+            f"F1 >= {ref - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
+            None if r is None else f"F1 {r['f1']:.1f} on {int(r['n'])} nodes",
+            None if r is None else r["f1"] >= ref - SCORE_TOLERANCE,
+        )
+    )
+    ref = float(m1.get("best_recall", {}).get("recall", 99.3))
+    r = _online_row(scores, "1", "M-CNN", "D1,2,3+P")
+    out.append(
+        _finding(
+            "online_recall",
+            "online (modality 1), the M-CNN on D1,2,3+P reaches recall ~99.3",
+            "60_online_experiment",
+            f"recall {ref:.1f}",
+            f"recall >= {ref - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
+            None if r is None else f"recall {r['recall']:.1f} (F1 {r['f1']:.1f})",
+            None if r is None else r["recall"] >= ref - SCORE_TOLERANCE,
+        )
+    )
+    r = _online_row(scores, "2", "RF", "D1,2,3+P")
+    out.append(
+        _finding(
+            "occluded_found",
+            "occluded cracks (screws, textile over the crack) are still found (modality 2)",
+            "60_online_experiment",
+            "RF D1,2,3+P: accuracy 100, F1 100 on 54 nodes",
+            "RF D1,2,3+P recall >= 90 on the occluded tiles' nodes",
+            None
+            if r is None
+            else (
+                f"RF D1,2,3+P recall {r['recall']:.1f}, F1 {r['f1']:.1f} on {int(r['n'])} nodes"
+            ),
+            None if r is None else r["recall"] >= 90,
+        )  # fmt: skip
+    )
+    m3 = scores[scores["modality"].str.startswith("3")] if "modality" in scores else scores
+    crit = "D1,2,3 models' mean accuracy >= 90 and at least 10 points above the models with P"
+    claim = "painted cracks (no groove) fool the models with P but not the deformation-only models"
+    paper_text = "D-only models 100 % accuracy; models with P give false positives"
+    if m3.empty:
+        out.append(_finding("painted_fool_p", claim, "60_online_experiment", paper_text, crit))
+    else:
+        n_nodes = int(m3["n"].iloc[0])
+        d_only = float(m3[m3["sensors"] == "D1,2,3"]["accuracy"].mean())
+        with_p = float(m3[m3["sensors"].str.contains("P")]["accuracy"].mean())
+        out.append(
+            _finding(
+                "painted_fool_p",
+                claim,
+                "60_online_experiment",
+                paper_text,
+                crit,
+                f"accuracy: D-only {d_only:.1f}, with P {with_p:.1f} ({n_nodes} nodes)",
+                d_only >= 90 and with_p <= d_only - 10,
+            )  # fmt: skip
+        )
+    return out
+
+
+def _geometry(results, paper):
+    mre = _frame(results.get("70_geometry_mre", {}).get("mre_percent"))
+    p = paper.get("geometry_mre_percent", {"length": 18, "width": [20, 30], "orientation": 15,
+                                            "branches": 9})  # fmt: skip
+    row = None
+    if not mre.empty:
+        sel = mre[(mre["model"] == _ONLINE[0]) & (mre["sensors"] == _ONLINE[1])]
+        row = None if sel.empty else sel.iloc[0]
+    out = []
+    for key, column, what in (
+        ("length", "length", "branch length"),
+        ("width", "width (paper)", "crack width (the paper's P-derivative rule)"),
+        ("orientation", "orientation", "branch orientation"),
+        ("branches", "branches", "number of branches"),
+    ):
+        ref = p[key]
+        top = float(max(ref) if isinstance(ref, list) else ref)
+        paper_text = f"{ref[0]}-{ref[1]} %" if isinstance(ref, list) else f"{ref} %"
+        value = None if row is None else row.get(column)
+        out.append(
+            _finding(
+                f"mre_{key}",
+                f"the {what} is measured with a mean relative error of ~{paper_text}",
+                "70_geometry_mre",
+                paper_text,
+                f"MRE of RF D1,2+P <= {top + ERROR_TOLERANCE:g} % (paper + {ERROR_TOLERANCE:g})",
+                None if value is None or value != value else f"{value:.1f} % (RF D1,2+P)",
+                None if value is None or value != value else value <= top + ERROR_TOLERANCE,
+            )  # fmt: skip
+        )
+    return out
+
+
+def findings(results: Mapping, paper: Mapping | None = None) -> list[dict]:
+    """Every finding of the paper, measured from a run's results.
+
+    Parameters
+    ----------
+    results : mapping of str to dict
+        Notebook name -> its results (:func:`cracklib.io.read_run`'s
+        ``results``). Missing notebooks give findings with ``measured`` and
+        ``reproduced`` set to None.
+    paper : mapping, optional
+        The paper's figures; default :func:`cracklib.io.paper_results`.
+
+    Returns
+    -------
+    list of dict
+        In :data:`FINDING_IDS` order, each with ``id``, ``claim``, ``source``
+        (the notebook that measured it), ``paper``, ``measured``,
+        ``criterion`` and ``reproduced`` (True, False or None).
+
+    Examples
+    --------
+    >>> res = {"20_path_planning": {"summary": {"planned_s_per_branch_mean": 30.2,
+    ...        "planned_s_mean": 70.6, "raster_s": 290.5, "speedup_mean": 5.4}}}
+    >>> f = findings(res)[0]
+    >>> f["measured"], f["reproduced"]
+    ('raster 290 s; planned 30.2 s per branch, 71 s per tile (x5.4 faster)', True)
+    """
+    if not isinstance(results, Mapping):
+        raise TypeError(f"'results' must be a mapping of notebook -> results, got "
+                        f"{type(results).__name__}.")  # fmt: skip
+    if paper is None:
+        from cracklib.io import paper_results
+
+        paper = paper_results()
+    cross = results.get("50_model_training", {}).get("cross_setup")
+    out = [_planning(results, paper), *offline_findings(cross), *_online(results, paper)]
+    out += _geometry(results, paper)
+    assert tuple(f["id"] for f in out) == FINDING_IDS
+    return out
+
+
+def findings_frame(rows):
+    """Findings as a table for display: a verdict column in words.
+
+    Examples
+    --------
+    >>> findings_frame(findings({}))["verdict"].unique().tolist()
+    ['not run']
+    """
+    import pandas as pd
+
+    frame = pd.DataFrame(rows)
+    verdict = {True: "reproduced", False: "not reproduced", None: "not run"}
+    frame["verdict"] = [verdict[v] for v in frame["reproduced"]]
+    return frame[["id", "claim", "paper", "measured", "verdict", "criterion", "source"]]
+
+
+def timings(suite_record: Mapping | None) -> dict:
+    """Seconds per notebook (those that finished) and their total, from ``suite.json``.
+
+    Examples
+    --------
+    >>> timings({"notebooks": [{"name": "10_a", "status": "ok", "seconds": 2.0},
+    ...                        {"name": "20_b", "status": "running", "seconds": None}]})
+    {'notebooks': {'10_a': 2.0}, 'total': 2.0}
+    """
+    per = {
+        n["name"]: float(n["seconds"])
+        for n in (suite_record or {}).get("notebooks", [])
+        if n.get("status") == "ok" and n.get("seconds") is not None
+    }
+    return {"notebooks": per, "total": round(sum(per.values()), 2)}
+
+
+def summary(run: Mapping, *, profile: str, seed: int) -> dict:
+    """The contents of ``results/summary.json`` for a run.
+
+    Parameters
+    ----------
+    run : mapping
+        :func:`cracklib.io.read_run`'s output: ``results`` and ``suite``.
+    profile : str
+        The suite profile the report was made for.
+    seed : int
+        The run's seed.
+
+    Returns
+    -------
+    dict
+        ``findings``, ``n_reproduced``, ``n_findings``, ``timings``,
+        ``profile``, ``seed``, ``versions``, ``parameters`` (per notebook) and
+        ``notebooks`` (those with results).
+    """
+    from cracklib.suite import package_versions
+
+    record = run.get("suite") or {}
+    rows = findings(run["results"])
+    return {
+        "findings": rows,
+        "n_findings": len(rows),
+        "n_reproduced": sum(bool(f["reproduced"]) for f in rows),
+        "n_not_run": sum(f["reproduced"] is None for f in rows),
+        "timings": timings(record),
+        "profile": profile,
+        "seed": seed,
+        "run": record.get("run"),
+        "versions": record.get("versions") or package_versions(),
+        "parameters": {n["name"]: n.get("parameters", {}) for n in record.get("notebooks", [])},
+        "notebooks": sorted(run["results"]),
+    }
+
+
+# ---------------------------------------------------------------------------
+# Tables beside the paper's
+# ---------------------------------------------------------------------------
+def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
+    """Each notebook's reproduced tables, with the paper's figures beside them.
+
+    Returns
+    -------
+    dict of str to pandas.DataFrame
+        Keys present only for the notebooks that ran: ``vision``,
+        ``planning``, ``wavelets``, ``features_cross_setup``,
+        ``cross_setup``, ``online``, ``online_scores``, ``detector``,
+        ``geometry``, ``geometry_goals``.
+
+    Examples
+    --------
+    >>> comparison_tables({})
+    {}
+    """
+    import pandas as pd
+
+    if paper is None:
+        from cracklib.io import paper_results
+
+        paper = paper_results()
+    out = {}
+    r10 = results.get("10_image_processing")
+    if r10:
+        out["vision"] = _frame(r10["real_images"]["mean"]).rename(columns={"ms": "ms per image"})
+    r20 = results.get("20_path_planning")
+    if r20:
+        t = _frame(r20["tiles"])
+        t["paper raster s"] = paper["timing"]["raster_scan_s"]
+        t["paper planned s"] = t["branches"] * paper["timing"]["planned_per_branch_s"]
+        out["planning"] = t
+    r40 = results.get("40_feature_extraction")
+    if r40:
+        out["wavelets"] = pd.DataFrame([
+            {"kind": "discrete", "paper's choice": "db11", "its rank": r40["db11_rank"],
+             "of": r40["n_discrete"], "best here": r40["best_discrete"]},
+            {"kind": "continuous", "paper's choice": "cgau1", "its rank": r40["cgau1_rank"],
+             "of": r40["n_continuous"], "best here": r40["best_continuous"]},
+        ])  # fmt: skip
+        out["features_cross_setup"] = _frame(r40["cross_setup_f1"])
+    r50 = results.get("50_model_training")
+    if r50:
+        t = _frame(r50["table"])
+        out["cross_setup"] = t[t["model"] != "RF-time"].reset_index(drop=True)
+    r60 = results.get("60_online_experiment")
+    if r60:
+        out["online"] = _frame(r60["comparison"]).astype({"paper": str, "here": str})
+        s = _frame(r60["scores"])
+        out["online_scores"] = s.pivot_table(
+            index=["model", "sensors"], columns="modality", values=["f1", "recall", "accuracy"],
+            sort=False,
+        ).round(1)  # fmt: skip
+        out["detector"] = pd.DataFrame([r60["detector_ap50"]])
+    r70 = results.get("70_geometry_mre")
+    if r70:
+        out["geometry"] = _frame(r70["mre_percent"])
+        out["geometry_goals"] = _frame(r70["goals"])
+    return out

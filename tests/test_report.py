@@ -1,0 +1,148 @@
+"""The report's findings, summary and tables, from results files alone."""
+
+from __future__ import annotations
+
+import pytest
+
+from cracklib import io, report
+
+SUBSETS = ("P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
+
+
+def cross_rows(d_only=10.0, rf=86.0, cnn=75.0, mcnn=80.0, time=60.0, rf_std=1.0):
+    rows = []
+    for model, base in (("RF", rf), ("CNN", cnn), ("M-CNN", mcnn), ("RF-time", time)):
+        for s in SUBSETS:
+            rows.append({"model": model, "sensors": s,
+                         "f1_mean": d_only if s == "D1,2,3" else base,
+                         "f1_std": rf_std if model == "RF" else 4.0})  # fmt: skip
+    return rows
+
+
+def online_scores(m1_f1=95.0, mcnn_recall=99.0, occluded_recall=100.0, painted=(100.0, 20.0)):
+    rows = []
+    for model in ("RF", "CNN", "M-CNN"):
+        for s in SUBSETS:
+            rows.append(
+                {
+                    "modality": "1 single and multiple",
+                    "model": model,
+                    "sensors": s,
+                    "f1": m1_f1,
+                    "recall": mcnn_recall,
+                    "accuracy": 90.0,
+                    "n": 300,
+                }
+            )
+            rows.append(
+                {
+                    "modality": "2 occluded",
+                    "model": model,
+                    "sensors": s,
+                    "f1": 95.0,
+                    "recall": occluded_recall,
+                    "accuracy": 95.0,
+                    "n": 40,
+                }
+            )
+            acc = painted[0] if "P" not in s else painted[1]
+            rows.append({"modality": "3 painted", "model": model, "sensors": s, "f1": 0.0,
+                         "recall": 0.0, "accuracy": acc, "n": 20})  # fmt: skip
+    return rows
+
+
+def mre_rows(length=17.0, width=25.0, orientation=12.0, branches=8.0):
+    return [{"model": m, "sensors": s, "length": length, "width (paper)": width,
+             "orientation": orientation, "branches": branches}
+            for m in ("RF", "CNN", "M-CNN") for s in SUBSETS]  # fmt: skip
+
+
+def full_results(**kw):
+    return {
+        "20_path_planning": {"summary": {"planned_s_per_branch_mean": 30.0, "planned_s_mean": 70,
+                                         "raster_s": 290.5, "speedup_mean": 5.0}},
+        "50_model_training": {"cross_setup": cross_rows(**kw.get("cross", {}))},
+        "60_online_experiment": {"scores": online_scores(**kw.get("online", {}))},
+        "70_geometry_mre": {"mre_percent": mre_rows(**kw.get("mre", {}))},
+    }  # fmt: skip
+
+
+def verdicts(results):
+    return {f["id"]: f["reproduced"] for f in report.findings(results)}
+
+
+def test_every_finding_reproduced_when_the_numbers_match_the_paper():
+    v = verdicts(full_results())
+    assert list(v) == list(report.FINDING_IDS)
+    assert all(v.values()), v
+
+
+def test_nothing_ran_means_not_run_not_false():
+    rows = report.findings({})
+    assert all(f["reproduced"] is None and f["measured"] is None for f in rows)
+    assert all(f["paper"] and f["criterion"] and f["claim"] for f in rows)
+
+
+@pytest.mark.parametrize(
+    ("kw", "finding"),
+    [
+        ({"cross": {"d_only": 90.0}}, "d_only_generalise_worst"),
+        ({"cross": {"d_only": 80.0}}, "p_fixes_d_only"),
+        ({"cross": {"rf_std": 9.0}}, "rf_most_balanced"),
+        ({"cross": {"time": 86.0}}, "time_features_degrade"),
+        ({"online": {"m1_f1": 80.0}}, "online_f1"),
+        ({"online": {"mcnn_recall": 90.0}}, "online_recall"),
+        ({"online": {"occluded_recall": 50.0}}, "occluded_found"),
+        ({"online": {"painted": (70.0, 20.0)}}, "painted_fool_p"),
+        ({"online": {"painted": (100.0, 95.0)}}, "painted_fool_p"),
+        ({"mre": {"length": 30.0}}, "mre_length"),
+        ({"mre": {"width": 36.0}}, "mre_width"),
+        ({"mre": {"orientation": 21.0}}, "mre_orientation"),
+        ({"mre": {"branches": 15.0}}, "mre_branches"),
+    ],
+)
+def test_each_rule_can_fail(kw, finding):
+    v = verdicts(full_results(**kw))
+    assert v[finding] is False
+    assert sum(x is False for x in v.values()) >= 1
+
+
+def test_planning_rule():
+    res = full_results()
+    res["20_path_planning"]["summary"]["planned_s_per_branch_mean"] = 60.0
+    assert verdicts(res)["planning_speed"] is False
+
+
+def test_summary_and_read_run(tmp_path):
+    for name, res in full_results().items():
+        io.write_results(tmp_path, name, res)
+    io.write_results(tmp_path, "summary", {"stale": True})  # never read back as a notebook
+    (tmp_path / "suite.json").write_text(
+        '{"run": "r1", "notebooks": [{"name": "20_path_planning", "status": "ok", '
+        '"seconds": 3.5, "parameters": {"seed": 0}}, {"name": "50_model_training", '
+        '"status": "failed", "seconds": 1.0}]}'
+    )
+    run = io.read_run(tmp_path)
+    assert sorted(run["results"]) == sorted(full_results())
+    s = report.summary(run, profile="quick", seed=0)
+    assert s["n_reproduced"] == s["n_findings"] == len(report.FINDING_IDS)
+    assert s["timings"] == {"notebooks": {"20_path_planning": 3.5}, "total": 3.5}
+    assert s["parameters"]["20_path_planning"] == {"seed": 0}
+    assert s["run"] == "r1" and "numpy" in s["versions"]
+    io.write_results(tmp_path, "summary", s)  # JSON-safe
+    frame = report.findings_frame(s["findings"])
+    assert set(frame["verdict"]) == {"reproduced"}
+
+
+def test_read_run_errors(tmp_path):
+    with pytest.raises(FileNotFoundError, match="run folder not found"):
+        io.read_run(tmp_path / "missing")
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "10_x.json").write_text("{not json")
+    with pytest.raises(ValueError, match=r"10_x.json is not valid JSON"):
+        io.read_run(tmp_path)
+
+
+def test_findings_rejects_non_mapping():
+    with pytest.raises(TypeError, match="'results' must be a mapping"):
+        report.findings([1, 2])
