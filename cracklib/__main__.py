@@ -1,4 +1,9 @@
-"""Command line: ``python -m cracklib suite --profile quick|paper``."""
+"""Command line: ``python -m cracklib suite`` and ``python -m cracklib batch``.
+
+``python -m cracklib suite --profile quick|paper`` runs every notebook;
+``python -m cracklib batch grid.yaml [--workers N | --scheduler ADDRESS]``
+runs one notebook (or the suite) over a parameter grid.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +15,18 @@ def _parse_value(text: str):
     import yaml
 
     return yaml.safe_load(text)
+
+
+def _resolve_data_source(params: dict) -> None:
+    """A relative ``data_source`` folder is relative to where the command runs.
+
+    (The notebooks execute in ``notebooks/``, so it is made absolute here.)
+    """
+    from pathlib import Path
+
+    value = params.get("data_source")
+    if isinstance(value, str) and value != "emulator" and not Path(value).is_absolute():
+        params["data_source"] = str(Path(value).resolve())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -31,7 +48,18 @@ def main(argv: list[str] | None = None) -> int:
         help="override a parameter in every notebook that declares it (YAML value)",
     )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    b = sub.add_parser("batch", help="run a notebook (or the suite) over a parameter grid")
+    b.add_argument("grid", help="grid file (YAML; see cracklib.batch)")
+    b.add_argument("--workers", type=int, default=None, help="local processes (default: cores/2)")
+    b.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="submit the points to this Dask distributed scheduler (tcp://host:8786)",
+    )  # fmt: skip
+    b.add_argument("--force", action="store_true", help="re-run points already done")
+    b.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
+    if args.command == "batch":
+        return _batch(args)
 
     from cracklib.suite import NotebookFailed, run_suite
 
@@ -41,6 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         if not sep or not name:
             parser.error(f"--parameter must look like NAME=VALUE, got {item!r}")
         overrides[name] = _parse_value(value)
+    _resolve_data_source(overrides)
     try:
         result = run_suite(
             args.profile,
@@ -56,6 +85,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:<32s} {seconds:8.1f} s")
     print(f"{'total':<32s} {result.total_s:8.1f} s  -> {result.run_dir}")
     return 0
+
+
+def _batch(args) -> int:
+    from cracklib.batch import run_batch
+
+    try:
+        result = run_batch(
+            args.grid, workers=args.workers, scheduler=args.scheduler, force=args.force,
+            progress=not args.no_progress,
+        )  # fmt: skip
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    counts = {}
+    for p in result.points:
+        counts[p["status"]] = counts.get(p["status"], 0) + 1
+        if p["status"] == "failed":
+            print(f"failed: {p['id']}: {p['error']}", file=sys.stderr)
+    print(", ".join(f"{n} {s}" for s, n in counts.items()), f"-> {result.folder / 'table.csv'}")
+    return 1 if result.n_failed else 0
 
 
 if __name__ == "__main__":

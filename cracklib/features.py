@@ -1384,8 +1384,8 @@ def cache_params(dataset, *, table: str, **params) -> dict:
     >>> cache_params(["a", "b"], table="rf")["acquisition_ids"]
     ['a', 'b']
     """
-    if not isinstance(table, str) or not table.replace("_", "").isalnum():
-        raise ValueError(f"'table' must be a short alphanumeric name, got {table!r}.")
+    if not isinstance(table, str) or not table.replace("_", "").replace("-", "").isalnum():
+        raise ValueError(f"'table' must be a short alphanumeric name (and _ or -), got {table!r}.")
     out = {"format": _CACHE_FORMAT, "table": table}
     if isinstance(dataset, str):
         out["dataset_key"] = dataset

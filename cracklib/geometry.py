@@ -367,10 +367,11 @@ def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
         truth, meas = rec.meta.get("truth", {}), rec.meta.get("measured", {})
         row = {"acquisition_id": rec.name, "label": rec.label,
                "exploration": rec.meta.get("exploration"), "modality": rec.meta.get("modality"),
-               "true_width_m": truth.get("width_m"), "true_length_m": truth.get("length_m"),
-               "true_orientation_rad": truth.get("orientation_rad"),
-               "length_m": meas.get("length_m"),
-               "orientation_rad": meas.get("orientation_rad")}  # fmt: skip
+               "true_width_m": truth.get("width_m", np.nan),
+               "true_length_m": truth.get("length_m", np.nan),
+               "true_orientation_rad": truth.get("orientation_rad", np.nan),
+               "length_m": meas.get("length_m", np.nan),
+               "orientation_rad": meas.get("orientation_rad", np.nan)}  # fmt: skip
         crack = rec.label == "crack"
         for m in methods:
             est = estimate_width(rec, method=m)
@@ -378,9 +379,9 @@ def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
             row[f"width_{m}_reason"] = est.reason
             row[f"rel_err_width_{m}"] = (
                 abs(est.width_m - truth["width_m"]) / truth["width_m"]
-                if crack and est.width_m is not None else np.nan
+                if crack and est.width_m is not None and truth.get("width_m") else np.nan
             )  # fmt: skip
-        if crack and meas.get("length_m") is not None:
+        if crack and meas.get("length_m") is not None and truth.get("length_m"):
             row["rel_err_length"] = abs(meas["length_m"] - truth["length_m"]) / truth["length_m"]
             err = float(orientation_error_rad(meas["orientation_rad"], truth["orientation_rad"]))
             row["orientation_err_deg"] = float(np.degrees(err))
@@ -421,4 +422,58 @@ def branch_count_errors(nodes, is_crack, true_branches):
     rows = [{"exploration": e, "counted": int(counted.get(e, 0)), "true": int(n),
              "rel_err": abs(int(counted.get(e, 0)) - n) / n}
             for e, n in true_branches.items() if n > 0]  # fmt: skip
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=["exploration", "counted", "true", "rel_err"])
+
+
+def split_recordings(recordings, *, train_setup: str, source: str = "the recordings"):
+    """A collaborator's folder, split into nodes to characterise and training scans.
+
+    Scans with an ``exploration`` in their metadata are the nodes (the
+    online scans); the others of ``train_setup`` train the classifiers. A
+    folder without explorations characterises every scan not of
+    ``train_setup``.
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        E.g. :func:`cracklib.io.load_recordings`.
+    train_setup : str
+        Setup of the training scans.
+    source : str
+        Named in the error message.
+
+    Returns
+    -------
+    nodes : list of Recording
+    train : list of Recording
+    true_branches : dict of str to int
+        Exploration -> true branch count, where the metadata gives one.
+
+    Examples
+    --------
+    >>> from cracklib.recording import Recording
+    >>> t = np.arange(3) / 400
+    >>> recs = [Recording(t, {"P": t}, {"acquisition_id": f"a{k}", "setup": s, **extra})
+    ...         for k, (s, extra) in enumerate([("lab", {}), ("lab", {"exploration": "e0",
+    ...                                          "true_branches": 2})])]
+    >>> nodes, train, tb = split_recordings(recs, train_setup="lab")
+    >>> [r.name for r in nodes], [r.name for r in train], tb
+    (['a1'], ['a0'], {'e0': 2})
+    """
+    recordings = list(recordings)
+    nodes = [r for r in recordings if r.meta.get("exploration") is not None]
+    train = [
+        r for r in recordings
+        if r.meta.get("exploration") is None and r.meta.get("setup") == train_setup
+    ]  # fmt: skip
+    if not nodes:
+        nodes = [r for r in recordings if r.meta.get("setup") != train_setup]
+    if not nodes or not train:
+        setups = sorted({str(r.meta.get("setup")) for r in recordings})
+        raise ValueError(
+            f"{source}: need scans to characterise and training scans of setup {train_setup!r}; "
+            f"found {len(nodes)} and {len(train)} (setups: {', '.join(setups)})."
+        )
+    true_branches = {r.meta["exploration"]: int(r.meta["true_branches"])
+                     for r in nodes if "true_branches" in r.meta}  # fmt: skip
+    return nodes, train, true_branches

@@ -23,6 +23,7 @@ from cracklib import paths
 __all__ = [
     "atomic_write_text",
     "load_model",
+    "load_recordings",
     "read_image",
     "read_mask",
     "read_results",
@@ -30,6 +31,7 @@ __all__ = [
     "real_crack_ids",
     "save_model",
     "load_real_crack",
+    "write_recordings",
     "write_results",
 ]
 
@@ -412,6 +414,288 @@ def read_csv_recording(
     if "t" in frame.columns and time_unit == "ms":
         frame["t"] = frame["t"] / 1000.0
     return Recording.from_frame(frame, info)
+
+
+# ---------------------------------------------------------------------------
+# A folder of CSV recordings + metadata.yaml: collaborators' own data
+# ---------------------------------------------------------------------------
+RECORDINGS_FORMAT = "cracklib-csv-recordings/1"
+METADATA_FILE = "metadata.yaml"
+_REQUIRED_META = ("sample_rate_hz",)
+_SUFFIXES = (".csv", ".csv.gz")
+
+
+def write_recordings(
+    folder: str | os.PathLike, recordings, *, compress: bool = True, explorations=None
+) -> Path:
+    """Export recordings to the folder format :func:`load_recordings` reads.
+
+    One CSV per recording (columns ``t``, the channels, ``x``, ``y``, ``z``
+    when the pose is known) and a ``metadata.yaml`` listing every file with
+    its metadata. Each file is written atomically, the metadata file last.
+
+    Parameters
+    ----------
+    folder : path-like
+        Created if missing.
+    recordings : iterable of Recording
+        Unique acquisition ids; they name the files. All share one sample rate.
+    compress : bool
+        Write ``.csv.gz`` (about 4x smaller) instead of ``.csv``.
+    explorations : mapping, optional
+        Exploration id -> ``{"true_branches": n}``, for the branch count of
+        notebook 70.
+
+    Returns
+    -------
+    Path
+        The metadata file.
+    """
+    import gzip
+
+    import yaml
+
+    folder = Path(folder)
+    recordings = list(recordings)
+    if not recordings:
+        raise ValueError("'recordings' is empty: nothing to write.")
+    rates = {float(r.sample_rate_hz) for r in recordings}
+    if len(rates) != 1:
+        raise ValueError(f"'recordings' must share one sample rate, got {sorted(rates)} Hz.")
+    entries, seen = [], set()
+    for r in recordings:
+        name = f"{r.name}{'.csv.gz' if compress else '.csv'}"
+        if r.name in seen or "/" in r.name:
+            raise ValueError(f"acquisition id {r.name!r} is repeated or not a plain file name.")
+        seen.add(r.name)
+        text = _compact(r.to_frame()).to_csv(index=False)
+        data = gzip.compress(text.encode(), mtime=0) if compress else text.encode()
+        with _atomic(folder / name, "wb") as fh:
+            fh.write(data)
+        meta = _to_jsonable({k: v for k, v in r.meta.items() if k != "sample_rate_hz"})
+        entries.append({"file": name, **meta})
+    doc = {"format": RECORDINGS_FORMAT, "sample_rate_hz": rates.pop(), "time_unit": "s"}
+    if explorations:
+        doc["explorations"] = _to_jsonable(dict(explorations))
+    doc["recordings"] = entries
+    return atomic_write_text(folder / METADATA_FILE, yaml.safe_dump(doc, sort_keys=False))
+
+
+def _compact(frame):
+    """Round to the sensor's resolution for export: t to 1 us, pose to 0.1 um, integer counts."""
+    frame = frame.copy()
+    frame["t"] = frame["t"].round(6)
+    for c in frame.columns:
+        if c in ("x", "y", "z"):
+            frame[c] = frame[c].round(7)
+        elif c != "t" and np.all(np.mod(frame[c].to_numpy(), 1) == 0):
+            frame[c] = frame[c].astype(np.int64)
+    return frame
+
+
+def _load_metadata(folder: Path) -> dict:
+    import yaml
+
+    path = folder / METADATA_FILE
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"{path}: no metadata file. A recordings folder holds one CSV per recording and "
+            f"a {METADATA_FILE} listing them (see the README, section 'Data format')."
+        )
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not valid YAML ({exc})") from None
+    if not isinstance(doc, Mapping):
+        raise ValueError(f"{path}: must be a mapping with 'sample_rate_hz' and 'recordings'.")
+    for key in _REQUIRED_META:
+        if key not in doc:
+            raise ValueError(f"{path}: missing the required key {key!r}.")
+    rate = doc["sample_rate_hz"]
+    if isinstance(rate, bool) or not isinstance(rate, int | float) or not rate > 0:
+        raise ValueError(f"{path}: 'sample_rate_hz' must be a positive number, got {rate!r}.")
+    if doc.get("time_unit", "s") not in ("s", "ms"):
+        raise ValueError(f"{path}: 'time_unit' must be 's' or 'ms', got {doc.get('time_unit')!r}.")
+    entries = doc.get("recordings")
+    if not isinstance(entries, list) or not entries:
+        raise ValueError(
+            f"{path}: 'recordings' must be a non-empty list of {{file: ...}} entries."
+        )
+    return doc
+
+
+def _check_frame(frame, where: str, channels, rate_hz: float, rate_tolerance: float, scale: float):
+    """Validate one CSV's columns and rows; the errors name the file and the line."""
+    import pandas as pd
+
+    columns = [str(c).strip() for c in frame.columns]
+    frame.columns = columns
+    missing = [c for c in ("t", *channels) if c not in columns]
+    if missing:
+        raise ValueError(
+            f"{where}: missing column(s) {', '.join(missing)}; the header has "
+            f"{', '.join(columns)} (needed: t, {', '.join(channels)})."
+        )
+    pose = [c for c in ("x", "y", "z") if c in columns]
+    if pose and len(pose) != 3:
+        raise ValueError(f"{where}: the pose needs all of x, y, z; the header has only "
+                         f"{', '.join(pose)}.")  # fmt: skip
+    if len(frame) < 2:
+        raise ValueError(f"{where}: {len(frame)} data row(s); a recording needs at least 2.")
+    for c in ("t", *channels, *pose):
+        raw = frame[c]
+        values = pd.to_numeric(raw, errors="coerce")
+        bad = values.isna().to_numpy()
+        if bad.any():
+            i = int(np.argmax(bad))
+            text = "" if pd.isna(raw.iloc[i]) else str(raw.iloc[i]).strip()
+            empty = text.lower() in ("", "nan")
+            what = "is empty or NaN" if empty else f"holds {text!r}, not a number"
+            raise ValueError(f"{where}, line {i + 2} (data row {i + 1}): column {c!r} {what}.")
+        if not np.isfinite(values.to_numpy()).all():
+            i = int(np.argmax(~np.isfinite(values.to_numpy())))
+            raise ValueError(
+                f"{where}, line {i + 2} (data row {i + 1}): column {c!r} is infinite."
+            )
+        frame[c] = values.astype(float)
+    t = frame["t"].to_numpy()
+    step = np.diff(t)
+    if (step <= 0).any():
+        i = int(np.argmax(step <= 0)) + 1
+        raise ValueError(
+            f"{where}, line {i + 2} (data row {i + 1}): time {float(t[i])!r} does not come after "
+            f"{float(t[i - 1])!r} on the line before; the t column must increase strictly."
+        )
+    measured = 1.0 / (float(np.median(step)) * scale)
+    if abs(measured - rate_hz) > rate_tolerance * rate_hz:
+        raise ValueError(
+            f"{where}: the t column runs at {measured:.1f} Hz (median step), but "
+            f"{METADATA_FILE} states sample_rate_hz {rate_hz:g} (tolerance "
+            f"{100 * rate_tolerance:g} %). Is the time unit right (time_unit: s or ms)?"
+        )
+    return frame
+
+
+def load_recordings(
+    folder: str | os.PathLike,
+    *,
+    channels=("D1", "D2", "D3", "P"),
+    rate_tolerance: float = 0.02,
+    progress: bool = False,
+) -> list:
+    """Load a folder of CSV recordings (a collaborator's own scans), validated.
+
+    The folder holds one CSV (or ``.csv.gz``) per scan and ``metadata.yaml``::
+
+        format: cracklib-csv-recordings/1   # optional
+        sample_rate_hz: 400                 # required: the rate the sensor ran at
+        time_unit: s                        # s (default) or ms: unit of the t column
+        units: adc_counts                   # optional defaults for every recording:
+        setup: my-rig                       #   any metadata key (see Recording)
+        speed_m_s: 0.005
+        explorations:                       # optional: true branch count per exploration
+          e000: {true_branches: 2}
+        recordings:
+          - file: scan-000.csv              # required; path relative to the folder
+            label: crack                    # crack / no_crack, when known
+            setup: panda                    # overrides the default above
+            exploration: e000               # optional: groups scans of one crack
+            truth: {width_m: 0.0021}        # optional ground truth (SI units)
+
+    Each CSV has a header with ``t`` and the ``channels`` (``D1``, ``D2``,
+    ``D3``, ``P`` by default), optionally ``x``, ``y``, ``z`` (fingertip, m);
+    other columns are ignored.
+
+    Parameters
+    ----------
+    folder : path-like
+        The recordings folder.
+    channels : sequence of str
+        Channel columns every file must have.
+    rate_tolerance : float
+        Allowed relative difference between the rate of the ``t`` column
+        (median step) and ``sample_rate_hz``.
+    progress : bool
+        Show a progress bar over the files.
+
+    Returns
+    -------
+    list of Recording
+        In the order of ``metadata.yaml``; each ``meta`` holds the file's
+        entry merged over the folder's defaults, ``sample_rate_hz``,
+        ``source_file`` and, from ``explorations``, ``true_branches``.
+
+    Raises
+    ------
+    FileNotFoundError
+        No folder, no ``metadata.yaml``, or a listed file is missing.
+    ValueError
+        Naming the file (and the line) for: a missing column, a value that is
+        empty, NaN or not a number, a time column that does not increase, a
+        rate that is not the stated one, an unknown label, a repeated file.
+
+    Examples
+    --------
+    >>> recs = load_recordings(paths.SAMPLES / "recordings")
+    >>> len(recs), recs[0].sample_rate_hz, sorted({r.meta["setup"] for r in recs})
+    (40, 400.0, ['panda', 'rig2020'])
+    """
+    import pandas as pd
+    from tqdm import tqdm
+
+    from cracklib.recording import LABELS, Recording
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"recordings folder not found: {folder}")
+    doc = _load_metadata(folder)
+    meta_path = folder / METADATA_FILE
+    rate = float(doc["sample_rate_hz"])
+    scale = 1e-3 if doc.get("time_unit", "s") == "ms" else 1.0
+    defaults = {k: v for k, v in doc.items()
+                if k not in ("format", "recordings", "explorations", "time_unit")}  # fmt: skip
+    explorations = doc.get("explorations") or {}
+    out, seen = [], set()
+    for k, entry in enumerate(tqdm(doc["recordings"], desc="recordings", disable=not progress)):
+        where_meta = f"{meta_path}, recordings[{k}]"
+        if not isinstance(entry, Mapping) or not isinstance(entry.get("file"), str):
+            raise ValueError(
+                f"{where_meta}: each entry needs a 'file' (a CSV name), got {entry!r}."
+            )
+        name = entry["file"]
+        if name in seen:
+            raise ValueError(f"{where_meta}: file {name!r} is listed twice.")
+        seen.add(name)
+        path = folder / name
+        if not name.endswith(_SUFFIXES):
+            raise ValueError(f"{where_meta}: {name!r} is not a .csv or .csv.gz file.")
+        if not path.is_file():
+            raise FileNotFoundError(f"{where_meta}: file not found: {path}")
+        meta = {**defaults, **{k2: v for k2, v in entry.items() if k2 != "file"}}
+        meta["sample_rate_hz"] = rate
+        meta.setdefault("acquisition_id", name.removesuffix(".gz").removesuffix(".csv"))
+        meta["source_file"] = name
+        label = meta.get("label")
+        if label is not None and label not in LABELS:
+            raise ValueError(f"{where_meta}: 'label' must be one of {', '.join(LABELS)} "
+                             f"(or absent), got {label!r}.")  # fmt: skip
+        ex = meta.get("exploration")
+        if ex is not None and ex in explorations:
+            meta["true_branches"] = int(explorations[ex]["true_branches"])
+        try:
+            frame = pd.read_csv(path, dtype=str, keep_default_na=False)
+        except (pd.errors.ParserError, UnicodeDecodeError, EOFError, OSError) as exc:
+            raise ValueError(f"{path}: not a readable CSV ({exc})") from None
+        frame = _check_frame(frame, str(path), channels, rate, rate_tolerance, scale)
+        if scale != 1.0:
+            frame["t"] = frame["t"] * scale
+        keep = ["t", *channels] + [c for c in ("x", "y", "z") if c in frame.columns]
+        out.append(Recording.from_frame(frame[keep], meta))
+    ids = [r.name for r in out]
+    if len(set(ids)) != len(ids):
+        dup = sorted({i for i in ids if ids.count(i) > 1})
+        raise ValueError(f"{meta_path}: repeated acquisition ids {dup[:5]}")
+    return out
 
 
 def write_table(frame, path: str | os.PathLike) -> Path:

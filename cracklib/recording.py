@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["CHANNELS", "LABELS", "Recording"]
+__all__ = ["CHANNELS", "LABELS", "Recording", "by_setup"]
 
 CHANNELS = ("D1", "D2", "D3", "P")
 LABELS = ("crack", "no_crack")
@@ -171,3 +171,45 @@ class Recording:
         if all(k in frame.columns for k in _POSE):
             pose = frame[list(_POSE)].to_numpy(float)
         return cls(frame["t"].to_numpy(float), chans, dict(meta), pose)
+
+
+def by_setup(recordings, *, required=(), source: str = "the recordings") -> dict[str, list]:
+    """Group recordings by ``meta['setup']``, checking that the required setups are there.
+
+    Parameters
+    ----------
+    recordings : iterable of Recording
+        A recording without a ``setup`` goes to ``'unknown'``.
+    required : sequence of str
+        Setups the caller needs (e.g. the training and the test setup).
+    source : str
+        What the recordings are, for the error message (a folder, ...).
+
+    Returns
+    -------
+    dict of str to list of Recording
+        In order of first appearance.
+
+    Examples
+    --------
+    >>> t = np.arange(3) / 400
+    >>> recs = [Recording(t, {"P": t}, {"acquisition_id": f"a{k}", "setup": s})
+    ...         for k, s in enumerate(["lab", "field", "lab"])]
+    >>> {k: len(v) for k, v in by_setup(recs, required=["lab"]).items()}
+    {'lab': 2, 'field': 1}
+    >>> by_setup(recs, required=["panda"])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: the recordings have no recording of setup 'panda'; their setups are lab, field...
+    """
+    out: dict[str, list] = {}
+    for r in recordings:
+        out.setdefault(str(r.meta.get("setup", "unknown")), []).append(r)
+    for name in required:
+        if name not in out:
+            raise ValueError(
+                f"{source} have no recording of setup {name!r}; their setups are "
+                f"{', '.join(out) or 'none'}. Set the notebook's train_setup / test_setup "
+                f"to one of them."
+            )
+    return out

@@ -157,6 +157,7 @@ def run_suite(
     reports_dir: str | os.PathLike = paths.REPORTS,
     kernel_name: str = "python3",
     progress: bool = True,
+    link_latest: bool = True,
 ) -> SuiteResult:
     """Execute the notebook suite with papermill.
 
@@ -177,6 +178,8 @@ def run_suite(
     progress : bool
         Show a progress bar over the notebooks, and one over each notebook's
         cells (the bars inside the notebooks go to the executed copies).
+    link_latest : bool
+        Point ``<reports_dir>/latest`` to this run.
 
     Returns
     -------
@@ -207,7 +210,8 @@ def run_suite(
         raise ValueError(f"'run_name' must be a plain folder name, got {run_name!r}.")
     run_dir = reports_dir / run_name
     run_dir.mkdir(parents=True, exist_ok=True)
-    _link_latest(reports_dir, run_dir)
+    if link_latest:
+        _link_latest(reports_dir, run_dir)
 
     result = SuiteResult(run_dir=run_dir, profile=profile)
     record = {

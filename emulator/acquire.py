@@ -333,15 +333,32 @@ def _panda_scan_geometry(surface, rng, *, positive: bool):
     raise RuntimeError(f"no scan fits on surface {surface.surface_id!r}")
 
 
-def _panda_dataset(n_per_class, rng, px_per_m, progress):
+def _noisy_setups(noise_scale: float):
+    """The finger's constants, with every setup's white noise scaled by ``noise_scale``."""
+    import dataclasses
+
+    from emulator.finger import load_params
+
+    params, setups = load_params()
+    if noise_scale != 1.0:
+        setups = {
+            k: dataclasses.replace(
+                v, noise_sd_counts=tuple(noise_scale * x for x in v.noise_sd_counts)
+            )
+            for k, v in setups.items()
+        }
+    return params, setups
+
+
+def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0):
     from tqdm import tqdm
 
-    from emulator.finger import FingerSensor, load_params
+    from emulator.finger import FingerSensor
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile, tile_definition, tile_ids
     from emulator.world import World
 
-    params, setups = load_params()
+    params, setups = _noisy_setups(noise_scale)
     ids = tile_ids("panda")
     pos = [t for t in ids if tile_definition(t)["kind"] == "crack"]
     neg = [t for t in ids if tile_definition(t)["kind"] in ("flat", "bumpy")]
@@ -386,13 +403,13 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress):
     return recs
 
 
-def _rig2020_dataset(n_per_class, rng, px_per_m, progress):
+def _rig2020_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0):
     from tqdm import tqdm
 
-    from emulator.finger import FingerSensor, load_params
+    from emulator.finger import FingerSensor
     from emulator.tiles import build_tile, tile_definition, tile_ids
 
-    params, setups = load_params()
+    params, setups = _noisy_setups(noise_scale)
     ids = tile_ids("rig2020")
     pos = [t for t in ids if tile_definition(t)["kind"] == "crack"]
     neg = [t for t in ids if tile_definition(t)["kind"] != "crack"]
@@ -436,7 +453,7 @@ def _rig2020_dataset(n_per_class, rng, px_per_m, progress):
 
 
 def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float = 4000.0,
-                 progress: bool = False) -> list:  # fmt: skip
+                 noise_scale: float = 1.0, progress: bool = False) -> list:  # fmt: skip
     """Generate a labelled data set of one setup (no caching; see :func:`load_or_make_dataset`).
 
     Parameters
@@ -454,6 +471,10 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
         Random source: the same seed gives the same data set.
     px_per_m : float
         Resolution of the tiles' maps.
+    noise_scale : float
+        Multiplies the white noise of every channel (``noise_sd_counts`` in
+        ``emulator/finger.yaml``; 1 is the documented sensor, 0 none). The
+        knob of a noise-level grid (``python -m cracklib batch``).
     progress : bool
         Show a progress bar.
 
@@ -467,9 +488,10 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
     if isinstance(n_per_class, bool) or not isinstance(n_per_class, int) or n_per_class < 1:
         raise ValueError(f"'n_per_class' must be an int >= 1, got {n_per_class!r}.")
     check_positive("px_per_m", px_per_m)
+    check_positive("noise_scale", noise_scale, allow_zero=True)
     rng = check_rng(seed)
     build = _panda_dataset if setup == "panda" else _rig2020_dataset
-    return build(n_per_class, rng, px_per_m, progress)
+    return build(n_per_class, rng, px_per_m, progress, float(noise_scale))
 
 
 def dataset_folder(setup: str, params: dict):
@@ -480,7 +502,8 @@ def dataset_folder(setup: str, params: dict):
 
 
 def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
-                         px_per_m: float = 4000.0, progress: bool = False) -> list:  # fmt: skip
+                         px_per_m: float = 4000.0, noise_scale: float = 1.0,
+                         progress: bool = False) -> list:  # fmt: skip
     """A data set from ``data/raw/`` if one with the same parameters exists, else made and saved.
 
     The cache key covers the parameters, the finger's YAML and the tile
@@ -497,6 +520,8 @@ def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
         "version": 1,
     }  # fmt: skip
+    if noise_scale != 1.0:  # the documented sensor keeps its cache key
+        params["noise_scale"] = float(noise_scale)
     folder = dataset_folder(setup, params)
     try:
         if io.read_manifest(folder)["key"] == io.dataset_key(params):
@@ -504,6 +529,22 @@ def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
     except FileNotFoundError:
         pass
     recs = make_dataset(setup, n_per_class=n_per_class, seed=seed, px_per_m=px_per_m,
-                        progress=progress)  # fmt: skip
+                        noise_scale=noise_scale, progress=progress)  # fmt: skip
     io.write_dataset(folder, recs, params=params)
     return recs
+
+
+def write_sample_recordings(folder, *, n_per_class: int = 10, seed: int = 0):
+    """Write the example recordings folder (``data/samples/recordings``).
+
+    ``n_per_class`` scans per class of each setup (panda, rig2020), in the
+    collaborators' format of :func:`cracklib.io.load_recordings`, gzipped.
+    Regenerate with ``python -c "from emulator.acquire import
+    write_sample_recordings as w; w('data/samples/recordings')"``.
+    """
+    from cracklib import io
+
+    recs = []
+    for setup in DATASET_SETUPS:
+        recs += make_dataset(setup, n_per_class=n_per_class, seed=seed)
+    return io.write_recordings(folder, recs, compress=True)

@@ -8,6 +8,7 @@ import re
 import nbformat
 import pytest
 
+from cracklib import paths
 from cracklib.suite import REPORT_NOTEBOOK, list_notebooks
 
 NOTEBOOKS = list_notebooks()
@@ -52,3 +53,23 @@ def test_parameters_cell_first(path):
 def test_named_with_gaps(path):
     # NN_verb_noun; the report notebook's name (90_report) is fixed by its issue.
     assert re.match(r"^\d0_[a-z]+(_[a-z0-9]+)+\.ipynb$", path.name) or path.stem == REPORT_NOTEBOOK
+
+
+ANALYSIS = ("40_feature_extraction", "50_model_training", "70_geometry_mre")
+
+
+@pytest.mark.parametrize("name", ANALYSIS)
+def test_analysis_notebooks_take_a_data_source(name):
+    import papermill as pm
+
+    declared = pm.inspect_notebook(str(paths.NOTEBOOKS / f"{name}.ipynb"))
+    assert declared["data_source"]["default"] == '"emulator"'
+    assert "train_setup" in declared
+
+
+@pytest.mark.parametrize("path", sorted((paths.NOTEBOOKS / "grids").glob("*.yaml")), ids=str)
+def test_example_grids_are_valid(path):
+    from cracklib.batch import expand_grid, load_grid
+
+    spec = load_grid(path)
+    assert expand_grid(spec["grid"])

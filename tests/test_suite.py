@@ -167,3 +167,32 @@ def test_report_notebook_renders_html_without_code(tmp_path):
     assert "the report body" in html and "print(" not in html
     record = json.loads((result.run_dir / "suite.json").read_text())
     assert record["notebooks"][0]["html"] == "report.html"
+
+
+@pytest.mark.slow
+def test_analysis_notebooks_on_a_folder_of_recordings(tmp_path):
+    """A collaborator's re-analysis: notebooks 40, 50, 70 on data/samples/recordings."""
+    folder = str(paths.SAMPLES / "recordings")
+    names = ["40_feature_extraction", "50_model_training", "70_geometry_mre"]
+    result = run_suite("quick", run_name="folder", only=names, reports_dir=tmp_path,
+                       overrides={"data_source": folder}, progress=False)  # fmt: skip
+    assert list(result.timings_s) == names
+    for name in names:
+        assert io.read_results(result.run_dir, name)["parameters"]["data_source"] == folder
+    r40 = io.read_results(result.run_dir, "40_feature_extraction")
+    assert r40["n_acquisitions"] == {"panda": 20, "rig2020": 20}
+    goals = {g["quantity"]: g for g in io.read_results(result.run_dir, "70_geometry_mre")["goals"]}
+    assert goals["width (paper)"]["best here %"] is not None  # widths measured against truth
+    assert goals["length"]["best here %"] is None  # no measured lengths in the sample folder
+
+
+def test_cli_resolves_a_relative_data_source(tmp_path, monkeypatch):
+    from cracklib.__main__ import _resolve_data_source
+
+    monkeypatch.chdir(tmp_path)
+    params = {"data_source": "recs", "seed": 1}
+    _resolve_data_source(params)
+    assert params["data_source"] == str(tmp_path / "recs")
+    params = {"data_source": "emulator"}
+    _resolve_data_source(params)
+    assert params == {"data_source": "emulator"}
