@@ -21,6 +21,11 @@ paths
     Every project path, computed from the package's location.
 suite
     The papermill runner behind ``python -m cracklib suite``.
+batch
+    Parameter grids over a notebook or the suite: ``python -m cracklib batch``
+    (local process pool or a Dask distributed scheduler).
+report
+    The paper's findings checked against a run's results files (notebook 90).
 """
 
 __version__ = "0.1.0"

@@ -549,6 +549,9 @@ class CrackDetector:
     def _detect(self, image: np.ndarray, score_threshold: float):
         import torch
 
+        from cracklib.models import flush_denormals
+
+        flush_denormals()
         img, scale = _prepare(image, self.config.image_size_px)
         self.model.eval()
         with torch.inference_mode():
@@ -695,6 +698,9 @@ def train_detector(
 def _train(images, boxes, config, epochs, seed, batch_size, lr, max_steps, report):
     import torch
 
+    from cracklib.models import flush_denormals
+
+    flush_denormals()  # before torch's thread pool starts (see its docstring)
     t0 = time.perf_counter()
     inputs, targets = [], []
     for img, bx in zip(images, boxes, strict=True):

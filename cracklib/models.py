@@ -56,6 +56,7 @@ __all__ = [
     "conv_macs",
     "encode_labels",
     "fit_cnn",
+    "flush_denormals",
     "fit_rf",
     "make_rf",
     "model_params",
@@ -570,6 +571,29 @@ def stack_images(images) -> np.ndarray:
     return arr
 
 
+def flush_denormals() -> bool:
+    """Treat subnormal floats as zero on CPU (``torch.set_flush_denormal(True)``).
+
+    Once a network's loss saturates (the emulator's P channel separates the
+    classes almost perfectly), its gradients fall below 1.2e-38 and every
+    convolution spends most of its time in the CPU's slow subnormal path:
+    a CNN epoch on 180 samples took 4.5 s instead of 1.5 s (2 threads). The
+    flag is per thread and new threads inherit it, so it must be set before
+    torch starts its thread pool (the first parallel operation of the
+    process); cracklib calls this before it trains or runs a network, and it
+    stays on for the process. Subnormals are far below anything the models
+    resolve; the training curves are unchanged to the printed digits.
+
+    Returns
+    -------
+    bool
+        Whether the CPU supports it (x86 with SSE3).
+    """
+    import torch
+
+    return bool(torch.set_flush_denormal(True))
+
+
 def _default_device():
     import torch
 
@@ -640,6 +664,7 @@ class TrainedNet:
         batch_size = _check_int("batch_size", batch_size)
         import torch
 
+        flush_denormals()
         out = []
         self.module.eval()
         with torch.inference_mode():
@@ -886,6 +911,7 @@ def _fit_cnn(images, y, feats, val, params, device, progress):
     import torch
     from tqdm import tqdm
 
+    flush_denormals()
     mean = std = None
     if feats is not None:
         mean, std = _standardiser(feats)

@@ -266,32 +266,29 @@ def _online(results, paper):
     p = paper.get("online", {})
     m1 = p.get("modality1", {})
     out = []
-    ref = float(m1.get("best_f1", {}).get("f1", 93.5))
-    r = _online_row(scores, "1", "RF", "D1,2+P")
-    out.append(
-        _finding(
-            "online_f1",
-            "online, on single and multiple cracks (modality 1), RF on D1,2+P reaches F1 ~93.5",
-            "60_online_experiment",
-            f"F1 {ref:.1f}",
-            f"F1 >= {ref - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
-            None if r is None else f"F1 {r['f1']:.1f} on {int(r['n'])} nodes",
-            None if r is None else r["f1"] >= ref - SCORE_TOLERANCE,
+    for id_, claim, model, sensors, metric, ref in (
+        ("online_f1", "online, on single and multiple cracks (modality 1), RF on D1,2+P "
+         "reaches F1 ~93.5", "RF", "D1,2+P", "f1", m1.get("best_f1", {}).get("f1", 93.5)),
+        ("online_recall", "online (modality 1), the M-CNN on D1,2,3+P reaches recall ~99.3",
+         "M-CNN", "D1,2,3+P", "recall", m1.get("best_recall", {}).get("recall", 99.3)),
+    ):  # fmt: skip
+        r = _online_row(scores, "1", model, sensors)
+        name = "F1" if metric == "f1" else metric
+        measured = None
+        if r is not None:
+            measured = (f"F1 {r['f1']:.1f}, recall {r['recall']:.1f}, precision "
+                        f"{r['precision']:.1f} on {int(r['n'])} nodes")  # fmt: skip
+        out.append(
+            _finding(
+                id_,
+                claim,
+                "60_online_experiment",
+                f"{name} {float(ref):.1f}",
+                f"{name} >= {float(ref) - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
+                measured,
+                None if r is None else r[metric] >= float(ref) - SCORE_TOLERANCE,
+            )  # fmt: skip
         )
-    )
-    ref = float(m1.get("best_recall", {}).get("recall", 99.3))
-    r = _online_row(scores, "1", "M-CNN", "D1,2,3+P")
-    out.append(
-        _finding(
-            "online_recall",
-            "online (modality 1), the M-CNN on D1,2,3+P reaches recall ~99.3",
-            "60_online_experiment",
-            f"recall {ref:.1f}",
-            f"recall >= {ref - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
-            None if r is None else f"recall {r['recall']:.1f} (F1 {r['f1']:.1f})",
-            None if r is None else r["recall"] >= ref - SCORE_TOLERANCE,
-        )
-    )
     r = _online_row(scores, "2", "RF", "D1,2,3+P")
     out.append(
         _finding(

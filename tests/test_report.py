@@ -32,6 +32,7 @@ def online_scores(m1_f1=95.0, mcnn_recall=99.0, occluded_recall=100.0, painted=(
                     "recall": mcnn_recall,
                     "accuracy": 90.0,
                     "n": 300,
+                    "precision": 90.0,
                 }
             )
             rows.append(
@@ -43,6 +44,7 @@ def online_scores(m1_f1=95.0, mcnn_recall=99.0, occluded_recall=100.0, painted=(
                     "recall": occluded_recall,
                     "accuracy": 95.0,
                     "n": 40,
+                    "precision": 90.0,
                 }
             )
             acc = painted[0] if "P" not in s else painted[1]
