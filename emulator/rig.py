@@ -15,7 +15,18 @@ import numpy as np
 
 from cracklib._validation import check_rng
 
-__all__ = ["EmulatedRig", "RigRun", "explore_surface", "scan_truth"]
+__all__ = [
+    "MODALITIES",
+    "EmulatedRig",
+    "RigRun",
+    "explore_surface",
+    "load_or_explore",
+    "modality_runs",
+    "run_explorations",
+    "scan_truth",
+]
+
+MODALITIES = ("1 single and multiple", "2 occluded", "3 painted")
 
 
 @dataclass(frozen=True, eq=False)
@@ -208,6 +219,7 @@ def explore_surface(
     threshold: float = 0.5,
     vision_method: str = "paper",
     offset_m: float = 0.015,
+    noise_scale: float = 1.0,
 ):
     """Run the online loop on one surface and label its scans from the geometry.
 
@@ -231,6 +243,8 @@ def explore_surface(
         Added to every recording (exploration id, modality...).
     threshold, vision_method, offset_m
         As for :func:`cracklib.online.explore_scene`.
+    noise_scale : float
+        Scale of the finger's white noise (see :func:`emulator.acquire.make_dataset`).
 
     Returns
     -------
@@ -241,11 +255,12 @@ def explore_surface(
     from cracklib.geometry import orientation_rad, polyline_length
     from cracklib.online import explore_scene
     from cracklib.recording import Recording
-    from emulator.finger import FingerSensor, load_params
+    from emulator.acquire import _noisy_setups
+    from emulator.finger import FingerSensor
     from emulator.world import World
 
     rng = check_rng(rng)
-    params, setups = load_params()
+    params, setups = _noisy_setups(float(noise_scale))
     labelled = []
     with World(surface, tile_pose=tile_pose) as world:
         rig = EmulatedRig(world, FingerSensor(params, setups["panda"], rng=rng), rng=rng)
@@ -271,3 +286,136 @@ def explore_surface(
                 }  # fmt: skip
                 labelled.append(Recording(rec.t_s, rec.channels, info, rec.pose_m))
     return result, labelled
+
+
+def modality_runs(*, n_orientations: int, n_multi: int, n_occluded: int, n_painted: int, rng):
+    """The paper's three online modalities as a list of surfaces to explore.
+
+    Modality 1: every crack tile at ``n_orientations`` evenly spread yaws (a
+    little jitter in yaw and place) and ``n_multi`` random boards of several
+    cracks; modality 2: ``n_occluded`` explorations of the occluded tiles;
+    modality 3: ``n_painted`` of the painted (groove-less) tiles.
+
+    Parameters
+    ----------
+    n_orientations, n_multi, n_occluded, n_painted : int
+        Counts (>= 0).
+    rng : int or numpy.random.Generator
+        Random source of the placements and boards.
+
+    Returns
+    -------
+    list of (modality, tile_id, Surface, TilePose)
+    """
+    from emulator import scenes
+    from emulator.surfaces import TilePose
+    from emulator.tiles import build_tile, tile_definition, tile_ids
+
+    for name, n in (("n_orientations", n_orientations), ("n_multi", n_multi),
+                    ("n_occluded", n_occluded), ("n_painted", n_painted)):  # fmt: skip
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise ValueError(f"'{name}' must be an int >= 0, got {n!r}.")
+    rng = check_rng(rng)
+
+    def tile_runs(ids, n, modality):
+        runs = []
+        for k in range(n):
+            tile_id = ids[k % len(ids)]
+            s = build_tile(tile_id)
+            turn = (k // len(ids)) / max(1, -(-n // len(ids)))
+            yaw = 2 * np.pi * turn + rng.uniform(-0.2, 0.2)
+            p = TilePose(centre_m=(0.5 + rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02)),
+                         yaw_rad=yaw, top_z_m=s.thickness_m, size_m=s.size_m)  # fmt: skip
+            runs.append((modality, tile_id, s, p))
+        return runs
+
+    kinds = {t: tile_definition(t)["kind"] for t in tile_ids("panda")}
+    crack_ids = [t for t, k in kinds.items() if k == "crack"]
+    occluded_ids = [t for t, k in kinds.items() if k.startswith("occluded")]
+    painted_ids = [t for t, k in kinds.items() if k == "painted"]
+    runs = tile_runs(crack_ids, n_orientations * len(crack_ids), MODALITIES[0])
+    for k in range(n_multi):
+        sc = scenes.random_scene(rng=rng, kind_weights={"board": 1.0})
+        runs.append((MODALITIES[0], f"board-{k}", sc.surface, sc.tile_pose))
+    runs += tile_runs(occluded_ids, n_occluded, MODALITIES[1])
+    runs += tile_runs(painted_ids, n_painted, MODALITIES[2])
+    return runs
+
+
+def run_explorations(runs, *, detector, classify, rng, noise_scale: float = 1.0,
+                     progress: bool = True):  # fmt: skip
+    """Explore every run of :func:`modality_runs`; the scans and one row per exploration.
+
+    Returns
+    -------
+    recordings : list of Recording
+        Every scan, labelled, with ``exploration``, ``modality`` and ``tile_id``.
+    explorations : pandas.DataFrame
+        Per exploration: detections, nodes, true and found branches, empty
+        crops, skipped scans, robot seconds.
+    """
+    import pandas as pd
+    from tqdm import tqdm
+
+    rng = check_rng(rng)
+    online, rows = [], []
+    for i, (modality, tile_id, s, p) in enumerate(
+        tqdm(runs, desc="explorations", disable=not progress)
+    ):
+        ex = f"e{i:03d}"
+        res, recs = explore_surface(
+            s, p, detector=detector, classify=classify, rng=rng, noise_scale=noise_scale,
+            meta={"exploration": ex, "modality": modality, "tile_id": tile_id},
+        )  # fmt: skip
+        online += recs
+        rows.append({"exploration": ex, "modality": modality, "tile": tile_id,
+                     "detections": len(res.boxes_px), "nodes": res.n_nodes,
+                     "true branches": len(s.cracks) if s.has_groove else 0,
+                     "branches found": sum(c.n_branches for c in res.cracks),
+                     "empty crops": sum(c.note == "empty graph" for c in res.cracks),
+                     "skipped scans": sum(len(c.failures) for c in res.cracks),
+                     "robot s": res.robot_time_s})  # fmt: skip
+    return online, pd.DataFrame(rows)
+
+
+def load_or_explore(key_params, explore_fn):
+    """The online scans from ``data/processed/online-<key>/`` or, on a miss, explored and saved.
+
+    Parameters
+    ----------
+    key_params : mapping
+        Everything that changes the scans (seed, counts, detector key, the
+        online classifier's parameters, noise); the emulator's constants
+        (finger and tile definitions) are added here.
+    explore_fn : callable
+        ``explore_fn() -> (recordings, explorations)``, as
+        :func:`run_explorations`; called only on a cache miss.
+
+    Returns
+    -------
+    recordings : list of Recording
+    explorations : pandas.DataFrame
+    folder : Path
+        The cached data set (with ``explorations.parquet`` beside its table).
+    """
+    from cracklib import io, paths
+
+    params = {
+        **dict(key_params),
+        "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
+        "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
+        "format": "online/1",
+    }
+    key = io.dataset_key(params)
+    folder = paths.PROCESSED / f"online-{key}"
+    table = folder / "explorations.parquet"
+    try:
+        if io.read_manifest(folder)["key"] == key and table.is_file():
+            return io.read_dataset(folder), io.read_table(table), folder
+    except FileNotFoundError:
+        pass
+    recordings, explorations = explore_fn()
+    # The table is written last: a data set without it (a run killed between) is a miss.
+    io.write_dataset(folder, recordings, params=params)
+    io.write_table(explorations, table)
+    return recordings, explorations, folder
