@@ -84,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     for name, seconds in result.timings_s.items():
         print(f"{name:<32s} {seconds:8.1f} s")
     print(f"{'total':<32s} {result.total_s:8.1f} s  -> {result.run_dir}")
+    html = result.run_dir / "report.html"
+    if "90_report" in result.timings_s and html.is_file():
+        print(f"report: {html}")
     return 0
 
 
