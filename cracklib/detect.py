@@ -551,10 +551,9 @@ class CrackDetector:
 
         from cracklib.models import flush_denormals
 
-        flush_denormals()
         img, scale = _prepare(image, self.config.image_size_px)
         self.model.eval()
-        with torch.inference_mode():
+        with flush_denormals(), torch.inference_mode():
             out = self.model([_to_tensor(img)])[0]
         boxes = out["boxes"].numpy().astype(float) / scale - 0.5
         scores = out["scores"].numpy().astype(float)
@@ -696,11 +695,16 @@ def train_detector(
 
 
 def _train(images, boxes, config, epochs, seed, batch_size, lr, max_steps, report):
-    import torch
 
     from cracklib.models import flush_denormals
 
-    flush_denormals()  # before torch's thread pool starts (see its docstring)
+    with flush_denormals():  # before torch's thread pool starts (see its docstring)
+        return _train_loop(images, boxes, config, epochs, seed, batch_size, lr, max_steps, report)
+
+
+def _train_loop(images, boxes, config, epochs, seed, batch_size, lr, max_steps, report):
+    import torch
+
     t0 = time.perf_counter()
     inputs, targets = [], []
     for img, bx in zip(images, boxes, strict=True):

@@ -33,6 +33,7 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import numbers
 from collections.abc import Callable, Mapping, Sequence
@@ -571,27 +572,41 @@ def stack_images(images) -> np.ndarray:
     return arr
 
 
-def flush_denormals() -> bool:
-    """Treat subnormal floats as zero on CPU (``torch.set_flush_denormal(True)``).
+@contextlib.contextmanager
+def flush_denormals():
+    """Within the block, subnormal floats are flushed to zero on CPU.
 
     Once a network's loss saturates (the emulator's P channel separates the
     classes almost perfectly), its gradients fall below 1.2e-38 and every
     convolution spends most of its time in the CPU's slow subnormal path:
-    a CNN epoch on 180 samples took 4.5 s instead of 1.5 s (2 threads). The
-    flag is per thread and new threads inherit it, so it must be set before
-    torch starts its thread pool (the first parallel operation of the
-    process); cracklib calls this before it trains or runs a network, and it
-    stays on for the process. Subnormals are far below anything the models
-    resolve; the training curves are unchanged to the printed digits.
+    a CNN epoch on 180 samples took 4.5 s instead of 1.5 s (2 threads).
+    cracklib trains and runs its networks inside this block.
 
-    Returns
-    -------
-    bool
-        Whether the CPU supports it (x86 with SSE3).
+    The flag (``torch.set_flush_denormal``) is per thread. torch's worker
+    threads inherit it from the thread that starts them, at the first
+    parallel operation of the process: started inside the block they keep
+    it (they only ever run torch's kernels); started earlier, without it,
+    only the calling thread flushes and the gain is partial. On leaving the
+    block the calling thread gets IEEE behaviour (the default) back, so
+    numpy code after it sees subnormals again. Subnormals are far below
+    anything the models resolve; the training curves are unchanged to the
+    printed digits.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> with flush_denormals():
+    ...     pass
+    >>> bool(np.float64(1e-310) > 0)  # subnormals are back outside the block
+    True
     """
     import torch
 
-    return bool(torch.set_flush_denormal(True))
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
 
 
 def _default_device():
@@ -664,10 +679,9 @@ class TrainedNet:
         batch_size = _check_int("batch_size", batch_size)
         import torch
 
-        flush_denormals()
         out = []
         self.module.eval()
-        with torch.inference_mode():
+        with flush_denormals(), torch.inference_mode():
             x_all, f_all = _to_tensors(images, feats, torch.device("cpu"))
             for lo in range(0, len(images), batch_size):
                 xb, fb = _batch(x_all, f_all, slice(lo, lo + batch_size), self.device)
@@ -908,10 +922,14 @@ def fit_cnn(
 
 
 def _fit_cnn(images, y, feats, val, params, device, progress):
+    with flush_denormals():
+        return _fit_cnn_loop(images, y, feats, val, params, device, progress)
+
+
+def _fit_cnn_loop(images, y, feats, val, params, device, progress):
     import torch
     from tqdm import tqdm
 
-    flush_denormals()
     mean = std = None
     if feats is not None:
         mean, std = _standardiser(feats)

@@ -114,6 +114,8 @@ def test_same_seed_same_numbers_and_global_rng_untouched():
     assert a.history == b.history
     assert not np.array_equal(a.predict_proba(x), c.predict_proba(x))
     assert not torch.are_deterministic_algorithms_enabled()  # restored after training
+    tiny = np.nextafter(np.float64(0), np.float64(1))  # a subnormal: flushing ended with training
+    assert tiny > 0 and tiny * 2 > tiny
 
 
 # ---------------------------------------------------------------------------
