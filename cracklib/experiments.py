@@ -23,6 +23,7 @@ __all__ = [
     "offline_experiment",
     "predict",
     "prepare_setup",
+    "score_groups",
     "score_models",
     "summarise",
     "trained_model",
@@ -334,3 +335,43 @@ def score_models(
                 rows.append({"model": model, "sensors": sensors, "seed": int(seed),
                              "n": len(test.y), **scores})  # fmt: skip
     return pd.DataFrame(rows)
+
+
+def score_groups(recordings, group, train: SetupData, *, column: str = "group", **kwargs):
+    """:func:`score_models` on each group of recordings, one table.
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        Labelled acquisitions (e.g. the online scans).
+    group : callable
+        ``group(recording) -> str``: the group a recording belongs to (its
+        modality, its occluder...).
+    train : SetupData
+        The training setup the models were trained on.
+    column : str
+        Name of the groups' column, placed first.
+    **kwargs
+        Passed to :func:`score_models` (``models``, ``subsets``, ``seeds``,
+        ``epochs``...).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of :func:`score_models` for every group, groups in sorted
+        order, with the group in ``column``.
+    """
+    import pandas as pd
+
+    recordings = list(recordings)
+    if not recordings:
+        raise ValueError("'recordings' is empty: there is nothing to score.")
+    groups: dict = {}
+    for rec in recordings:
+        groups.setdefault(str(group(rec)), []).append(rec)
+    frames = []
+    for name in sorted(groups):
+        scores = score_models(prepare_setup(name, groups[name]), train, **kwargs)
+        scores.insert(0, column, name)
+        frames.append(scores)
+    return pd.concat(frames, ignore_index=True)

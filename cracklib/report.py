@@ -260,6 +260,15 @@ def _online_row(scores, modality, model, sensors):
     return None if sel.empty else sel.iloc[0]
 
 
+def _by_cover(table) -> str:
+    """'' or ' (recall: screws 100.0, textile 82.4)' for RF D1,2,3+P per occluder."""
+    if table.empty or "cover" not in table:
+        return ""
+    sel = table[(table["model"] == "RF") & (table["sensors"] == "D1,2,3+P")]
+    parts = [f"{c} {float(v):.1f}" for c, v in zip(sel["cover"], sel["recall"], strict=True)]
+    return f" (recall: {', '.join(parts)})" if parts else ""
+
+
 def _online(results, paper):
     res = results.get("60_online_experiment", {})
     scores = _frame(res.get("scores"))
@@ -301,6 +310,7 @@ def _online(results, paper):
             if r is None
             else (
                 f"RF D1,2,3+P recall {r['recall']:.1f}, F1 {r['f1']:.1f} on {int(r['n'])} nodes"
+                + _by_cover(_frame(res.get("occluded_by_cover")))
             ),
             None if r is None else r["recall"] >= 90,
         )  # fmt: skip

@@ -115,6 +115,20 @@ def test_planning_rule():
     assert verdicts(res)["planning_speed"] is False
 
 
+def test_occluded_finding_names_each_occluder():
+    res = full_results()
+    assert "(recall" not in _measured(res, "occluded_found")  # no split: nothing added
+    res["60_online_experiment"]["occluded_by_cover"] = [
+        {"cover": c, "model": m, "sensors": "D1,2,3+P", "recall": r}
+        for c, r in (("screws", 100.0), ("textile", 82.4)) for m in ("RF", "CNN")
+    ]  # fmt: skip
+    assert _measured(res, "occluded_found").endswith("(recall: screws 100.0, textile 82.4)")
+
+
+def _measured(results, finding):
+    return next(f["measured"] for f in report.findings(results) if f["id"] == finding)
+
+
 def test_summary_and_read_run(tmp_path):
     for name, res in full_results().items():
         io.write_results(tmp_path, name, res)
