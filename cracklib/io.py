@@ -24,6 +24,7 @@ __all__ = [
     "atomic_write_text",
     "load_model",
     "load_recordings",
+    "read_palermo2020",
     "read_image",
     "read_mask",
     "read_results",
@@ -695,6 +696,170 @@ def load_recordings(
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})
         raise ValueError(f"{meta_path}: repeated acquisition ids {dup[:5]}")
+    return out
+
+
+# ---------------------------------------------------------------------------
+# The authors' 2020 recordings (MATLAB files of the "surface type" data set)
+# ---------------------------------------------------------------------------
+#: Surface type column -> (surface kind, label) of the 2020 data set.
+PALERMO2020_TYPES = {0: ("flat", "no_crack"), 1: ("crack", "crack"),
+                     2: ("bump", "no_crack"), 3: ("wavy", "no_crack")}  # fmt: skip
+PALERMO2020_COLUMNS = ("x_mm", "D1", "D2", "D3", "P", "direction", "slide", "type", "repetition")
+PALERMO2020_RATE_HZ = 400.0
+PALERMO2020_VARIABLE = "synchronized_data"
+
+
+def _read_palermo2020_file(path: Path) -> np.ndarray:
+    from scipy.io import loadmat
+
+    try:
+        mat = loadmat(path, variable_names=[PALERMO2020_VARIABLE])
+    except (ValueError, TypeError, OSError, NotImplementedError) as exc:
+        raise ValueError(f"{path}: not a readable MATLAB file ({exc})") from None
+    if PALERMO2020_VARIABLE not in mat:
+        raise ValueError(
+            f"{path}: no variable {PALERMO2020_VARIABLE!r} (the 2020 data set's files hold "
+            "one (N, 9) array of that name)."
+        )
+    data = np.asarray(mat[PALERMO2020_VARIABLE])
+    if data.ndim != 2 or data.shape[1] != len(PALERMO2020_COLUMNS) or len(data) < 2:
+        raise ValueError(
+            f"{path}: {PALERMO2020_VARIABLE!r} must be an (N, 9) array with columns "
+            f"{', '.join(PALERMO2020_COLUMNS)}, got shape {data.shape}."
+        )
+    if not np.issubdtype(data.dtype, np.number):
+        raise ValueError(f"{path}: {PALERMO2020_VARIABLE!r} is not numeric ({data.dtype}).")
+    data = data.astype(float)
+    bad = ~np.isfinite(data)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise ValueError(f"{path}: row {row}, column {PALERMO2020_COLUMNS[col]!r} is not finite.")
+    for col, allowed in ((5, {0.0, 1.0}), (7, set(map(float, PALERMO2020_TYPES)))):
+        values = set(np.unique(data[:, col]).tolist())
+        if not values <= allowed:
+            raise ValueError(
+                f"{path}: column {PALERMO2020_COLUMNS[col]!r} holds {sorted(values - allowed)}; "
+                f"allowed values are {sorted(allowed)}."
+            )
+    for col in (7, 8):
+        if len(np.unique(data[:, col])) != 1:
+            raise ValueError(
+                f"{path}: column {PALERMO2020_COLUMNS[col]!r} changes within the file; one "
+                "file is one recording of one surface."
+            )
+    return data
+
+
+def read_palermo2020(folder: str | os.PathLike | None = None, *, min_slide_s: float = 1.0) -> list:
+    """Read the authors' 2020 recordings: one Recording per slide (out and back).
+
+    The "surface type" part of the tactile and proximity data set of Palermo et
+    al. (2020): the fibre-optic finger on a Phantom Omni sliding periodically
+    over 3D-printed surfaces under the sensor's weight, 400 Hz. Each MATLAB
+    file holds one recording of 12-13 slides in a variable
+    ``synchronized_data``, an (N, 9) array: x position of the tip along the
+    slide (mm), D1, D2, D3, P (ADC counts), slide direction (0 / 1), slide
+    number, surface type (0 flat, 1 crack, 2 bump, 3 wavy), repetition.
+
+    Parameters
+    ----------
+    folder : None or path-like
+        A folder of ``*.mat`` files of that format, or one such file. None:
+        the copy shipped in ``data/samples/palermo2020`` (repetitions 1-3).
+    min_slide_s : float
+        Slides shorter than this are dropped (the files' last, partial slide
+        holds a single sample), s.
+
+    Returns
+    -------
+    list of Recording
+        Sorted by surface type, repetition and slide. Times from 0 at each
+        slide's first sample (rows at 400 Hz), pose ``x`` = the tip's
+        position along the slide in m (``y``, ``z`` zero; ``meta['pose_frame']``
+        is ``'slide'``). ``meta``: ``label`` (``'crack'`` for type 1,
+        ``'no_crack'`` for 0, 2, 3), ``setup`` ``'rig2020'``, ``surface_kind``
+        (flat, crack, bump, wavy), ``surface_type``, ``repetition``,
+        ``slide``, ``source_file``, ``speed_m_s`` (the slide's mean speed, from
+        its x trace), ``units`` ``'adc_counts'``, ``sample_rate_hz`` 400,
+        ``truth`` ``{'kind': surface_kind}`` (the crack's width is not part of
+        the data set).
+
+    Raises
+    ------
+    FileNotFoundError
+        No such folder or file, or a folder without ``.mat`` files.
+    ValueError
+        Naming the file: not a MATLAB file, no ``synchronized_data``, not (N, 9),
+        non-finite values, an unknown surface type or direction, a file that
+        mixes surfaces or repetitions, or a repeated (type, repetition).
+
+    References
+    ----------
+    Palermo, F., Konstantinova, J., Althoefer, K., Poslad, S., Farkhatdinov, I.
+    "Automatic Fracture Characterization Using Tactile and Proximity Optical
+    Sensing", Frontiers in Robotics and AI 7, 2020 (the data set's paper).
+
+    Examples
+    --------
+    >>> recs = read_palermo2020()
+    >>> len(recs), sorted({r.meta["surface_kind"] for r in recs})
+    (144, ['bump', 'crack', 'flat', 'wavy'])
+    >>> r = recs[0]
+    >>> r.meta["setup"], r.label, r.sample_rate_hz, r.pose_m.shape[1]
+    ('rig2020', 'no_crack', 400.0, 3)
+    """
+    from cracklib.recording import Recording
+
+    check_min = float(min_slide_s)
+    if not math.isfinite(check_min) or check_min < 0:
+        raise ValueError(f"'min_slide_s' must be a finite number >= 0, got {min_slide_s!r}.")
+    folder = paths.SAMPLES / "palermo2020" if folder is None else Path(folder)
+    if folder.is_file():
+        files = [folder]
+    elif folder.is_dir():
+        files = sorted(folder.glob("*.mat"))
+        if not files:
+            raise FileNotFoundError(f"no .mat files of the 2020 data set in {folder}")
+    else:
+        raise FileNotFoundError(f"2020 recordings not found: {folder}")
+    out, seen = [], {}
+    for path in files:
+        data = _read_palermo2020_file(path)
+        stype, rep = int(data[0, 7]), int(data[0, 8])
+        if (stype, rep) in seen:
+            raise ValueError(
+                f"{path}: surface type {stype}, repetition {rep} is also in {seen[stype, rep]}."
+            )
+        seen[stype, rep] = path.name
+        kind, label = PALERMO2020_TYPES[stype]
+        slides = data[:, 6]
+        for slide in np.unique(slides):
+            rows = np.flatnonzero(slides == slide)
+            if rows[-1] - rows[0] + 1 != len(rows):
+                raise ValueError(f"{path}: the rows of slide {int(slide)} are not contiguous.")
+            part = data[rows]
+            if (len(part) - 1) / PALERMO2020_RATE_HZ < check_min:
+                continue
+            t = np.arange(len(part)) / PALERMO2020_RATE_HZ
+            x_m = part[:, 0] * 1e-3
+            out_pass = part[:, 5] == part[0, 5]
+            turn = int(np.argmin(out_pass)) if not out_pass.all() else len(part)
+            stroke = float(np.ptp(x_m))
+            speed = 2 * stroke / t[-1] if t[-1] > 0 else 0.0
+            meta = {
+                "acquisition_id": f"palermo2020-{kind}-r{rep}-s{int(slide):02d}",
+                "label": label, "setup": "rig2020", "surface_kind": kind,
+                "surface_type": stype, "repetition": rep, "slide": int(slide),
+                "source_file": path.name, "sample_rate_hz": PALERMO2020_RATE_HZ,
+                "units": "adc_counts", "pose_frame": "slide", "speed_m_s": speed,
+                "turn_index": turn, "start_s": float(rows[0] / PALERMO2020_RATE_HZ),
+                "truth": {"kind": kind},
+            }  # fmt: skip
+            pose = np.column_stack([x_m, np.zeros(len(part)), np.zeros(len(part))])
+            chans = {c: part[:, 1 + k] for k, c in enumerate(("D1", "D2", "D3", "P"))}
+            out.append(Recording(t, chans, meta, pose))
+    out.sort(key=lambda r: (r.meta["surface_type"], r.meta["repetition"], r.meta["slide"]))
     return out
 
 

@@ -24,6 +24,7 @@ training / test sets (~150 acquisitions per class per setup), cached in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,14 +34,19 @@ from cracklib.recording import CHANNELS, Recording
 
 __all__ = [
     "Acquisition",
+    "CONTACT_PHASES",
     "DATASET_SETUPS",
     "dataset_folder",
     "load_or_make_dataset",
+    "emulate_palermo2020",
+    "execute_plan",
     "make_dataset",
+    "measure_path",
     "record_scan",
     "rig2020_movements",
     "run_exploration",
     "run_raster",
+    "scan_height_m",
 ]
 
 DATASET_SETUPS = ("panda", "rig2020")
@@ -60,6 +66,8 @@ RIG_MOVEMENTS = 12
 RIG_START_M = (0.005, 0.010)
 #: Phases of a scan that are recorded (the finger is in contact).
 RECORDED_PHASES = ("dwell", "forward", "backward")
+#: Phases in which the finger must touch the surface (the physical audit's contact phase).
+CONTACT_PHASES = ("dwell", "forward", "backward")
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,32 +94,91 @@ def _heading_in_tile(pose, yaw_rad: float) -> float:
     return float(np.arctan2(d[1], d[0]))
 
 
-def _recording(world, sensor, trajectory, *, rng, meta: dict) -> Recording:
-    pose = world.tile_pose
-    uv = pose.world_to_tile(trajectory.tip_m)
-    z = trajectory.tip_m[:, 2] - pose.top_z_m
-    yaw = float(np.asarray(trajectory.yaw_rad).reshape(-1)[0])
+def scan_height_m(sensor, *, top_z_m: float = 0.0) -> float:
+    """The commanded tip height while scanning: the one rule every path uses.
+
+    ``top_z_m`` (the surface's top face, world m; 0 in the tile frame) plus the
+    setup's :attr:`~emulator.finger.SetupParams.scan_tip_z_m` (pressed: minus
+    the preload; weight: the middle of the slide's free travel, so the finger
+    rests on the surface under its weight).
+    """
+    return float(top_z_m) + float(sensor.setup.scan_tip_z_m)
+
+
+def measure_path(surface, sensor, *, t_s, tip_uv_m, tip_z_m, phase, rng, meta,
+                 heading_rad=None, pose_m=None, keep=RECORDED_PHASES,
+                 contact=CONTACT_PHASES) -> Recording:  # fmt: skip
+    """Read the finger along a path and keep the in-contact part: every path comes here.
+
+    Parameters
+    ----------
+    surface : emulator.surfaces.Surface
+        What the finger touches.
+    sensor : emulator.finger.FingerSensor
+        The mounted finger.
+    t_s : (T,) array_like of float
+        Sample times, s.
+    tip_uv_m : (T, 2) array_like of float
+        Tip positions in the tile frame, m.
+    tip_z_m : (T,) array_like of float
+        Commanded tip height above the top face, m (from :func:`scan_height_m`
+        wherever the finger scans).
+    phase : (T,) array_like of str
+        Phase of each sample (``'approach'``, ``'dwell'``, ``'forward'``,
+        ``'backward'``, ``'retract'``, ``'travel'``).
+    rng : numpy.random.Generator
+        Random source of the sensor.
+    meta : dict
+        The recording's metadata (the sensor's sample rate, units, setup and
+        surface id are added).
+    heading_rad : float, optional
+        The finger's y axis in the tile frame (see
+        :meth:`~emulator.finger.FingerSensor.measure`).
+    pose_m : (T, 3) array_like of float, optional
+        The pose to store (world m); default the tile-frame path with z.
+    keep, contact : tuple of str
+        Phases recorded, and phases in which the finger must touch (the
+        contact diagnostics of ``meta['physics']``, see
+        :func:`emulator.audit.physics_summary`).
+
+    Returns
+    -------
+    Recording
+    """
+    from emulator.audit import physics_summary
+
+    phase = np.asarray(phase)
     out = sensor.measure(
-        world.surface,
-        t_s=trajectory.t_s,
-        tip_uv_m=uv,
-        tip_z_m=z,
-        rng=rng,
-        heading_rad=_heading_in_tile(pose, yaw),
+        surface, t_s=t_s, tip_uv_m=tip_uv_m, tip_z_m=tip_z_m, rng=rng, heading_rad=heading_rad
     )
-    keep = np.isin(trajectory.phase, RECORDED_PHASES)
+    kept = np.isin(phase, keep)
+    if pose_m is None:
+        pose_m = np.column_stack([np.asarray(tip_uv_m, float), np.asarray(tip_z_m, float)])
     base = {
         "sample_rate_hz": float(sensor.params.sample_rate_hz),
         "units": "adc_counts",
         "setup": sensor.setup.name,
-        "surface_id": world.surface.surface_id,
+        "surface_id": surface.surface_id,
     }
+    physics = physics_summary(out, np.isin(phase, contact))
     return Recording(
-        out["t_s"][keep],
-        {c: out[c][keep].astype(float) for c in CHANNELS},
-        {**base, **meta},
-        trajectory.tip_m[keep],
+        out["t_s"][kept],
+        {c: out[c][kept].astype(float) for c in CHANNELS},
+        {**base, **meta, "physics": physics},
+        np.asarray(pose_m, float)[kept],
     )
+
+
+def _recording(world, sensor, trajectory, *, rng, meta: dict, phase=None) -> Recording:
+    """A Panda trajectory in the world -> the recording of its contact phases."""
+    pose = world.tile_pose
+    yaw = float(np.asarray(trajectory.yaw_rad).reshape(-1)[0])
+    return measure_path(
+        world.surface, sensor, t_s=trajectory.t_s, tip_uv_m=pose.world_to_tile(trajectory.tip_m),
+        tip_z_m=trajectory.tip_m[:, 2] - pose.top_z_m,
+        phase=trajectory.phase if phase is None else phase, rng=rng, meta=meta,
+        heading_rad=_heading_in_tile(pose, yaw), pose_m=trajectory.tip_m,
+    )  # fmt: skip
 
 
 def record_scan(world, sensor, *, start_m, end_m, rng=None, meta=None):
@@ -124,8 +191,8 @@ def record_scan(world, sensor, *, start_m, end_m, rng=None, meta=None):
     sensor : emulator.finger.FingerSensor
         The mounted finger (its setup gives the contact height and speed).
     start_m, end_m : (3,) array_like of float
-        Scan start and end, world m; their z is replaced by the tile top plus
-        the setup's commanded tip height (the preload).
+        Scan start and end, world m; their z is replaced by
+        :func:`scan_height_m` (the tile top minus the preload).
     rng : None, int or numpy.random.Generator
         Random source of the sensor's noise.
     meta : dict, optional
@@ -134,12 +201,12 @@ def record_scan(world, sensor, *, start_m, end_m, rng=None, meta=None):
     Returns
     -------
     recording : Recording
-        The in-contact part (dwell and both passes).
+        The in-contact part (dwell and both passes), with ``meta['physics']``.
     trajectory : emulator.panda.Trajectory
         The robot's log of the scan.
     """
     rng = check_rng(rng)
-    z = world.tile_pose.top_z_m + sensor.setup.scan_tip_z_m
+    z = scan_height_m(sensor, top_z_m=world.tile_pose.top_z_m)
     start = np.array([*np.asarray(start_m, float)[:2], z])
     end = np.array([*np.asarray(end_m, float)[:2], z])
     speed = sensor.setup.scan_speed_m_s
@@ -156,8 +223,16 @@ def record_scan(world, sensor, *, start_m, end_m, rng=None, meta=None):
     return _recording(world, sensor, traj, rng=rng, meta=info), traj
 
 
-def run_exploration(world, sensor, plan, *, rng=None, meta=None, progress=False) -> Acquisition:
+#: What a plan's loop does with a scan the robot cannot reach.
+UNREACHABLE_POLICIES = ("skip", "raise")
+
+
+def execute_plan(world, sensor, plan, *, rng=None, meta=None, unreachable: str = "skip",
+                 progress: bool = False):  # fmt: skip
     """Execute an exploration plan: travel, then scan each node in the plan's order.
+
+    The one loop behind :func:`run_exploration` and
+    :meth:`emulator.rig.EmulatedRig.execute`.
 
     Parameters
     ----------
@@ -166,14 +241,64 @@ def run_exploration(world, sensor, plan, *, rng=None, meta=None, progress=False)
     sensor : emulator.finger.FingerSensor
         The mounted finger.
     plan : cracklib.planning.ExplorationPlan
-        From :func:`cracklib.planning.plan_exploration`, in world coordinates
-        (e.g. through the camera's ``pixel_to_world``).
+        In world coordinates.
     rng : None, int or numpy.random.Generator
         Random source of the sensor.
     meta : dict, optional
         Metadata added to every recording.
+    unreachable : {'skip', 'raise'}
+        A scan the robot cannot reach: skipped and reported in ``failures``
+        (the robot stays where it was), or the error raised.
     progress : bool
         Show a progress bar over the scans.
+
+    Returns
+    -------
+    recordings : tuple of Recording
+        One per completed scan (``node_id`` = the node's index).
+    failures : tuple of dict
+        ``{'node_id', 'reason'}`` per skipped scan.
+    trajectory : emulator.panda.Trajectory or None
+        The robot's log of the completed moves.
+    robot_time_s : float
+        Simulated robot time, s (travel included).
+    """
+    from tqdm import tqdm
+
+    from emulator.panda import Trajectory, UnreachableError
+
+    check_option("unreachable", unreachable, UNREACHABLE_POLICIES)
+    rng = check_rng(rng)
+    t0 = world.clock_s
+    z_travel = scan_height_m(sensor, top_z_m=world.tile_pose.top_z_m) + APPROACH_HEIGHT_M
+    parts, recs, failures, here = [], [], [], None
+    for scan in tqdm(plan.scans, desc="scans", disable=not progress, mininterval=2.0):
+        above = np.array([*scan.start_m[:2], z_travel])
+        info = {"acquisition_id": f"node-{scan.node_index}", "node_id": int(scan.node_index)}
+        try:
+            moves = []
+            if here is not None:
+                moves.append(
+                    world.panda.travel(here, above, speed_m_s=plan.time_model.travel_speed_m_s)
+                )
+            rec, traj = record_scan(
+                world, sensor, start_m=scan.start_m, end_m=scan.end_m, rng=rng,
+                meta={**info, **(meta or {})},
+            )  # fmt: skip
+        except UnreachableError as exc:
+            if unreachable == "raise":
+                raise
+            failures.append({"node_id": int(scan.node_index), "reason": str(exc)})
+            continue
+        parts += [*moves, traj]
+        recs.append(rec)
+        here = above
+    log = Trajectory.concat(parts) if parts else None
+    return tuple(recs), tuple(failures), log, world.clock_s - t0
+
+
+def run_exploration(world, sensor, plan, *, rng=None, meta=None, progress=False) -> Acquisition:
+    """Execute an exploration plan; an unreachable scan raises (see :func:`execute_plan`).
 
     Returns
     -------
@@ -181,31 +306,10 @@ def run_exploration(world, sensor, plan, *, rng=None, meta=None, progress=False)
         One recording per scan (``node_id`` = the node's index in the plan's
         nodes), the robot log and the robot time, travel included.
     """
-    from tqdm import tqdm
-
-    from emulator.panda import Trajectory
-
-    rng = check_rng(rng)
-    t0 = world.clock_s
-    parts, recs = [], []
-    z_travel = world.tile_pose.top_z_m + sensor.setup.scan_tip_z_m + APPROACH_HEIGHT_M
-    here = None
-    for scan in tqdm(plan.scans, desc="scans", disable=not progress, mininterval=2.0):
-        above = np.array([*scan.start_m[:2], z_travel])
-        if here is not None:
-            parts.append(
-                world.panda.travel(here, above, speed_m_s=plan.time_model.travel_speed_m_s)
-            )
-        info = {"acquisition_id": f"node-{scan.node_index}", "node_id": int(scan.node_index)}
-        rec, traj = record_scan(
-            world, sensor, start_m=scan.start_m, end_m=scan.end_m, rng=rng,
-            meta={**info, **(meta or {})},
-        )  # fmt: skip
-        recs.append(rec)
-        parts.append(traj)
-        here = above
-    log = Trajectory.concat(parts) if parts else None
-    return Acquisition(tuple(recs), log, world.clock_s - t0)
+    recs, _, log, seconds = execute_plan(
+        world, sensor, plan, rng=rng, meta=meta, unreachable="raise", progress=progress
+    )
+    return Acquisition(recs, log, seconds)
 
 
 def run_raster(world, sensor, raster, *, rng=None) -> Acquisition:
@@ -218,20 +322,21 @@ def run_raster(world, sensor, raster, *, rng=None) -> Acquisition:
     sensor : emulator.finger.FingerSensor
         The mounted finger.
     raster : cracklib.planning.RasterPlan
-        Lines in world coordinates (``origin_m`` at the tile's corner).
+        Lines in world coordinates (``origin_m`` at the tile's corner); their
+        height is replaced by :func:`scan_height_m`.
     rng : None, int or numpy.random.Generator
         Random source of the sensor.
 
     Returns
     -------
     Acquisition
-        One recording of the whole contact path, the robot log and time.
+        One recording of the whole contact path (the lines), the robot log and time.
     """
     from emulator.panda import Trajectory
 
     rng = check_rng(rng)
     t0 = world.clock_s
-    z = world.tile_pose.top_z_m + sensor.setup.scan_tip_z_m
+    z = scan_height_m(sensor, top_z_m=world.tile_pose.top_z_m)
     speed = sensor.setup.scan_speed_m_s
     pts = raster.lines_m.reshape(-1, 3).copy()
     pts[:, 2] = z
@@ -240,27 +345,69 @@ def run_raster(world, sensor, raster, *, rng=None) -> Acquisition:
     parts = [panda.travel(pts[0] + lift, pts[0], speed_m_s=VERTICAL_SPEED_M_S)]
     parts += [panda.travel(a, b, speed_m_s=speed) for a, b in zip(pts[:-1], pts[1:], strict=True)]
     parts.append(panda.travel(pts[-1], pts[-1] + lift, speed_m_s=VERTICAL_SPEED_M_S))
+    names = ["approach"] + ["forward"] * (len(parts) - 2) + ["retract"]
+    phase = np.concatenate([np.full(p.n_samples, n, dtype="<U8") for p, n in zip(parts, names, strict=True)])
     traj = Trajectory.concat(parts)
-    pose = world.tile_pose
-    out = sensor.measure(
-        world.surface, t_s=traj.t_s, tip_uv_m=pose.world_to_tile(traj.tip_m),
-        tip_z_m=traj.tip_m[:, 2] - pose.top_z_m, rng=rng,
-    )  # fmt: skip
-    rec = Recording(
-        out["t_s"],
-        {c: out[c].astype(float) for c in CHANNELS},
-        {"acquisition_id": "raster", "setup": sensor.setup.name,
-         "surface_id": world.surface.surface_id, "units": "adc_counts",
-         "sample_rate_hz": float(sensor.params.sample_rate_hz)},
-        traj.tip_m,
-    )  # fmt: skip
+    info = {"acquisition_id": "raster", "speed_m_s": float(speed)}
+    rec = _recording(world, sensor, traj, rng=rng, meta=info, phase=phase)
     return Acquisition((rec,), traj, world.clock_s - t0)
+
+
+def _slide_positions(sensor, surface, u_set, v_m):
+    """Where the tip really is along a weight-mode slide driven through a compliant servo.
+
+    Quasi-static: the servo pulls the tip towards the set point with
+    ``drive_stiffness_n_per_m``; the surface resists with kinetic friction
+    (``mu_k W`` while sliding, up to ``mu_s W`` to break away from rest) plus
+    the contact slope's push ``W dc/du``. The tip lags the set point while the
+    resistance grows (climbing) and slips forward at once where the balance
+    has no nearby solution (over a crest, into a groove): the stick-slip steps
+    of the real rig's x trace. Stiffness 0: the tip follows the set point.
+    """
+    k = sensor.setup.drive_stiffness_n_per_m
+    if k == 0:
+        return np.asarray(u_set, float)
+    p = sensor.params
+    w = sensor.setup.weight_n
+    lo, hi = float(np.min(u_set)) - 0.01, float(np.max(u_set)) + 0.01
+    grid = np.arange(lo, hi, 2.5e-5)
+    _, grad = sensor.contact_profile(surface, np.column_stack([grid, np.full(len(grid), v_m)]))
+    tan_max = math.tan(math.radians(p.max_contact_angle_deg))
+    push = w * np.clip(grad[:, 0], -tan_max, tan_max)  # resisting force of the slope along +u
+    step = grid[1] - grid[0]
+    u = np.empty(len(u_set))
+    x = float(u_set[0])
+    moving_dir, stuck = 0.0, True
+    for i, target in enumerate(np.asarray(u_set, float)):
+        j = int(np.clip(round((x - lo) / step), 0, len(grid) - 1))
+        pull = k * (target - x)
+        direction = math.copysign(1.0, pull - push[j]) if pull != push[j] else 0.0
+        limit = (p.friction_static if stuck or direction != moving_dir else p.friction_kinetic) * w
+        if abs(pull - push[j]) > limit:
+            # Slide in that direction until the servo's pull balances slope plus kinetic friction.
+            fric = p.friction_kinetic * w * direction
+            while 0 < j < len(grid) - 1:
+                nxt = j + int(direction)
+                if direction * (k * (target - grid[nxt]) - push[nxt] - fric) <= 0:
+                    break
+                j = nxt
+            x, stuck, moving_dir = float(grid[j]), False, direction
+        else:
+            stuck = True
+        u[i] = x
+    return u
 
 
 def rig2020_movements(
     surface, sensor, *, start_u_m: float, v_m: float, rng=None, n_movements: int = RIG_MOVEMENTS
 ):
     """One recording of the 2020 rig: periodic sliding along +u and back.
+
+    The Phantom Omni's set point slides at the setup's speed over
+    :data:`RIG_STROKE_M` and back; the finger rests on the surface under its
+    weight (tip height from :func:`scan_height_m`, the same rule as every
+    path) and the tip's position follows the set point through the servo's
+    compliance (:func:`_slide_positions`: stick-slip at edges and slopes).
 
     Parameters
     ----------
@@ -277,9 +424,12 @@ def rig2020_movements(
 
     Returns
     -------
-    list of (t_s, streams) tuples
-        One per movement: sample times (s) and the four channels, cut from
-        one continuous recording so drift and mounting carry over.
+    list of Recording
+        One per movement, cut from one continuous measurement so drift and
+        mounting carry over: times from 0 at the movement's start, pose the
+        tip's (u, v, z) in the tile frame, ``meta`` with ``movement``,
+        ``pose_frame`` ``'tile'``, ``speed_m_s`` and ``physics`` (contact over
+        the whole movement).
     """
     from emulator.finger import line_trajectory
 
@@ -287,17 +437,27 @@ def rig2020_movements(
     speed = sensor.setup.scan_speed_m_s
     start = np.array([start_u_m, v_m])
     end = start + np.array([RIG_STROKE_M, 0.0])
-    t1, uv1, z1 = line_trajectory(start, end, speed_m_s=speed, tip_z_m=0.0, return_pass=True)
+    z_scan = scan_height_m(sensor)
+    t1, uv1, z1 = line_trajectory(start, end, speed_m_s=speed, tip_z_m=z_scan, return_pass=True)
     period = t1[-1] + 1.0 / sensor.params.sample_rate_hz
     n1 = len(t1)
     t = np.concatenate([t1 + k * period for k in range(n_movements)])
-    uv = np.tile(uv1, (n_movements, 1))
+    u_set = np.tile(uv1[:, 0], n_movements)
+    uv = np.column_stack([_slide_positions(sensor, surface, u_set, v_m), np.full(len(t), v_m)])
     z = np.tile(z1, n_movements)
-    out = sensor.measure(surface, t_s=t, tip_uv_m=uv, tip_z_m=z, rng=rng, heading_rad=0.0)
+    turn = np.argmax(uv1[:, 0])
+    phase1 = np.where(np.arange(n1) <= turn, "forward", "backward")
+    phase = np.tile(phase1, n_movements)
+    whole = measure_path(
+        surface, sensor, t_s=t, tip_uv_m=uv, tip_z_m=z, phase=phase, rng=rng, meta={},
+        heading_rad=0.0, pose_m=np.column_stack([uv, np.zeros(len(t))]),
+    )  # fmt: skip
     pieces = []
     for k in range(n_movements):
         sl = slice(k * n1, (k + 1) * n1)
-        pieces.append((out["t_s"][sl], {c: out[c][sl].astype(float) for c in CHANNELS}, uv[sl]))
+        chans = {c: whole.channels[c][sl] for c in CHANNELS}
+        meta = {**whole.meta, "movement": k, "pose_frame": "tile", "speed_m_s": float(speed)}
+        pieces.append(Recording(whole.t_s[sl] - whole.t_s[sl][0], chans, meta, whole.pose_m[sl]))
     return pieces
 
 
@@ -430,26 +590,92 @@ def _rig2020_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0):
             sensor = FingerSensor(params, setups["rig2020"], rng=rng)  # re-mounted per recording
             # Small sets take fewer movements per recording, to cover every surface.
             n = min(RIG_MOVEMENTS, -(-n_per_class // len(pool)), n_per_class - done)
-            for k, (t, chans, uv) in enumerate(
+            for k, piece in enumerate(
                 rig2020_movements(
                     surface, sensor, start_u_m=start_u, v_m=v, rng=rng, n_movements=n
                 )
             ):
                 meta = {
+                    **piece.meta,
                     "acquisition_id": f"rig2020-{label}-{done:04d}",
                     "label": label, "tile_id": tile_id, "session": recording, "movement": k,
-                    "sample_rate_hz": float(params.sample_rate_hz), "units": "adc_counts",
-                    "setup": "rig2020", "surface_id": surface.surface_id, "pose_frame": "tile",
-                    "speed_m_s": float(sensor.setup.scan_speed_m_s),
                     "truth": {"kind": surface.kind, "width_m": float(width)},
                 }  # fmt: skip
-                pose = np.column_stack([uv, np.zeros(len(uv))])
-                recs.append(Recording(t - t[0], chans, meta, pose))
+                recs.append(Recording(piece.t_s, piece.channels, meta, piece.pose_m))
                 done += 1
                 bar.update()
             recording += 1
     bar.close()
     return recs
+
+
+#: The real 2020 recordings' surfaces -> the emulated rig's tiles (the crack's width
+#: inferred from the real P dip's extent along x, see notebook 30).
+PALERMO2020_TILES = {"flat": "rig-flat", "crack": "rig-crack-5mm", "bump": "rig-bump",
+                     "wavy": "rig-wavy"}  # fmt: skip
+
+
+def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS, seed=0,
+                        px_per_m: float = 4000.0, kinds=None) -> list:  # fmt: skip
+    """The real 2020 recordings' protocol, emulated: the same surfaces, slides and stroke.
+
+    Per surface kind (flat, crack, bump, wavy: :data:`PALERMO2020_TILES`) and
+    repetition, a new mounting of the ``rig2020`` finger slides
+    ``n_slides`` times over 16 mm, starting 5-10 mm before the surface's
+    feature, as :func:`cracklib.io.read_palermo2020` reads the real ones.
+
+    Parameters
+    ----------
+    n_repetitions, n_slides : int
+        Recordings per surface, slides per recording.
+    seed : None, int or numpy.random.Generator
+        Random source.
+    px_per_m : float
+        Resolution of the tiles' maps.
+    kinds : sequence of str, optional
+        Surface kinds (default all four).
+
+    Returns
+    -------
+    list of Recording
+        ``meta``: ``surface_kind``, ``repetition``, ``slide``, ``label``,
+        ``physics``; pose (u, v, 0) in the tile frame.
+
+    Examples
+    --------
+    >>> recs = emulate_palermo2020(n_repetitions=1, n_slides=1, px_per_m=2000, kinds=["flat"])
+    >>> len(recs), recs[0].meta["surface_kind"], recs[0].meta["physics"]["contact_fraction"]
+    (1, 'flat', 1.0)
+    """
+    from emulator.finger import FingerSensor, load_params
+    from emulator.tiles import build_tile, tile_definition
+
+    kinds = list(PALERMO2020_TILES) if kinds is None else list(kinds)
+    for k in kinds:
+        check_option("kinds", k, tuple(PALERMO2020_TILES))
+    rng = check_rng(seed)
+    params, setups = load_params()
+    out = []
+    for kind in kinds:
+        surface = build_tile(PALERMO2020_TILES[kind], px_per_m=px_per_m)
+        size = np.array(surface.size_m)
+        width = surface.cracks[0].width_m if surface.cracks else 0.0
+        feature = tile_definition(PALERMO2020_TILES[kind]).get("width_mm", 0) / 2e3 if kind == "bump" else 0.0
+        for rep in range(1, n_repetitions + 1):
+            sensor = FingerSensor(params, setups["rig2020"], rng=rng)
+            start_u = size[0] / 2 - width / 2 - feature - rng.uniform(*RIG_START_M)
+            v = rng.uniform(0.3, 0.7) * size[1]
+            for k, piece in enumerate(
+                rig2020_movements(surface, sensor, start_u_m=start_u, v_m=v, rng=rng,
+                                  n_movements=n_slides)  # fmt: skip
+            ):
+                meta = {**piece.meta, "acquisition_id": f"emulated2020-{kind}-r{rep}-s{k + 1:02d}",
+                        "label": "crack" if kind == "crack" else "no_crack",
+                        "surface_kind": kind, "repetition": rep, "slide": k + 1,
+                        "tile_id": PALERMO2020_TILES[kind],
+                        "truth": {"kind": kind, "width_m": float(width)}}  # fmt: skip
+                out.append(Recording(piece.t_s, piece.channels, meta, piece.pose_m))
+    return out
 
 
 def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float = 4000.0,

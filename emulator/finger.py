@@ -273,6 +273,15 @@ class SetupParams:
         Mains frequency, Hz.
     mount_yaw_sd_deg : float
         Standard deviation of the finger's yaw about its axis per mounting, deg.
+    drive_stiffness_n_per_m : float
+        Weight mode: stiffness of the rig's position servo along the slide,
+        N/m; the tip lags the set point by the resisting force over this, and
+        slips forward where the resistance drops (stick-slip). 0: the tip
+        follows the set point exactly (pressed setups: the Panda is stiff).
+    finger_overrides : mapping of str to float
+        Constants of :class:`FingerParams` that differ for the sensor mounted
+        on this setup (another build of the finger), e.g.
+        ``{'proximity_standoff_m': 0.6e-3}``. Empty: the common finger.
     """
 
     name: str
@@ -290,9 +299,25 @@ class SetupParams:
     mains_amplitude_counts: float
     mains_frequency_hz: float
     mount_yaw_sd_deg: float
+    drive_stiffness_n_per_m: float
+    finger_overrides: tuple
 
     def __post_init__(self):
         from cracklib._validation import check_option, check_positive
+
+        overrides = self.finger_overrides
+        if isinstance(overrides, dict):
+            overrides = tuple(sorted(overrides.items()))
+        if overrides is None:
+            overrides = ()
+        names = {f.name for f in dataclasses.fields(FingerParams)}
+        for item in overrides:
+            if not (isinstance(item, tuple) and len(item) == 2 and item[0] in names):
+                raise ValueError(
+                    f"'finger_overrides' of setup {self.name!r} must map fields of FingerParams "
+                    f"({', '.join(sorted(names))}) to values, got {item!r}."
+                )
+        object.__setattr__(self, "finger_overrides", tuple(overrides))
 
         check_option("contact_mode", self.contact_mode, CONTACT_MODES)
         _check_fields(
@@ -301,6 +326,7 @@ class SetupParams:
             non_negative=(
                 "preload_m", "weight_n", "free_travel_m", "gain_log_sd", "offset_sd_counts",
                 "led_drift_rel_sd", "mains_amplitude_counts", "mount_yaw_sd_deg",
+                "drive_stiffness_n_per_m",
             ),
             tuples=(("gain_median_counts", 4), ("offset_mean_counts", 4), ("noise_sd_counts", 4)),
         )  # fmt: skip
@@ -631,6 +657,8 @@ class FingerSensor:
         if not isinstance(setup, SetupParams):
             raise TypeError(f"'setup' must be a SetupParams, got {type(setup).__name__}.")
         rng = check_rng(rng)
+        # The sensor built for this setup: the common finger, with the setup's overrides.
+        params = dataclasses.replace(params, **dict(setup.finger_overrides))
         self.params = params
         self.setup = setup
         gain = np.asarray(setup.gain_median_counts) * np.exp(
@@ -662,6 +690,35 @@ class FingerSensor:
         FingerSensor
         """
         return FingerSensor(self.params, self.setup, rng=rng)
+
+    def contact_profile(self, surface, tip_uv_m) -> tuple[np.ndarray, np.ndarray]:
+        """Where the resting tip's lowest point lies, and the slope there.
+
+        Parameters
+        ----------
+        surface : emulator.surfaces.Surface
+            The tile (its maps only).
+        tip_uv_m : (T, 2) array_like of float
+            Tip positions in the tile frame, m.
+
+        Returns
+        -------
+        height_m : (T,) ndarray of float
+            Height of the tip's lowest point resting on the surface, m above
+            the top face (what the tip touches, textile included).
+        slope : (T, 2) ndarray of float
+            Its gradient along u and v, dimensionless.
+        """
+        from cracklib._validation import check_points
+
+        _check_surface(surface)
+        uv = check_points("tip_uv_m", tip_uv_m)
+        p = self.params
+        h_eff = _effective_height(
+            np.asarray(surface.height_m, float), np.asarray(surface.cover_m, float),
+            float(surface.px_per_m), p,
+        )  # fmt: skip
+        return _contact_height(h_eff, float(surface.px_per_m), uv, p.tip_radius_m)
 
     def measure(self, surface, *, t_s, tip_uv_m, tip_z_m, rng, heading_rad=None) -> dict:
         """Record the four ADC streams along a commanded fingertip trajectory.

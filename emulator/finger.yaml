@@ -64,20 +64,30 @@ setups:
     mains_amplitude_counts: 1.0       # counts; 50 Hz pickup (0 disables)
     mains_frequency_hz: 50.0          # Hz; mains frequency
     mount_yaw_sd_deg: 3.0             # deg; sd of the finger's yaw error about its axis per mounting
+    drive_stiffness_n_per_m: 0.0      # N/m; 0: the Panda's Cartesian control holds the commanded path
+    finger_overrides: {}              # the finger above, unchanged (no real recording of this setup)
 
   rig2020:
     # 2020 rig (Phantom Omni): the finger rests on the surface under its own weight.
+    # Calibrated against the authors' real recordings of this rig (data/samples/palermo2020,
+    # repetitions 1-3), on physical statistics of the signals only (emulator.audit,
+    # benchmarks/bench_rig2020.py prints real beside emulated); never on a classifier's score.
     contact_mode: weight              # {pressed, weight}
     preload_m: 0.0                    # m; unused in weight mode
-    weight_n: 1.96                    # N; the sensor's 200 g
-    free_travel_m: 8.0e-3             # m; vertical slide travel that lets the tip follow the surface
-    scan_speed_m_s: 3.89e-3           # m/s; the rig's sliding speed
-    gain_median_counts: [1000.0, 1350.0, 1150.0, 1000.0]  # counts per unit intensity; D1, D2, D3, P
-    gain_log_sd: 0.20                 # dimensionless; sd of log gain per mounting
-    offset_mean_counts: [40.0, 10.0, 30.0, 35.0]  # counts; dark level; D1, D2, D3, P
-    offset_sd_counts: 15.0            # counts; sd of the dark level per mounting
-    noise_sd_counts: [3.0, 3.0, 3.0, 3.0]  # counts; white noise; D1, D2, D3, P
-    led_drift_rel_sd: 0.015           # dimensionless; sd of the relative LED drift
-    mains_amplitude_counts: 2.0       # counts; 50 Hz pickup (0 disables)
+    weight_n: 1.96                    # N; the sensor's 200 g (the paper)
+    free_travel_m: 8.0e-3             # m; vertical slide travel that lets the tip follow the surface (estimate)
+    scan_speed_m_s: 4.57e-3           # m/s; fitted to the real x traces (16 mm out and back in 7.0 s; the paper says ~3.89)
+    gain_median_counts: [2817.0, 1946.0, 3065.0, 11190.0]  # counts per unit intensity; fitted to the real resting levels (657 / 431 / 707 / 520 counts on flat)
+    gain_log_sd: 0.01                 # dimensionless; fitted: resting levels vary ~1 % between the real recordings (glued cables)
+    offset_mean_counts: [40.0, 10.0, 30.0, 35.0]  # counts; dark level; D1, D2, D3, P (estimate)
+    offset_sd_counts: 2.0             # counts; sd of the dark level per mounting (fitted with gain_log_sd)
+    noise_sd_counts: [1.55, 3.6, 6.5, 0.45]  # counts; white noise; fitted to the real sd of differences / sqrt 2 on flat
+    led_drift_rel_sd: 0.015           # dimensionless; sd of the relative LED drift (estimate)
+    mains_amplitude_counts: 0.0       # counts; none: the real noise floor (P 0.5 counts) leaves no room for 2 counts of pickup
     mains_frequency_hz: 50.0          # Hz; mains frequency
-    mount_yaw_sd_deg: 5.0             # deg; sd of the finger's yaw error per mounting
+    mount_yaw_sd_deg: 5.0             # deg; sd of the finger's yaw error per mounting (estimate)
+    drive_stiffness_n_per_m: 1260.0   # N/m; Phantom Omni servo stiffness (x axis >= 1.26 N/mm, its datasheet): stick-slip at the groove
+    finger_overrides:                 # the 2020 build of the finger, where it differs from the one above
+      fibre_angles_deg: [240.0, 0.0, 120.0]   # deg; fitted: D2 faces across the slide (real out-back offsets D1 / D2 / D3 = 12 / 4 / 10 counts)
+      bending_stiffness_nm_per_rad: 3.5       # N m/rad; fitted to the real D1 2-98 % range on flat (19 counts: friction reversal + noise)
+      proximity_standoff_m: 5.0e-3            # m; fitted to the real P dip over the crack (49 %): P's fibre ends sit farther back on the back slope

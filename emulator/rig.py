@@ -177,29 +177,12 @@ class EmulatedRig:
         -------
         RigRun
         """
-        from emulator.acquire import APPROACH_HEIGHT_M, record_scan
-        from emulator.panda import UnreachableError
+        from emulator.acquire import execute_plan
 
-        w, s = self.world, self.sensor
-        t0 = w.clock_s
-        z_travel = w.tile_pose.top_z_m + s.setup.scan_tip_z_m + APPROACH_HEIGHT_M
-        recs, failures, here = [], [], None
-        for scan in plan.scans:
-            above = np.array([*scan.start_m[:2], z_travel])
-            info = {"acquisition_id": f"node-{scan.node_index}", "node_id": int(scan.node_index)}
-            try:
-                if here is not None:
-                    w.panda.travel(here, above, speed_m_s=plan.time_model.travel_speed_m_s)
-                rec, _ = record_scan(
-                    w, s, start_m=scan.start_m, end_m=scan.end_m, rng=self.rng,
-                    meta={**info, **(meta or {})},
-                )  # fmt: skip
-            except UnreachableError as exc:
-                failures.append({"node_id": int(scan.node_index), "reason": str(exc)})
-                continue
-            recs.append(rec)
-            here = above
-        return RigRun(tuple(recs), tuple(failures), w.clock_s - t0)
+        recs, failures, _, seconds = execute_plan(
+            self.world, self.sensor, plan, rng=self.rng, meta=meta, unreachable="skip"
+        )
+        return RigRun(recs, failures, seconds)
 
     def truth(self, recording) -> dict:
         """Ground truth of a finished scan, from the tile's geometry."""

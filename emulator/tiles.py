@@ -87,19 +87,20 @@ def _build(tile_id: str, px_per_m: float) -> Surface:
     rng = np.random.default_rng(d["seed"])
     kind = d["kind"]
     surface_id = f"{d['setup']}-{tile_id}"
+    base_albedo = float(d.get("albedo", PRINT_ALBEDO))
     if d["setup"] == "rig2020" and kind == "crack":
         # A straight groove along v, across the sliding direction (u).
         u0 = size[0] / 2
         branch = CrackBranchGeometry(np.array([[u0, 0.0], [u0, size[1]]]), d["width_mm"] / 1000.0)
         return crack_surface(
             (branch,), surface_id=surface_id, depth_m=DEPTH_M, tile_size_m=size,
-            px_per_m=px_per_m, base_albedo=PRINT_ALBEDO, rng=rng,
+            px_per_m=px_per_m, base_albedo=base_albedo, rng=rng,
         )  # fmt: skip
     if kind in ("crack", "painted", "occluded_screws", "occluded_textile"):
         branches = procedural_crack(d["shape"], rng=rng, tile_size_m=size[0])
         return crack_surface(
             branches, surface_id=surface_id, kind=kind, depth_m=DEPTH_M, tile_size_m=size,
-            px_per_m=px_per_m, base_albedo=PRINT_ALBEDO, rng=rng,
+            px_per_m=px_per_m, base_albedo=base_albedo, rng=rng,
         )  # fmt: skip
     shape = (int(round(size[1] * px_per_m)), int(round(size[0] * px_per_m)))
     rows, cols = np.mgrid[0 : shape[0], 0 : shape[1]].astype(float)
@@ -124,7 +125,7 @@ def _build(tile_id: str, px_per_m: float) -> Surface:
     from scipy.ndimage import gaussian_filter
 
     texture = gaussian_filter(texture, 1.5)
-    albedo = np.clip(PRINT_ALBEDO + 0.01 * texture / (texture.std() + 1e-12), 0.0, 1.0)
+    albedo = np.clip(base_albedo + 0.01 * texture / (texture.std() + 1e-12), 0.0, 1.0)
     return Surface(
         surface_id=surface_id,
         kind=kind,
