@@ -22,6 +22,7 @@ __all__ = [
     "SetupData",
     "offline_experiment",
     "predict",
+    "real_rows",
     "prepare_setup",
     "score_groups",
     "score_models",
@@ -173,6 +174,7 @@ def offline_experiment(
     min_recall: float = 0.95,
     cache: bool = True,
     progress: bool = False,
+    tests=None,
 ):
     """Train every model on every sensor subset and seed; score within and across setups.
 
@@ -201,14 +203,18 @@ def offline_experiment(
         Reuse trained models from ``data/processed/models/``.
     progress : bool
         Progress bar over the trainings.
+    tests : mapping of str to SetupData, optional
+        Further test sets scored by the same models, each under its own
+        ``evaluation`` name (e.g. ``{'real': ...}``: the authors' real 2020
+        recordings; nothing of them reaches the training).
 
     Returns
     -------
     pandas.DataFrame
         One row per (model, sensors, seed, evaluation, operating point) with
         ``accuracy``, ``precision``, ``recall``, ``f1`` (percent) and the
-        ``threshold``; ``evaluation`` is ``'within'`` or ``'cross'``,
-        ``operating`` ``'0.5'`` or ``'recall-first'``.
+        ``threshold``; ``evaluation`` is ``'within'``, ``'cross'`` or a key
+        of ``tests``, ``operating`` ``'0.5'`` or ``'recall-first'``.
     """
     import pandas as pd
     from tqdm import tqdm
@@ -218,6 +224,10 @@ def offline_experiment(
 
     for m in models:
         check_option("models", m, MODELS)
+    tests = dict(tests or {})
+    for name in tests:
+        if name in ("within", "cross"):
+            raise ValueError(f"'tests' keys must differ from 'within' and 'cross', got {name!r}.")
     subsets = list(SENSOR_SUBSETS) if subsets is None else list(subsets)
     jobs = [(m, s, seed) for m in models for s in subsets
             for seed in (seeds_cnn if m in ("CNN", "M-CNN") else seeds_rf)]  # fmt: skip
@@ -229,7 +239,9 @@ def offline_experiment(
         threshold = recall_first_threshold(
             train.y[va], _proba(model, net, sensors, train, va), min_recall=min_recall
         )
-        for evaluation, data, idx in (("within", train, te), ("cross", test, slice(None))):
+        evaluations = [("within", train, te), ("cross", test, slice(None))]
+        evaluations += [(name, data, slice(None)) for name, data in tests.items()]
+        for evaluation, data, idx in evaluations:
             proba = _proba(model, net, sensors, data, idx)
             for operating, thr in (("0.5", 0.5), ("recall-first", threshold)):
                 scores = classification_metrics(data.y[idx], proba, threshold=thr)
@@ -255,6 +267,32 @@ def summarise(results, *, evaluation: str = "cross", operating: str = "0.5"):
     out = out.fillna(0.0)
     out.insert(0, "n_seeds", g.size())
     return out.reset_index()
+
+
+def real_rows(summary) -> list[dict]:
+    """The ``sim_to_real`` rows of a results file, from :func:`summarise`.
+
+    Returns
+    -------
+    list of dict
+        ``{model, sensors, accuracy, precision, recall, f1, f1_std, n_seeds}``,
+        percent, means over seeds.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> s = pd.DataFrame([{"model": "RF", "sensors": "P", "n_seeds": 2, "accuracy_mean": 90.0,
+    ...                    "precision_mean": 80.0, "recall_mean": 100.0, "f1_mean": 88.9,
+    ...                    "f1_std": 0.5}])
+    >>> real_rows(s)[0]["f1"], real_rows(s)[0]["n_seeds"]
+    (88.9, 2)
+    """
+    return [
+        {"model": r["model"], "sensors": r["sensors"], "accuracy": float(r["accuracy_mean"]),
+         "precision": float(r["precision_mean"]), "recall": float(r["recall_mean"]),
+         "f1": float(r["f1_mean"]), "f1_std": float(r["f1_std"]), "n_seeds": int(r["n_seeds"])}
+        for _, r in summary.iterrows()
+    ]  # fmt: skip
 
 
 def trained_model(model: str, sensors: str, seed: int, train: SetupData, *, epochs: int = 50,

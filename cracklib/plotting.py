@@ -350,3 +350,44 @@ def plot_timings(seconds, *, ax=None, target_s: float | None = None):
     ax.set_title(title, fontsize=9)
     ax.set_xlabel("minutes")
     return ax
+
+
+def plot_real_vs_emulated(real, emulated, *, kinds=("flat", "crack", "bump", "wavy"),
+                          channels=("D1", "D2", "D3", "P")):  # fmt: skip
+    """One real and one emulated slide per surface kind, against the position along the slide.
+
+    Parameters
+    ----------
+    real, emulated : sequence of Recording
+        Slides with a pose (x along the slide, m) and ``meta['surface_kind']``
+        (:func:`cracklib.io.read_palermo2020`,
+        :func:`emulator.acquire.emulate_palermo2020`); the first slide of each
+        kind is drawn, both passes, x from the slide's start.
+    kinds, channels : sequence of str
+        Rows and columns of the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(kinds), len(channels), figsize=(3.4 * len(channels),
+                             2.0 * len(kinds)), squeeze=False)  # fmt: skip
+    for i, kind in enumerate(kinds):
+        for source, recs, style in (("real", real, "k-"), ("emulated", emulated, "C1-")):
+            rec = next((r for r in recs if r.meta.get("surface_kind") == kind), None)
+            if rec is None or rec.pose_m is None:
+                continue
+            x_mm = (rec.pose_m[:, 0] - rec.pose_m[:, 0].min()) * 1000
+            for j, c in enumerate(channels):
+                axes[i, j].plot(x_mm, rec.channels[c], style, lw=0.6, alpha=0.8, label=source)
+        for j, c in enumerate(channels):
+            axes[i, j].set_title(f"{kind}: {c}", fontsize=8)
+            axes[i, j].tick_params(labelsize=7)
+        axes[i, 0].set_ylabel("ADC counts", fontsize=8)
+    for j in range(len(channels)):
+        axes[-1, j].set_xlabel("x along the slide (mm)", fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig

@@ -45,6 +45,7 @@ __all__ = [
     "findings",
     "findings_frame",
     "offline_findings",
+    "sim_to_real_finding",
     "summary",
     "timings",
 ]
@@ -62,6 +63,7 @@ FINDING_IDS = (
     "d_only_generalise_worst",
     "p_fixes_d_only",
     "time_features_degrade",
+    "sim_to_real",
     "online_f1",
     "online_recall",
     "occluded_found",
@@ -225,6 +227,48 @@ def offline_findings(cross) -> list[dict]:
 # ---------------------------------------------------------------------------
 # Every finding
 # ---------------------------------------------------------------------------
+def sim_to_real_finding(rows) -> dict:
+    """The paper's cross-setup result, tested on the authors' real 2020 recordings.
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame, list of dict or None
+        Notebook 50's ``sim_to_real`` rows (``model``, ``sensors``, ``f1``,
+        ``recall``...; percent, means over seeds): models trained on emulated
+        Panda data only, tested on the real recordings.
+
+    Returns
+    -------
+    dict
+        The finding ``sim_to_real``: reproduced when the paper's best row
+        (RF, D2,3+P) reaches the paper's F1 minus :data:`SCORE_TOLERANCE`.
+
+    Examples
+    --------
+    >>> sim_to_real_finding([{"model": "RF", "sensors": "D2,3+P", "f1": 85.0, "recall": 99.0,
+    ...                       "precision": 74.0, "accuracy": 90.0}])["reproduced"]
+    True
+    >>> sim_to_real_finding(None)["reproduced"] is None
+    True
+    """
+    claim = ("a model trained on the Panda's data classifies the 2020 rig's real recordings "
+             "(RF, DWT + FFT, D2,3+P)")  # fmt: skip
+    paper = "F1 88.27, recall 99.2 (trained on the real Panda data)"
+    criterion = f"F1 of RF D2,3+P, trained on emulated Panda data only, >= 88.27 - {SCORE_TOLERANCE:g}"
+    frame = _frame(rows) if rows is not None else None
+    if frame is None or frame.empty or "f1" not in frame:
+        return _finding("sim_to_real", claim, "50_model_training", paper, criterion)
+    best = frame[(frame["model"] == "RF") & (frame["sensors"] == "D2,3+P")]
+    if best.empty:
+        return _finding("sim_to_real", claim, "50_model_training", paper, criterion)
+    r = best.iloc[0]
+    top = frame.sort_values("f1", ascending=False).iloc[0]
+    measured = (f"RF D2,3+P F1 {r['f1']:.1f} (recall {r['recall']:.1f}, precision "
+                f"{r['precision']:.1f}); best row {top['model']} {top['sensors']} F1 {top['f1']:.1f}")  # fmt: skip
+    return _finding("sim_to_real", claim, "50_model_training", paper, criterion, measured,
+                    bool(r["f1"] >= 88.27 - SCORE_TOLERANCE))  # fmt: skip
+
+
 def _planning(results, paper):
     claim = (
         "planned exploration is much faster than the raster scan (~30 s per branch against "
@@ -407,7 +451,9 @@ def findings(results: Mapping, paper: Mapping | None = None) -> list[dict]:
 
         paper = paper_results()
     cross = results.get("50_model_training", {}).get("cross_setup")
-    out = [_planning(results, paper), *offline_findings(cross), *_online(results, paper)]
+    real = results.get("50_model_training", {}).get("sim_to_real")
+    out = [_planning(results, paper), *offline_findings(cross), sim_to_real_finding(real),
+           *_online(results, paper)]  # fmt: skip
     out += _geometry(results, paper)
     assert tuple(f["id"] for f in out) == FINDING_IDS
     return out
@@ -532,6 +578,8 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
     if r50:
         t = _frame(r50["table"])
         out["cross_setup"] = t[t["model"] != "RF-time"].reset_index(drop=True)
+        if r50.get("sim_to_real_table") is not None:
+            out["sim_to_real"] = _frame(r50["sim_to_real_table"])
     r60 = results.get("60_online_experiment")
     if r60:
         out["online"] = _frame(r60["comparison"]).astype({"paper": str, "here": str})

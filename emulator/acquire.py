@@ -616,7 +616,7 @@ PALERMO2020_TILES = {"flat": "rig-flat", "crack": "rig-crack-5mm", "bump": "rig-
 
 
 def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS, seed=0,
-                        px_per_m: float = 4000.0, kinds=None) -> list:  # fmt: skip
+                        px_per_m: float = 4000.0, kinds=None, tiles=None) -> list:  # fmt: skip
     """The real 2020 recordings' protocol, emulated: the same surfaces, slides and stroke.
 
     Per surface kind (flat, crack, bump, wavy: :data:`PALERMO2020_TILES`) and
@@ -634,6 +634,9 @@ def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS
         Resolution of the tiles' maps.
     kinds : sequence of str, optional
         Surface kinds (default all four).
+    tiles : mapping of str to str, optional
+        Kind -> tile id, overriding :data:`PALERMO2020_TILES` (e.g. another
+        crack width).
 
     Returns
     -------
@@ -653,14 +656,15 @@ def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS
     kinds = list(PALERMO2020_TILES) if kinds is None else list(kinds)
     for k in kinds:
         check_option("kinds", k, tuple(PALERMO2020_TILES))
+    tile_of = {**PALERMO2020_TILES, **dict(tiles or {})}
     rng = check_rng(seed)
     params, setups = load_params()
     out = []
     for kind in kinds:
-        surface = build_tile(PALERMO2020_TILES[kind], px_per_m=px_per_m)
+        surface = build_tile(tile_of[kind], px_per_m=px_per_m)
         size = np.array(surface.size_m)
         width = surface.cracks[0].width_m if surface.cracks else 0.0
-        feature = tile_definition(PALERMO2020_TILES[kind]).get("width_mm", 0) / 2e3 if kind == "bump" else 0.0
+        feature = tile_definition(tile_of[kind]).get("width_mm", 0) / 2e3 if kind == "bump" else 0.0
         for rep in range(1, n_repetitions + 1):
             sensor = FingerSensor(params, setups["rig2020"], rng=rng)
             start_u = size[0] / 2 - width / 2 - feature - rng.uniform(*RIG_START_M)
@@ -672,7 +676,7 @@ def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS
                 meta = {**piece.meta, "acquisition_id": f"emulated2020-{kind}-r{rep}-s{k + 1:02d}",
                         "label": "crack" if kind == "crack" else "no_crack",
                         "surface_kind": kind, "repetition": rep, "slide": k + 1,
-                        "tile_id": PALERMO2020_TILES[kind],
+                        "tile_id": tile_of[kind],
                         "truth": {"kind": kind, "width_m": float(width)}}  # fmt: skip
                 out.append(Recording(piece.t_s, piece.channels, meta, piece.pose_m))
     return out
@@ -744,7 +748,7 @@ def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
         "setup": setup, "n_per_class": n_per_class, "seed": seed, "px_per_m": px_per_m,
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "version": 1,
+        "version": 2,  # 2: meta["physics"] (the contact audit)
     }  # fmt: skip
     if noise_scale != 1.0:  # the documented sensor keeps its cache key
         params["noise_scale"] = float(noise_scale)

@@ -46,6 +46,7 @@ __all__ = [
     "AuditError",
     "audit_recordings",
     "compare_statistics",
+    "dip_extent_m",
     "physics_summary",
     "signal_statistics",
 ]
@@ -153,6 +154,21 @@ def signal_statistics(recordings):
     return pd.DataFrame(rows)
 
 
+def dip_extent_m(recording) -> float:
+    """Extent along the slide of P's dip on the outward pass, m (the crack's apparent width).
+
+    The span of positions where P lies below half-way between its median and
+    its 1st percentile, on the samples up to the slide's turn (the largest x);
+    the spot's footprint widens it by about its diameter.
+    """
+    x = np.asarray(recording.pose_m[:, 0], float)
+    turn = int(np.argmax(x))
+    p = np.asarray(recording.channels["P"], float)[: turn + 1]
+    level = 0.5 * (np.median(p) + np.percentile(p, 1))
+    low = x[: turn + 1][p < level]
+    return float(np.ptp(low)) if len(low) else 0.0
+
+
 def _within(real: float, emulated: float, rule) -> tuple[float, bool]:
     how, tol = rule
     if how == "abs":
@@ -210,8 +226,17 @@ def compare_statistics(real, emulated, *, kinds=None):
 # ---------------------------------------------------------------------------
 # Contact and force audit
 # ---------------------------------------------------------------------------
+#: Below the top face by more than this, the tip is over a groove, m (contact optional there).
+GROOVE_DEPTH_M = 1e-4
+
+
 def physics_summary(out: dict, contact_phase: np.ndarray) -> dict:
     """Contact diagnostics of one measurement, over its contact phase.
+
+    Where the resting tip would sit on or above the top face (the face itself,
+    a bump, a crest, a textile) the finger must touch; over a groove a pressed
+    tip may legitimately hang free (a wide groove lets the sphere sink deeper
+    than the preload), so those samples are counted apart.
 
     Parameters
     ----------
@@ -224,17 +249,24 @@ def physics_summary(out: dict, contact_phase: np.ndarray) -> dict:
     Returns
     -------
     dict
-        ``contact_fraction``, ``normal_force_median_n``, ``normal_force_p98_n``
-        (over the contact phase), ``n_contact_samples``.
+        ``contact_fraction`` (share of the contact phase off grooves in
+        contact), ``contact_fraction_all`` (over the whole contact phase),
+        ``groove_fraction`` (share of the contact phase over grooves),
+        ``normal_force_median_n``, ``normal_force_p98_n`` (over the contact
+        phase), ``n_contact_samples``.
     """
     phase = np.asarray(contact_phase, bool)
     touching = np.asarray(out["in_contact"], bool)[phase]
     force = np.asarray(out["normal_force_n"], float)[phase]
+    support = np.asarray(out["contact_height_m"], float)[phase] >= -GROOVE_DEPTH_M
     if not len(force):
-        return {"contact_fraction": 0.0, "normal_force_median_n": 0.0,
-                "normal_force_p98_n": 0.0, "n_contact_samples": 0}  # fmt: skip
+        return {"contact_fraction": 0.0, "contact_fraction_all": 0.0, "groove_fraction": 0.0,
+                "normal_force_median_n": 0.0, "normal_force_p98_n": 0.0,
+                "n_contact_samples": 0}  # fmt: skip
     return {
-        "contact_fraction": float(np.mean(touching)),
+        "contact_fraction": float(np.mean(touching[support])) if support.any() else 1.0,
+        "contact_fraction_all": float(np.mean(touching)),
+        "groove_fraction": float(np.mean(~support)),
         "normal_force_median_n": float(np.median(force)),
         "normal_force_p98_n": float(np.percentile(force, 98)),
         "n_contact_samples": int(len(force)),

@@ -387,7 +387,7 @@ def load_or_explore(key_params, explore_fn):
         **dict(key_params),
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "format": "online/1",
+        "format": "online/2",
     }
     key = io.dataset_key(params)
     folder = paths.PROCESSED / f"online-{key}"
