@@ -356,13 +356,15 @@ def run_raster(world, sensor, raster, *, rng=None) -> Acquisition:
 def _slide_positions(sensor, surface, u_set, v_m):
     """Where the tip really is along a weight-mode slide driven through a compliant servo.
 
-    Quasi-static: the servo pulls the tip towards the set point with
-    ``drive_stiffness_n_per_m``; the surface resists with kinetic friction
-    (``mu_k W`` while sliding, up to ``mu_s W`` to break away from rest) plus
-    the contact slope's push ``W dc/du``. The tip lags the set point while the
-    resistance grows (climbing) and slips forward at once where the balance
-    has no nearby solution (over a crest, into a groove): the stick-slip steps
-    of the real rig's x trace. Stiffness 0: the tip follows the set point.
+    Quasi-static: the rig's position servo pulls the tip towards the set point
+    with ``drive_stiffness_n_per_m`` plus its integral term, which in steady
+    sliding carries the kinetic friction (``mu_k W``), so on a flat face the tip
+    follows the set point. What is left for the spring is the contact slope's
+    push ``W dc/du`` and the static excess ``(mu_s - mu_k) W`` that holds a
+    tip at rest. The tip lags while the slope resists (climbing out of a
+    groove, up a bump) and slips forward at once where the balance has no
+    nearby solution (over the crest, over the rim): the stick-slip steps of the
+    real rig's x trace. Stiffness 0: the tip follows the set point.
     """
     k = sensor.setup.drive_stiffness_n_per_m
     if k == 0:
@@ -370,31 +372,26 @@ def _slide_positions(sensor, surface, u_set, v_m):
     p = sensor.params
     w = sensor.setup.weight_n
     lo, hi = float(np.min(u_set)) - 0.01, float(np.max(u_set)) + 0.01
-    grid = np.arange(lo, hi, 2.5e-5)
+    step = 2.5e-5
+    grid = np.arange(lo, hi, step)
     _, grad = sensor.contact_profile(surface, np.column_stack([grid, np.full(len(grid), v_m)]))
     tan_max = math.tan(math.radians(p.max_contact_angle_deg))
-    push = w * np.clip(grad[:, 0], -tan_max, tan_max)  # resisting force of the slope along +u
-    step = grid[1] - grid[0]
+    push = (w * np.clip(grad[:, 0], -tan_max, tan_max)).tolist()  # slope's force against +u
+    excess = (p.friction_static - p.friction_kinetic) * w
     u = np.empty(len(u_set))
-    x = float(u_set[0])
-    moving_dir, stuck = 0.0, True
-    for i, target in enumerate(np.asarray(u_set, float)):
-        j = int(np.clip(round((x - lo) / step), 0, len(grid) - 1))
-        pull = k * (target - x)
-        direction = math.copysign(1.0, pull - push[j]) if pull != push[j] else 0.0
-        limit = (p.friction_static if stuck or direction != moving_dir else p.friction_kinetic) * w
-        if abs(pull - push[j]) > limit:
-            # Slide in that direction until the servo's pull balances slope plus kinetic friction.
-            fric = p.friction_kinetic * w * direction
-            while 0 < j < len(grid) - 1:
-                nxt = j + int(direction)
-                if direction * (k * (target - grid[nxt]) - push[nxt] - fric) <= 0:
-                    break
-                j = nxt
-            x, stuck, moving_dir = float(grid[j]), False, direction
+    j = int(np.clip(round((float(u_set[0]) - lo) / step), 0, len(grid) - 1))
+    stuck = True
+    for i, target in enumerate(np.asarray(u_set, float).tolist()):
+        net = k * (target - (lo + j * step)) - push[j]
+        if abs(net) > (excess if stuck else 0.0):
+            # Slide that way until the spring balances the slope again.
+            d = 1 if net > 0 else -1
+            while 0 < j < len(grid) - 1 and d * (k * (target - (lo + (j + d) * step)) - push[j + d]) > 0:
+                j += d
+            stuck = False
         else:
             stuck = True
-        u[i] = x
+        u[i] = lo + j * step
     return u
 
 

@@ -146,6 +146,18 @@ class FingerParams:
         Height of the P fibre ends above the tip's lowest point, m.
     proximity_spot_radius_m : float
         Radius of P's sensing spot on the surface, m.
+    proximity_specular_gain : float
+        Specular (gloss) share of P's return, relative to the diffuse one at
+        the same distance, dimensionless; 0 disables it. A glossy print sends
+        the emitter's light into the receiving fibre when its surface is tilted
+        by ``proximity_specular_tilt_deg`` (the angle that steers the mirror
+        image of the emitter onto the receiver), so P brightens on slopes and
+        not on a level face.
+    proximity_specular_tilt_deg : float
+        Surface tilt of the specular peak, degrees.
+    proximity_specular_width_deg : float
+        Angular width (sd) of the specular lobe, degrees (fibre aperture and
+        print roughness).
     textile_sag_fraction : float
         Fraction of an unsupported gap a textile cover sinks into, 0-1.
     textile_smoothing_m : float
@@ -184,6 +196,9 @@ class FingerParams:
     curve_tail_exponent: float
     proximity_standoff_m: float
     proximity_spot_radius_m: float
+    proximity_specular_gain: float
+    proximity_specular_tilt_deg: float
+    proximity_specular_width_deg: float
     textile_sag_fraction: float
     textile_smoothing_m: float
     textile_stiffness_n_per_m: float
@@ -201,12 +216,13 @@ class FingerParams:
                 "bending_damping_ratio", "stick_patch_m", "stick_slope_min",
                 "stick_slope_full", "moving_speed_min_m_s", "fibre_radius_m", "rest_gap_m",
                 "curve_peak_m", "curve_tail_exponent", "proximity_standoff_m",
-                "proximity_spot_radius_m", "textile_smoothing_m", "textile_stiffness_n_per_m",
+                "proximity_spot_radius_m", "proximity_specular_width_deg", "textile_smoothing_m", "textile_stiffness_n_per_m",
                 "adc_max_counts",
                 "sample_rate_hz", "led_drift_tau_s",
             ),
             non_negative=(
                 "friction_kinetic", "friction_static", "textile_sag_fraction", "jitter_sd_s",
+                "proximity_specular_gain", "proximity_specular_tilt_deg",
             ),
             tuples=(("fibre_angles_deg", 3),),
         )  # fmt: skip
@@ -490,6 +506,12 @@ def _bilinear(arr, px_per_m, uv):
     flat = uv.reshape(-1, 2)
     coords = [flat[:, 1] * px_per_m - 0.5, flat[:, 0] * px_per_m - 0.5]
     return map_coordinates(arr, coords, order=1, mode="nearest").reshape(uv.shape[:-1])
+
+
+def _slope_at(hmap, px_per_m, uv):
+    """Magnitude of the map's slope (dimensionless) at tile points (..., 2), bilinear."""
+    gr, gc = np.gradient(hmap, 1.0 / px_per_m)
+    return np.hypot(_bilinear(gr, px_per_m, uv), _bilinear(gc, px_per_m, uv))
 
 
 def _effective_height(height, cover, px_per_m, params):
@@ -872,9 +894,14 @@ class FingerSensor:
         seen_from = tip_h + sunk
         distance = p.proximity_standoff_m + seen_from[:, None] - _bilinear(h_eff, px, spot_uv)
         albedo = np.asarray(surface.albedo_at(spot_uv), float)
-        reflected = albedo * fibre_intensity(
-            distance, peak_m=p.curve_peak_m, exponent=p.curve_tail_exponent
-        )
+        falloff = fibre_intensity(distance, peak_m=p.curve_peak_m, exponent=p.curve_tail_exponent)
+        gloss = 1.0
+        if p.proximity_specular_gain > 0:
+            tilt = np.degrees(np.arctan(_slope_at(h_eff, px, spot_uv)))
+            lobe = np.exp(-0.5 * ((tilt - p.proximity_specular_tilt_deg)
+                                  / p.proximity_specular_width_deg) ** 2)  # fmt: skip
+            gloss = 1.0 + p.proximity_specular_gain * lobe
+        reflected = albedo * falloff * gloss
         intensity[3] = reflected @ weight
 
         counts = self._adc(intensity, t, rng)

@@ -35,6 +35,9 @@ finger:
   curve_tail_exponent: 2.0            # dimensionless; back-slope fall-off ~ d^-n (n = 2: inverse square)
   proximity_standoff_m: 2.0e-3        # m; P fibre ends recessed above the tip's lowest point
   proximity_spot_radius_m: 0.75e-3    # m; radius of the P pair's overlap spot (Gaussian-weighted)
+  proximity_specular_gain: 0.0        # dimensionless; gloss share of P's return (0: diffuse only; the 2020 build: fitted)
+  proximity_specular_tilt_deg: 20.0   # deg; surface tilt that steers the specular beam into the receiver (unused at gain 0)
+  proximity_specular_width_deg: 8.0   # deg; sd of the specular lobe (unused at gain 0)
 
   # --- compliant textile cover ---
   textile_sag_fraction: 0.35          # dimensionless; share of an unsupported gap the textile sinks into
@@ -77,7 +80,7 @@ setups:
     weight_n: 1.96                    # N; the sensor's 200 g (the paper)
     free_travel_m: 8.0e-3             # m; vertical slide travel that lets the tip follow the surface (estimate)
     scan_speed_m_s: 4.57e-3           # m/s; fitted to the real x traces (16 mm out and back in 7.0 s; the paper says ~3.89)
-    gain_median_counts: [2817.0, 1946.0, 3065.0, 11190.0]  # counts per unit intensity; fitted to the real resting levels (657 / 431 / 707 / 520 counts on flat)
+    gain_median_counts: [2817.0, 1946.0, 3065.0, 10815.0]  # counts per unit intensity; fitted to the real resting levels (657 / 431 / 707 / 520 counts on flat)
     gain_log_sd: 0.01                 # dimensionless; fitted: resting levels vary ~1 % between the real recordings (glued cables)
     offset_mean_counts: [40.0, 10.0, 30.0, 35.0]  # counts; dark level; D1, D2, D3, P (estimate)
     offset_sd_counts: 2.0             # counts; sd of the dark level per mounting (fitted with gain_log_sd)
@@ -91,3 +94,6 @@ setups:
       fibre_angles_deg: [240.0, 0.0, 120.0]   # deg; fitted: D2 faces across the slide (real out-back offsets D1 / D2 / D3 = 12 / 4 / 10 counts)
       bending_stiffness_nm_per_rad: 3.5       # N m/rad; fitted to the real D1 2-98 % range on flat (19 counts: friction reversal + noise)
       proximity_standoff_m: 5.0e-3            # m; fitted to the real P dip over the crack (49 %): P's fibre ends sit farther back on the back slope
+      proximity_specular_gain: 1.0            # fitted to the real P rise on the bump's flanks (36 %) and the wavy print's bright flanks (level 680 vs 520)
+      proximity_specular_tilt_deg: 15.0       # deg; fitted with the gain (P brightens on slopes of ~15 deg, not on the level face)
+      proximity_specular_width_deg: 5.0       # deg; fitted with the gain

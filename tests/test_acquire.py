@@ -115,15 +115,37 @@ def test_make_dataset_is_reproducible_and_balanced(setup):
     assert all(r.meta["setup"] == setup for r in a)
 
 
-def test_rig2020_movements_start_before_the_crack():
+def test_rig2020_movements_start_before_the_crack(params):
+    setup = params[1]["rig2020"]
+    # The tip lags the servo's set point by the friction it overcomes (mu W / k) at each end.
+    lag = params[0].friction_static * setup.weight_n / setup.drive_stiffness_n_per_m
     recs = acquire.make_dataset("rig2020", n_per_class=12, seed=0, px_per_m=2000)
     for r in recs[:12]:
         u = r.pose_m[:, 0]
         width = r.meta["truth"]["width_m"]
         edge = 0.03 - width / 2
         assert 0.005 - 1e-9 <= edge - u[0] <= 0.010 + 1e-9
-        assert np.ptp(u) == pytest.approx(acquire.RIG_STROKE_M, abs=0.00389 / 400)
-        assert r.duration_s == pytest.approx(2 * acquire.RIG_STROKE_M / 0.00389, abs=0.01)
+        assert acquire.RIG_STROKE_M - 2 * lag <= np.ptp(u) <= acquire.RIG_STROKE_M + 1e-9
+        assert r.duration_s == pytest.approx(
+            2 * acquire.RIG_STROKE_M / setup.scan_speed_m_s, abs=0.01
+        )
+        # It rests on the surface under the sensor's weight the whole slide.
+        assert r.meta["physics"]["contact_fraction"] == 1.0
+        assert r.meta["physics"]["normal_force_median_n"] == pytest.approx(setup.weight_n)
+
+
+def test_rig2020_slide_sticks_and_slips_at_the_groove(params):
+    """The compliant drive: the tip lags while climbing out of a groove, then jumps."""
+    sensor = FingerSensor(params[0], params[1]["rig2020"], rng=0)
+    surface = build_tile("rig-crack-5mm", px_per_m=PX)
+    flat = build_tile("rig-flat", px_per_m=PX)
+    peaks = []
+    for s in (flat, surface):
+        (rec,) = acquire.rig2020_movements(s, sensor, start_u_m=0.02, v_m=0.03, rng=1,
+                                           n_movements=1)  # fmt: skip
+        v = np.abs(np.diff(rec.pose_m[::40, 0])) / 0.1
+        peaks.append(v.max() / np.median(v))
+    assert peaks[0] < 1.2 < 2.0 < peaks[1]
 
 
 def test_cached_dataset(tmp_path, monkeypatch):

@@ -115,11 +115,20 @@ def test_load_params_units_and_setups(params, setups):
     assert setups["panda"].contact_mode == "pressed"
     assert setups["rig2020"].contact_mode == "weight"
     assert setups["panda"].scan_speed_m_s == pytest.approx(5e-3)
-    assert setups["rig2020"].scan_speed_m_s == pytest.approx(3.89e-3)
+    # Fitted to the real 2020 recordings' x traces (16 mm out and back in 7 s).
+    assert setups["rig2020"].scan_speed_m_s == pytest.approx(4.57e-3)
     assert setups["rig2020"].weight_n == pytest.approx(1.96)
     assert params.sample_rate_hz == 400 and params.adc_max_counts == 1023
     assert 3e-3 <= params.tip_radius_m <= 5e-3
     assert params.fibre_angles_deg == (0.0, 120.0, 240.0)
+    # The 2020 rig carries another build of the finger: overrides, applied on mounting.
+    assert setups["panda"].finger_overrides == ()
+    over = dict(setups["rig2020"].finger_overrides)
+    sensor = FingerSensor(params, setups["rig2020"], rng=0)
+    for name, value in over.items():
+        got = getattr(sensor.params, name)
+        assert got == (tuple(value) if isinstance(value, list) else value)
+    assert FingerSensor(params, setups["panda"], rng=0).params == params
     # Dataclasses are frozen: constants live in the YAML only.
     with pytest.raises(dataclasses.FrozenInstanceError):
         params.tip_radius_m = 1.0

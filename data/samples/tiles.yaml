@@ -28,11 +28,11 @@ panda:
     - {id: occluded-textile-y, kind: occluded_textile, shape: y, seed: 704}
 # The authors' earlier rig (2020): straight cracks across the sliding direction.
 # Calibrated against the real recordings (data/samples/palermo2020; emulator/finger.yaml):
-# albedo: the real wavy print rests at 680 counts against 520 on the others (another
-#   filament or finish; fitted ratio 0.85 / 0.55); bump width_mm: the real P features span
-#   ~5.5 mm of the stroke; wavy amplitude_mm: "1 mm amplitude" read as 1 mm peak to peak
-#   (the real P shows the 4 mm tip following the wave; 2 mm peak to peak would leave it
-#   bridging the troughs, P mostly low, against the real P mostly high).
+# albedo 0.55 with the 2020 finger's P gain fitted to the real flat level (only their product
+#   is seen); bump width_mm: the real P features span ~5.5 mm of the stroke; wavy
+#   amplitude_mm: "1 mm amplitude" read as 1 mm peak to peak (the real P stays high over
+#   most of the wave: a 2 mm peak-to-peak wave leaves the 4 mm tip bridging the troughs
+#   and P low most of the time).
 rig2020:
   size_mm: [60, 60]
   tiles:
@@ -43,4 +43,4 @@ rig2020:
     - {id: rig-crack-8mm, kind: crack, width_mm: 8, seed: 808, albedo: 0.55}
     - {id: rig-crack-10mm, kind: crack, width_mm: 10, seed: 810, albedo: 0.55}
     - {id: rig-bump, kind: bump, height_mm: 1.5, width_mm: 5, seed: 820, albedo: 0.55}
-    - {id: rig-wavy, kind: wavy, amplitude_mm: 0.5, period_mm: 5.0, seed: 830, albedo: 0.85}
+    - {id: rig-wavy, kind: wavy, amplitude_mm: 0.5, period_mm: 5.0, seed: 830, albedo: 0.55}
