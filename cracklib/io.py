@@ -712,10 +712,11 @@ PALERMO2020_VARIABLE = "synchronized_data"
 
 def _read_palermo2020_file(path: Path) -> np.ndarray:
     from scipy.io import loadmat
+    from scipy.io.matlab import MatReadError
 
     try:
         mat = loadmat(path, variable_names=[PALERMO2020_VARIABLE])
-    except (ValueError, TypeError, OSError, NotImplementedError) as exc:
+    except (MatReadError, ValueError, TypeError, OSError, NotImplementedError) as exc:
         raise ValueError(f"{path}: not a readable MATLAB file ({exc})") from None
     if PALERMO2020_VARIABLE not in mat:
         raise ValueError(

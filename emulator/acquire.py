@@ -159,6 +159,7 @@ def measure_path(surface, sensor, *, t_s, tip_uv_m, tip_z_m, phase, rng, meta,
         "units": "adc_counts",
         "setup": sensor.setup.name,
         "surface_id": surface.surface_id,
+        "surface_kind": surface.kind,  # metadata for the audit; the sensor never reads it
     }
     physics = physics_summary(out, np.isin(phase, contact))
     return Recording(

@@ -56,6 +56,8 @@ CHANNELS = ("D1", "D2", "D3", "P")
 AUDIT_CONTACT_MIN = 0.95
 #: Allowed median normal force, as a range of multiples of the setup's nominal force.
 AUDIT_FORCE_RANGE = (0.5, 2.0)
+#: Least median ratio of P's 2-98 % range to its noise over cracks (white noise alone: ~4).
+P_RESPONSE_MIN = 10.0
 #: Window of the slide-speed statistic, s.
 SPEED_WINDOW_S = 0.1
 
@@ -211,6 +213,8 @@ def compare_statistics(real, emulated, *, kinds=None):
         if r.empty or e.empty:
             raise ValueError(f"no {'real' if r.empty else 'emulated'} recordings of {kind!r}.")
         for stat, (meaning, rule) in STATISTICS.items():
+            if stat not in r or stat not in e:
+                continue
             rv, ev = float(r[stat].median()), float(e[stat].median())
             if not (math.isfinite(rv) and math.isfinite(ev)):
                 continue
@@ -342,7 +346,7 @@ def audit_recordings(recordings, *, raise_on_error: bool = True):
             ratios = [np.ptp(np.percentile(r.channels["P"], [2, 98]))
                       / max(_noise(np.asarray(r.channels["P"], float)), 0.5) for r in recs]  # fmt: skip
             response = float(np.median(ratios))
-            if response < 3.0:
+            if response < P_RESPONSE_MIN:
                 problems.append(f"P moves over cracks only {response:.1f} x its noise")
         rows.append({"setup": setup, "surface_kind": kind, "label": label, "n": len(recs),
                      "contact_fraction": contact, "force_median_n": force,

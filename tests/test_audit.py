@@ -1,0 +1,225 @@
+"""emulator.audit on the outputs of every acquisition path the product runs.
+
+The finger must touch wherever it rests on the top face, press with its setup's force,
+keep every channel alive and move P over cracks: checked on the data sets, the node
+scans, the plan loop of the online rig, the raster and the 2020 protocol, not on
+trajectories built for the test. And the audit must be able to say no.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cracklib.planning import raster_plan
+from cracklib.recording import Recording
+from emulator import acquire, audit
+from emulator.finger import FingerSensor, line_trajectory, load_params
+from emulator.rig import EmulatedRig
+from emulator.surfaces import TilePose
+from emulator.tiles import build_tile
+from emulator.world import World
+
+PX = 2000.0
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_params()
+
+
+@pytest.fixture(scope="module")
+def crack_world():
+    surface = build_tile("crack-y-1", px_per_m=PX)
+    pose = TilePose(centre_m=(0.5, 0.01), yaw_rad=0.4, top_z_m=surface.thickness_m,
+                    size_m=surface.size_m)  # fmt: skip
+    with World(surface, tile_pose=pose) as w:
+        yield w
+
+
+class BoxDetector:
+    """A detector that returns the tile's true crack box (the online loop's interface)."""
+
+    def __init__(self, boxes):
+        self.boxes = np.asarray(boxes, float).reshape(-1, 4)
+
+    def detect(self, image):
+        return self.boxes, np.ones(len(self.boxes))
+
+
+def true_box(world):
+    pts = np.vstack([b.points_m for b in world.surface.cracks])
+    px = world.camera.world_to_pixel(world.tile_pose.tile_to_world(pts))
+    return [*px.min(axis=0) - 8, *px.max(axis=0) + 8]
+
+
+def true_plan(world):
+    """The plan the online loop makes over the tile's crack (true box, vision, planner)."""
+    from cracklib.online import explore_scene
+
+    rig = EmulatedRig(world, FingerSensor(*load_params()[:1], load_params()[1]["panda"], rng=0))
+    out = explore_scene(rig, detector=BoxDetector([true_box(world)]),
+                        classify=lambda recs: np.full(len(recs), 0.5))  # fmt: skip
+    return out.cracks[0].plan
+
+
+@pytest.mark.parametrize("setup", ["panda", "rig2020"])
+def test_data_sets_pass_the_audit(setup):
+    recs = acquire.make_dataset(setup, n_per_class=6, seed=3, px_per_m=PX)
+    table = audit.audit_recordings(recs)
+    assert set(table["label"]) == {"crack", "no_crack"}
+    assert (table["contact_fraction"] == 1.0).all()
+    nominal = table["force_nominal_n"].iloc[0]
+    assert nominal == pytest.approx(2.4 if setup == "panda" else 1.96)
+    # Most of a crack scan rests on the top face: the setup's own force there.
+    crack = table[table["label"] == "crack"]
+    assert crack["force_median_n"].iloc[0] == pytest.approx(nominal, rel=0.01)
+
+
+def test_node_scans_plan_loop_and_raster_pass_the_audit(crack_world, params):
+    sensor = FingerSensor(params[0], params[1]["panda"], rng=1)
+    plan = true_plan(crack_world)
+    acq = acquire.run_exploration(crack_world, sensor, plan, rng=2)
+    rig = EmulatedRig(crack_world, sensor, rng=3)
+    run = rig.execute(plan)
+    assert len(run.recordings) == len(acq.recordings) == plan.n_scans
+    raster = raster_plan(0.125, n_lines=2)
+    corner = crack_world.tile_pose.tile_to_world([[0.0, 0.125]])[0]
+    lines = raster.lines_m.copy()
+    c, s = np.cos(crack_world.tile_pose.yaw_rad), np.sin(crack_world.tile_pose.yaw_rad)
+    lines[..., :2] = lines[..., :2] @ np.array([[c, s], [-s, c]]) + corner[:2]
+    from dataclasses import replace
+
+    (line_rec,) = acquire.run_raster(crack_world, sensor, replace(raster, lines_m=lines),
+                                     rng=4).recordings  # fmt: skip
+    for rec in (*acq.recordings, *run.recordings, line_rec):
+        phys = rec.meta["physics"]
+        assert phys["contact_fraction"] == 1.0, rec.name
+        assert phys["normal_force_median_n"] == pytest.approx(2.4, rel=0.05), rec.name
+    # Labelled from the geometry, as the online experiment does.
+    labelled = [Recording(r.t_s, r.channels, {**r.meta, "label": rig.truth(r)["label"]}, r.pose_m)
+                for r in (*acq.recordings, *run.recordings)]  # fmt: skip
+    table = audit.audit_recordings(labelled)
+    assert "crack" in set(table["label"]) and (table["problems"] == "").all()
+
+
+def test_the_2020_protocol_passes_the_audit():
+    recs = acquire.emulate_palermo2020(n_repetitions=1, n_slides=2, seed=0, px_per_m=PX)
+    table = audit.audit_recordings(recs)
+    assert sorted(table["surface_kind"]) == ["bump", "crack", "flat", "wavy"]
+    assert np.allclose(table["force_median_n"], 1.96)
+
+
+# ---------------------------------------------------------------------------
+# The audit can say no
+# ---------------------------------------------------------------------------
+def hovering(params, setup, tip_z_m):
+    """A slide at a fixed commanded height, through the product's measure_path."""
+    surface = build_tile("rig-flat" if setup == "rig2020" else "flat", px_per_m=PX)
+    sensor = FingerSensor(params[0], params[1][setup], rng=0)
+    t, uv, z = line_trajectory((0.01, 0.03), (0.03, 0.03), speed_m_s=0.005, tip_z_m=tip_z_m)
+    return acquire.measure_path(
+        surface, sensor, t_s=t, tip_uv_m=uv, tip_z_m=z, phase=np.full(len(t), "forward"),
+        rng=1, meta={"acquisition_id": f"{setup}-hover", "label": "no_crack"},
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("setup", ["panda", "rig2020"])
+def test_a_finger_that_never_touches_fails(params, setup):
+    # The defect the audit exists for: the 2020 slide built with tip_z_m = 0 hovered.
+    rec = hovering(params, setup, 0.0)
+    assert rec.meta["physics"]["contact_fraction"] == 0.0
+    with pytest.raises(audit.AuditError, match=rf"{setup}/flat/no_crack: contact fraction 0.00"):
+        audit.audit_recordings([rec])
+    ok = hovering(params, setup, acquire.scan_height_m(FingerSensor(*params[:1], params[1][setup],
+                                                                     rng=0)))  # fmt: skip
+    assert audit.audit_recordings([ok])["problems"].iloc[0] == ""
+
+
+def test_a_force_out_of_range_fails(params):
+    rec = hovering(params, "panda", -3e-3)  # 3 mm deep: 12 N instead of 2.4 N
+    with pytest.raises(audit.AuditError, match=r"median normal force 12.00 N outside"):
+        audit.audit_recordings([rec])
+
+
+def test_constant_channel_and_dead_p_fail(params):
+    rec = hovering(params, "panda", -6e-4)
+    chans = {**rec.channels, "D2": np.full(rec.n_samples, 300.0)}
+    flat_crack = Recording(rec.t_s, chans, {**rec.meta, "label": "crack"}, rec.pose_m)
+    with pytest.raises(audit.AuditError, match=r"constant channel\(s\) D2.*P moves over cracks"):
+        audit.audit_recordings([flat_crack])
+    table = audit.audit_recordings([flat_crack], raise_on_error=False)
+    assert "D2" in table["constant_channels"].iloc[0]
+
+
+def test_recordings_without_physics_are_refused():
+    rec = Recording(np.arange(3) / 400, {c: np.zeros(3) for c in ("D1", "D2", "D3", "P")},
+                    {"acquisition_id": "old", "setup": "panda"})  # fmt: skip
+    with pytest.raises(ValueError, match="'old' has no 'physics' metadata"):
+        audit.audit_recordings([rec])
+
+
+# ---------------------------------------------------------------------------
+# Real against emulated
+# ---------------------------------------------------------------------------
+def frame(kind, **stats):
+    return pd.DataFrame([{"surface_kind": kind, "session": 1, **stats}])
+
+
+@pytest.mark.parametrize(
+    ("stat", "real", "emulated", "diff", "within"),
+    [
+        ("P_dip", 0.49, 0.58, 0.09, True),
+        ("P_dip", 0.49, 0.60, 0.11, False),
+        ("P_level", 500.0, 549.0, 0.098, True),
+        ("P_level", 500.0, 440.0, -0.12, False),
+        ("D1_range", 20.0, 29.0, 1.45, True),
+        ("D1_range", 20.0, 12.0, 0.6, False),
+    ],
+)
+def test_compare_statistics_rules(stat, real, emulated, diff, within):
+    out = audit.compare_statistics(frame("crack", **{stat: real}), frame("crack", **{stat: emulated}))
+    (row,) = out[out["statistic"] == stat].to_dict("records")
+    assert row["difference"] == pytest.approx(diff, abs=1e-9)
+    assert row["within"] is within
+
+
+def test_compare_statistics_names_the_missing_side():
+    with pytest.raises(ValueError, match="no emulated recordings of 'bump'"):
+        audit.compare_statistics(frame("bump", P_dip=0.1), frame("flat", P_dip=0.1),
+                                 kinds=["bump"])  # fmt: skip
+
+
+def test_noise_statistic_is_the_white_noise():
+    rng = np.random.default_rng(0)
+    t = np.arange(4000) / 400
+    chans = {c: 600 + 3.0 * rng.normal(size=4000) for c in ("D1", "D2", "D3", "P")}
+    chans["P"][2000:] -= 250  # a crack's step does not count as noise
+    s = audit.signal_statistics([Recording(t, chans, {"acquisition_id": "n"})])
+    assert s.loc[0, "D1_noise"] == pytest.approx(3.0, rel=0.05)
+    assert s.loc[0, "P_noise"] == pytest.approx(3.0, rel=0.05)
+
+
+#: The statistics the 2020 rig is calibrated on (notebook 30 prints all of them).
+CALIBRATED = [
+    ("crack", "P_dip"), ("bump", "P_rise"), ("wavy", "P_rise"), ("wavy", "P_dip"),
+    ("flat", "P_level"), ("crack", "P_level"), ("wavy", "P_level"),
+    ("flat", "D1_range"), ("flat", "D2_range"), ("flat", "D3_range"),
+    ("wavy", "D2_range"), ("wavy", "D3_range"),
+    ("flat", "D1_noise"), ("flat", "D2_noise"), ("flat", "D3_noise"), ("crack", "speed_peak"),
+]  # fmt: skip
+
+
+def test_emulated_2020_rig_matches_the_real_recordings():
+    """The calibration holds: a change of physics that breaks it fails here."""
+    from cracklib.io import read_palermo2020
+
+    real = audit.signal_statistics(read_palermo2020())
+    emulated = audit.signal_statistics(acquire.emulate_palermo2020(n_repetitions=2, n_slides=3,
+                                                                   seed=1))  # fmt: skip
+    table = audit.compare_statistics(real, emulated).set_index(["surface_kind", "statistic"])
+    bad = [f"{k} {s}: real {table.loc[(k, s), 'real']:.3f}, emulated "
+           f"{table.loc[(k, s), 'emulated']:.3f}" for k, s in CALIBRATED
+           if not table.loc[(k, s), "within"]]  # fmt: skip
+    assert not bad, bad
