@@ -254,7 +254,9 @@ def sim_to_real_finding(rows) -> dict:
     claim = ("a model trained on the Panda's data classifies the 2020 rig's real recordings "
              "(RF, DWT + FFT, D2,3+P)")  # fmt: skip
     paper = "F1 88.27, recall 99.2 (trained on the real Panda data)"
-    criterion = f"F1 of RF D2,3+P, trained on emulated Panda data only, >= 88.27 - {SCORE_TOLERANCE:g}"
+    criterion = (
+        f"F1 of RF D2,3+P, trained on emulated Panda data only, >= 88.27 - {SCORE_TOLERANCE:g}"
+    )
     frame = _frame(rows) if rows is not None else None
     if frame is None or frame.empty or "f1" not in frame:
         return _finding("sim_to_real", claim, "50_model_training", paper, criterion)
@@ -264,7 +266,8 @@ def sim_to_real_finding(rows) -> dict:
     r = best.iloc[0]
     top = frame.sort_values("f1", ascending=False).iloc[0]
     measured = (f"RF D2,3+P F1 {r['f1']:.1f} (recall {r['recall']:.1f}, precision "
-                f"{r['precision']:.1f}); best row {top['model']} {top['sensors']} F1 {top['f1']:.1f}")  # fmt: skip
+                f"{r['precision']:.1f}); best row {top['model']} {top['sensors']} "
+                f"F1 {top['f1']:.1f}")  # fmt: skip
     return _finding("sim_to_real", claim, "50_model_training", paper, criterion, measured,
                     bool(r["f1"] >= 88.27 - SCORE_TOLERANCE))  # fmt: skip
 

@@ -347,7 +347,9 @@ def run_raster(world, sensor, raster, *, rng=None) -> Acquisition:
     parts += [panda.travel(a, b, speed_m_s=speed) for a, b in zip(pts[:-1], pts[1:], strict=True)]
     parts.append(panda.travel(pts[-1], pts[-1] + lift, speed_m_s=VERTICAL_SPEED_M_S))
     names = ["approach"] + ["forward"] * (len(parts) - 2) + ["retract"]
-    phase = np.concatenate([np.full(p.n_samples, n, dtype="<U8") for p, n in zip(parts, names, strict=True)])
+    phase = np.concatenate(
+        [np.full(p.n_samples, n, dtype="<U8") for p, n in zip(parts, names, strict=True)]
+    )
     traj = Trajectory.concat(parts)
     info = {"acquisition_id": "raster", "speed_m_s": float(speed)}
     rec = _recording(world, sensor, traj, rng=rng, meta=info, phase=phase)
@@ -387,7 +389,10 @@ def _slide_positions(sensor, surface, u_set, v_m):
         if abs(net) > (excess if stuck else 0.0):
             # Slide that way until the spring balances the slope again.
             d = 1 if net > 0 else -1
-            while 0 < j < len(grid) - 1 and d * (k * (target - (lo + (j + d) * step)) - push[j + d]) > 0:
+            while (
+                0 < j < len(grid) - 1
+                and d * (k * (target - (lo + (j + d) * step)) - push[j + d]) > 0
+            ):
                 j += d
             stuck = False
         else:
@@ -662,14 +667,17 @@ def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS
         surface = build_tile(tile_of[kind], px_per_m=px_per_m)
         size = np.array(surface.size_m)
         width = surface.cracks[0].width_m if surface.cracks else 0.0
-        feature = tile_definition(tile_of[kind]).get("width_mm", 0) / 2e3 if kind == "bump" else 0.0
+        feature = (
+            tile_definition(tile_of[kind]).get("width_mm", 0) / 2e3 if kind == "bump" else 0.0
+        )
         for rep in range(1, n_repetitions + 1):
             sensor = FingerSensor(params, setups["rig2020"], rng=rng)
             start_u = size[0] / 2 - width / 2 - feature - rng.uniform(*RIG_START_M)
             v = rng.uniform(0.3, 0.7) * size[1]
             for k, piece in enumerate(
-                rig2020_movements(surface, sensor, start_u_m=start_u, v_m=v, rng=rng,
-                                  n_movements=n_slides)  # fmt: skip
+                rig2020_movements(
+                    surface, sensor, start_u_m=start_u, v_m=v, rng=rng, n_movements=n_slides
+                )  # fmt: skip
             ):
                 meta = {**piece.meta, "acquisition_id": f"emulated2020-{kind}-r{rep}-s{k + 1:02d}",
                         "label": "crack" if kind == "crack" else "no_crack",

@@ -218,7 +218,9 @@ def compare_statistics(real, emulated, *, kinds=None):
             rv, ev = float(r[stat].median()), float(e[stat].median())
             if not (math.isfinite(rv) and math.isfinite(ev)):
                 continue
-            per_session = r.groupby("session")[stat].median() if r["session"].notna().any() else r[stat]
+            per_session = (
+                r.groupby("session")[stat].median() if r["session"].notna().any() else r[stat]
+            )
             diff, ok = _within(rv, ev, rule)
             rows.append({"surface_kind": kind, "statistic": stat, "meaning": meaning,
                          "real": rv, "emulated": ev, "real_lo": float(per_session.min()),
@@ -343,8 +345,11 @@ def audit_recordings(recordings, *, raise_on_error: bool = True):
             problems.append(f"constant channel(s) {', '.join(constant)}")
         response = np.nan
         if label == "crack":
-            ratios = [np.ptp(np.percentile(r.channels["P"], [2, 98]))
-                      / max(_noise(np.asarray(r.channels["P"], float)), 0.5) for r in recs]  # fmt: skip
+            ratios = [
+                np.ptp(np.percentile(r.channels["P"], [2, 98]))
+                / max(_noise(np.asarray(r.channels["P"], float)), 0.5)
+                for r in recs
+            ]
             response = float(np.median(ratios))
             if response < P_RESPONSE_MIN:
                 problems.append(f"P moves over cracks only {response:.1f} x its noise")

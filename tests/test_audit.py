@@ -179,7 +179,9 @@ def frame(kind, **stats):
     ],
 )
 def test_compare_statistics_rules(stat, real, emulated, diff, within):
-    out = audit.compare_statistics(frame("crack", **{stat: real}), frame("crack", **{stat: emulated}))
+    out = audit.compare_statistics(
+        frame("crack", **{stat: real}), frame("crack", **{stat: emulated})
+    )
     (row,) = out[out["statistic"] == stat].to_dict("records")
     assert row["difference"] == pytest.approx(diff, abs=1e-9)
     assert row["within"] is within

@@ -26,7 +26,9 @@ def fake(n_slides=2, per_slide=800, stype=1, rep=4):
                                  np.full(per_slide, s), np.full(per_slide, stype),
                                  np.full(per_slide, rep)])  # fmt: skip
         rows.append(block)
-    rows.append(rows[-1][:1] * [1, 1, 1, 1, 1, 1, 0, 1, 1] + [0, 0, 0, 0, 0, 0, n_slides + 1, 0, 0])
+    rows.append(
+        rows[-1][:1] * [1, 1, 1, 1, 1, 1, 0, 1, 1] + [0, 0, 0, 0, 0, 0, n_slides + 1, 0, 0]
+    )
     return np.vstack(rows).astype(float)
 
 
@@ -73,7 +75,10 @@ def test_one_file_and_a_folder(tmp_path):
     ("content", "match"),
     [
         ({"other": np.zeros((5, 9))}, "no variable 'synchronized_data'"),
-        ({"synchronized_data": np.zeros((5, 7))}, r"must be an \(N, 9\) array .* got shape \(5, 7\)"),
+        (
+            {"synchronized_data": np.zeros((5, 7))},
+            r"must be an \(N, 9\) array .* got shape \(5, 7\)",
+        ),
         ({"synchronized_data": fake(stype=5)}, r"column 'type' holds \[5.0\]"),
         ({"synchronized_data": fake() * [1, 1, 1, 1, 1, 3, 1, 1, 1]}, "column 'direction' holds"),
         ({"synchronized_data": np.where(np.arange(9) == 4, np.nan, fake())}, "'P' is not finite"),
