@@ -87,6 +87,16 @@ def scan(surface, setup, params, *, rng=0, mount=0, return_pass=False, start=STA
     return sensor.measure(surface, t_s=t, tip_uv_m=uv, tip_z_m=z, rng=rng)
 
 
+def quiet(setup):
+    """The setup without white noise, pickup and drift: the deformation physics alone.
+
+    The 2020 finger's D channels respond weakly (its stiffer phalanx, calibrated on the
+    real recordings) under up to 6.5 counts of noise; the physics tests read the response.
+    """
+    return dataclasses.replace(setup, noise_sd_counts=(0.0,) * 4, mains_amplitude_counts=0.0,
+                               led_drift_rel_sd=0.0)  # fmt: skip
+
+
 def moving(out):
     return out["t_s"] > DWELL_S + 0.3  # past the dwell and the friction's build-up
 
@@ -227,15 +237,17 @@ def test_painted_crack_moves_p_not_d(params, setups, setup_name):
     plain = scan(flat(), setup, params, rng=5)
     painted = scan(groove(5e-3, "painted"), setup, params, rng=5)
     other_noise = scan(groove(5e-3, "painted"), setup, params, rng=6)
-    for k in ("D1", "D2", "D3"):
+    for i, k in enumerate(("D1", "D2", "D3")):
         # Same geometry, same noise draw: the deformation streams are identical...
         np.testing.assert_array_equal(painted[k], plain[k])
         # ...and with another draw they differ only by noise (and slow LED drift).
         diff = (other_noise[k] - plain[k]).astype(float)
-        assert diff.std() < 4 * setup.noise_sd_counts[0]
-    real = scan(groove(5e-3), setup, params, rng=6)
-    assert d_response(other_noise) < 1.5 * d_response(plain)
-    assert d_response(other_noise) < 0.3 * d_response(real)
+        assert diff.std() < 4 * setup.noise_sd_counts[i]
+    q = quiet(setup)
+    real = scan(groove(5e-3), q, params, rng=6)
+    paint = d_response(scan(groove(5e-3, "painted"), q, params))
+    assert paint == d_response(scan(flat(), q, params))
+    assert paint < 0.3 * d_response(real)
     m = moving(plain)
     base = np.median(plain["P"][m])
     assert painted["P"][m].min() < 0.5 * base
@@ -245,8 +257,8 @@ def test_painted_crack_moves_p_not_d(params, setups, setup_name):
 @pytest.mark.parametrize("setup_name", ["panda", "rig2020"])
 def test_textile_reduces_the_crack_in_d(params, setups, setup_name):
     setup = setups[setup_name]
-    bare = scan(groove(4e-3), setup, params)
-    covered = scan(groove(4e-3, "occluded_textile"), setup, params)
+    bare = scan(groove(4e-3), quiet(setup), params)
+    covered = scan(groove(4e-3, "occluded_textile"), quiet(setup), params)
     assert d_response(covered) < 0.8 * d_response(bare)
     depth = [np.ptp(o["contact_height_m"][moving(o)]) for o in (bare, covered)]
     assert depth[1] < 0.8 * depth[0]
@@ -265,7 +277,8 @@ def test_p_event_duration_proportional_to_width(params, setups):
 
 def test_narrow_cracks_are_faint_in_d(params, setups):
     for setup in setups.values():
-        resp = [d_response(scan(groove(w), setup, params)) for w in (1e-3, 2e-3, 4e-3, 7e-3)]
+        widths = (1e-3, 2e-3, 4e-3, 7e-3)
+        resp = [d_response(scan(groove(w), quiet(setup), params)) for w in widths]
         assert np.all(np.diff(resp) > 0), resp
         assert resp[0] < 0.5 * resp[-1]
     # The tip bridges a narrow groove: it sinks R - sqrt(R^2 - (w/2)^2), not the depth.

@@ -120,7 +120,8 @@ def test_rig2020_set():
                     if tile_definition(t)["kind"] == "crack")  # fmt: skip
     assert widths == pytest.approx([0.001, 0.002, 0.005, 0.008, 0.010])
     wavy = build_tile("rig-wavy", px_per_m=4000)
-    assert wavy.height_m.max() == pytest.approx(0.001, abs=2e-5)  # sampled at pixel centres
+    # "1 mm amplitude" read as 1 mm peak to peak (tiles.yaml: what the real P shows).
+    assert np.ptp(wavy.height_m) == pytest.approx(0.001, abs=4e-5)  # sampled at pixel centres
     u = np.linspace(0.005, 0.055, 2001)
     h = wavy.height_at(np.column_stack([u, np.full_like(u, 0.03)]))
     crossings = np.sum(np.diff(np.sign(h)) != 0)
