@@ -59,11 +59,19 @@ def mre_rows(length=17.0, width=25.0, orientation=12.0, branches=8.0):
             for m in ("RF", "CNN", "M-CNN") for s in SUBSETS]  # fmt: skip
 
 
+def real_rows(rf=87.0):
+    """Notebook 50's ``sim_to_real`` rows: trained on emulated Panda data, tested on real data."""
+    return [{"model": m, "sensors": s, "accuracy": 90.0, "precision": 80.0, "recall": 99.0,
+             "f1": rf if m == "RF" else 70.0, "f1_std": 1.0, "n_seeds": 3}
+            for m in ("RF", "CNN", "M-CNN") for s in SUBSETS]  # fmt: skip
+
+
 def full_results(**kw):
     return {
         "20_path_planning": {"summary": {"planned_s_per_branch_mean": 30.0, "planned_s_mean": 70,
                                          "raster_s": 290.5, "speedup_mean": 5.0}},
-        "50_model_training": {"cross_setup": cross_rows(**kw.get("cross", {}))},
+        "50_model_training": {"cross_setup": cross_rows(**kw.get("cross", {})),
+                              "sim_to_real": real_rows(**kw.get("real", {}))},
         "60_online_experiment": {"scores": online_scores(**kw.get("online", {}))},
         "70_geometry_mre": {"mre_percent": mre_rows(**kw.get("mre", {}))},
     }  # fmt: skip
@@ -92,6 +100,7 @@ def test_nothing_ran_means_not_run_not_false():
         ({"cross": {"d_only": 80.0}}, "p_fixes_d_only"),
         ({"cross": {"rf_std": 9.0}}, "rf_most_balanced"),
         ({"cross": {"time": 86.0}}, "time_features_degrade"),
+        ({"real": {"rf": 80.0}}, "sim_to_real"),
         ({"online": {"m1_f1": 80.0}}, "online_f1"),
         ({"online": {"mcnn_recall": 90.0}}, "online_recall"),
         ({"online": {"occluded_recall": 50.0}}, "occluded_found"),
