@@ -37,6 +37,9 @@ PX_PER_M = 4000.0
 DEPTH_M = 0.003
 #: Reflectance of the white print.
 PRINT_ALBEDO = 0.85
+#: The Panda's bumpy tiles: 8-15 Gaussian domes of these heights and widths (sigma), m.
+BUMPY_HEIGHT_M = (0.3e-3, 0.8e-3)
+BUMPY_SIGMA_M = (3e-3, 8e-3)
 
 
 @lru_cache(maxsize=1)
@@ -110,7 +113,7 @@ def _build(tile_id: str, px_per_m: float) -> Surface:
         # Smooth printed bumps: 8-15 Gaussian domes, 0.3-0.8 mm high, sigma 3-8 mm.
         for _ in range(int(rng.integers(8, 16))):
             c = rng.uniform(0.1, 0.9, 2) * np.array(size)
-            a, sig = rng.uniform(0.3e-3, 0.8e-3), rng.uniform(3e-3, 8e-3)
+            a, sig = rng.uniform(*BUMPY_HEIGHT_M), rng.uniform(*BUMPY_SIGMA_M)
             height += a * np.exp(-((u - c[0]) ** 2 + (v - c[1]) ** 2) / (2 * sig**2))
     elif kind == "bump":
         sig = d["width_mm"] / 1000.0 / 2.355  # width as full width at half maximum
