@@ -6,6 +6,7 @@ recordings:
   units: adc_counts
   setup: panda
   surface_id: panda-crack-simple-1
+  surface_kind: crack
   scan_start_m:
   - 0.5385184695849985
   - -0.007120288936331164
@@ -31,10 +32,18 @@ recordings:
     crossing_uv_m:
     - 0.033634604475567036
     - 0.08447581924562986
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.013569005534725943
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5601
 - file: panda-crack-0001.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-simple-1
+  surface_kind: crack
   scan_start_m:
   - 0.5227645292351842
   - -0.016687886451061944
@@ -60,10 +69,18 @@ recordings:
     crossing_uv_m:
     - 0.049501403377089186
     - 0.07967934465365585
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.012857142857142857
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5600
 - file: panda-crack-0002.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-simple-2
+  surface_kind: crack
   scan_start_m:
   - 0.4661004557407705
   - -0.05449833946383918
@@ -89,10 +106,18 @@ recordings:
     crossing_uv_m:
     - 0.05700236879232816
     - 0.07135536984914392
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.04428571428571428
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5600
 - file: panda-crack-0003.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-simple-2
+  surface_kind: crack
   scan_start_m:
   - 0.4889976664813253
   - -0.0478348389610212
@@ -118,10 +143,18 @@ recordings:
     crossing_uv_m:
     - 0.05019589821892283
     - 0.05289839191618467
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.04928571428571429
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5600
 - file: panda-crack-0004.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-simple-3
+  surface_kind: crack
   scan_start_m:
   - 0.5405972626587819
   - -0.05444616745087449
@@ -147,10 +180,18 @@ recordings:
     crossing_uv_m:
     - 0.08149314682813846
     - 0.04560665885942058
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.057678571428571426
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5600
 - file: panda-crack-0005.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-simple-3
+  surface_kind: crack
   scan_start_m:
   - 0.5110302519052611
   - -0.03747291951684461
@@ -176,10 +217,18 @@ recordings:
     crossing_uv_m:
     - 0.07926432215005355
     - 0.06113877476028566
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0578468130690948
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5601
 - file: panda-crack-0006.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-y-1
+  surface_kind: crack
   scan_start_m:
   - 0.5438150840856371
   - 0.023376569942314903
@@ -205,10 +254,18 @@ recordings:
     crossing_uv_m:
     - 0.08632281594571463
     - 0.06836471198299868
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.05891805034815212
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5601
 - file: panda-crack-0007.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-y-1
+  surface_kind: crack
   scan_start_m:
   - 0.5006424796523457
   - 0.06806032186135769
@@ -234,10 +291,18 @@ recordings:
     crossing_uv_m:
     - 0.034510199670757774
     - 0.05784717512930312
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 0.9907142857142858
+    groove_fraction: 0.07964285714285714
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5600
 - file: panda-crack-0008.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-y-2
+  surface_kind: crack
   scan_start_m:
   - 0.5035974668050525
   - 6.827269576901475e-05
@@ -263,10 +328,18 @@ recordings:
     crossing_uv_m:
     - 0.06997820634489942
     - 0.060840344883689314
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0021424745581146223
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5601
 - file: panda-crack-0009.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-crack-y-2
+  surface_kind: crack
   scan_start_m:
   - 0.47161175415607626
   - -0.006484559299532733
@@ -292,10 +365,18 @@ recordings:
     crossing_uv_m:
     - 0.07982486917882196
     - 0.05135931339186272
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.002857142857142857
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5600
 - file: panda-no_crack-0000.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-1
+  surface_kind: bumpy
   scan_start_m:
   - 0.45889154787865377
   - 0.031633252248181
@@ -316,10 +397,18 @@ recordings:
     yaw_rad: 1.3325403682733974
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 2.692619249737964
+    normal_force_p98_n: 3.4000658130310093
+    n_contact_samples: 5601
 - file: panda-no_crack-0001.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-1
+  surface_kind: bumpy
   scan_start_m:
   - 0.44564674013262395
   - 0.08300813183119292
@@ -340,10 +429,18 @@ recordings:
     yaw_rad: 1.3325403682733974
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 3.968330641067483
+    normal_force_p98_n: 4.658359868169094
+    n_contact_samples: 5601
 - file: panda-no_crack-0002.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-1
+  surface_kind: bumpy
   scan_start_m:
   - 0.43629912181220104
   - 0.056027658046770484
@@ -364,10 +461,18 @@ recordings:
     yaw_rad: 1.3325403682733974
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 3.5474313608907986
+    normal_force_p98_n: 5.185126121150356
+    n_contact_samples: 5600
 - file: panda-no_crack-0003.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-2
+  surface_kind: bumpy
   scan_start_m:
   - 0.42497953395112764
   - 0.0052803235954121605
@@ -388,10 +493,18 @@ recordings:
     yaw_rad: 0.09395089516915389
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 2.404238556130197
+    normal_force_p98_n: 2.424064558290042
+    n_contact_samples: 5600
 - file: panda-no_crack-0004.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-2
+  surface_kind: bumpy
   scan_start_m:
   - 0.450986497998157
   - -0.06877878706260446
@@ -412,10 +525,18 @@ recordings:
     yaw_rad: 0.09395089516915389
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 2.9578910588810308
+    normal_force_p98_n: 3.9967890831078448
+    n_contact_samples: 5600
 - file: panda-no_crack-0005.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-2
+  surface_kind: bumpy
   scan_start_m:
   - 0.4826256029491234
   - -0.003297816390429864
@@ -436,10 +557,18 @@ recordings:
     yaw_rad: 0.09395089516915389
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 2.404934272378351
+    normal_force_p98_n: 2.4636366776382586
+    n_contact_samples: 5600
 - file: panda-no_crack-0006.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-3
+  surface_kind: bumpy
   scan_start_m:
   - 0.5292529882223845
   - -0.04479219518039644
@@ -460,10 +589,18 @@ recordings:
     yaw_rad: -0.7436205910455107
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 3.591652585421005
+    normal_force_p98_n: 6.685652801237454
+    n_contact_samples: 5601
 - file: panda-no_crack-0007.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-3
+  surface_kind: bumpy
   scan_start_m:
   - 0.5397386927086831
   - -0.0009983306899608822
@@ -484,10 +621,18 @@ recordings:
     yaw_rad: -0.7436205910455107
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 2.413213469462846
+    normal_force_p98_n: 3.691197188282105
+    n_contact_samples: 5600
 - file: panda-no_crack-0008.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-bumpy-3
+  surface_kind: bumpy
   scan_start_m:
   - 0.5500445722265811
   - -0.014790703380280934
@@ -508,10 +653,18 @@ recordings:
     yaw_rad: -0.7436205910455107
   truth:
     kind: bumpy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 2.4977270596414622
+    normal_force_p98_n: 6.065734312267452
+    n_contact_samples: 5601
 - file: panda-no_crack-0009.csv.gz
   units: adc_counts
   setup: panda
   surface_id: panda-flat
+  surface_kind: flat
   scan_start_m:
   - 0.5252909917098426
   - -0.031610252577836666
@@ -532,283 +685,450 @@ recordings:
     yaw_rad: -2.761278425365685
   truth:
     kind: flat
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 2.3999999999999995
+    normal_force_p98_n: 2.3999999999999995
+    n_contact_samples: 5601
 - file: rig2020-crack-0000.csv.gz
-  acquisition_id: rig2020-crack-0000
-  label: crack
-  tile_id: rig-crack-1mm
-  session: 0
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-1mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0000
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-1mm
+  session: 0
   truth:
     kind: crack
     width_m: 0.001
 - file: rig2020-crack-0001.csv.gz
-  acquisition_id: rig2020-crack-0001
-  label: crack
-  tile_id: rig-crack-1mm
-  session: 0
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-1mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0001
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-1mm
+  session: 0
   truth:
     kind: crack
     width_m: 0.001
 - file: rig2020-crack-0002.csv.gz
-  acquisition_id: rig2020-crack-0002
-  label: crack
-  tile_id: rig-crack-2mm
-  session: 1
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-2mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0749732238486255
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0002
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-2mm
+  session: 1
   truth:
     kind: crack
     width_m: 0.002
 - file: rig2020-crack-0003.csv.gz
-  acquisition_id: rig2020-crack-0003
-  label: crack
-  tile_id: rig-crack-2mm
-  session: 1
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-2mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0749732238486255
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0003
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-2mm
+  session: 1
   truth:
     kind: crack
     width_m: 0.002
 - file: rig2020-crack-0004.csv.gz
-  acquisition_id: rig2020-crack-0004
-  label: crack
-  tile_id: rig-crack-5mm
-  session: 2
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-5mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.2606212067118886
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0004
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-5mm
+  session: 2
   truth:
     kind: crack
     width_m: 0.005
 - file: rig2020-crack-0005.csv.gz
-  acquisition_id: rig2020-crack-0005
-  label: crack
-  tile_id: rig-crack-5mm
-  session: 2
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-5mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.2606212067118886
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0005
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-5mm
+  session: 2
   truth:
     kind: crack
     width_m: 0.005
 - file: rig2020-crack-0006.csv.gz
-  acquisition_id: rig2020-crack-0006
-  label: crack
-  tile_id: rig-crack-8mm
-  session: 3
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-8mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.44805426633345236
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0006
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-8mm
+  session: 3
   truth:
     kind: crack
     width_m: 0.008
 - file: rig2020-crack-0007.csv.gz
-  acquisition_id: rig2020-crack-0007
-  label: crack
-  tile_id: rig-crack-8mm
-  session: 3
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-8mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.44805426633345236
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0007
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-8mm
+  session: 3
   truth:
     kind: crack
     width_m: 0.008
 - file: rig2020-crack-0008.csv.gz
-  acquisition_id: rig2020-crack-0008
-  label: crack
-  tile_id: rig-crack-10mm
-  session: 4
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-10mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.5567654409139593
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0008
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-10mm
+  session: 4
   truth:
     kind: crack
     width_m: 0.01
 - file: rig2020-crack-0009.csv.gz
-  acquisition_id: rig2020-crack-0009
-  label: crack
-  tile_id: rig-crack-10mm
-  session: 4
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-crack-10mm
+  surface_kind: crack
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.5567654409139593
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-crack-0009
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: crack
+  tile_id: rig-crack-10mm
+  session: 4
   truth:
     kind: crack
     width_m: 0.01
 - file: rig2020-no_crack-0000.csv.gz
-  acquisition_id: rig2020-no_crack-0000
-  label: no_crack
-  tile_id: rig-flat
-  session: 0
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-flat
+  surface_kind: flat
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0000
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-flat
+  session: 0
   truth:
     kind: flat
     width_m: 0.0
 - file: rig2020-no_crack-0001.csv.gz
-  acquisition_id: rig2020-no_crack-0001
-  label: no_crack
-  tile_id: rig-flat
-  session: 0
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-flat
+  surface_kind: flat
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0001
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-flat
+  session: 0
   truth:
     kind: flat
     width_m: 0.0
 - file: rig2020-no_crack-0002.csv.gz
-  acquisition_id: rig2020-no_crack-0002
-  label: no_crack
-  tile_id: rig-flat
-  session: 0
-  movement: 2
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-flat
+  surface_kind: flat
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0002
+  movement: 2
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-flat
+  session: 0
   truth:
     kind: flat
     width_m: 0.0
 - file: rig2020-no_crack-0003.csv.gz
-  acquisition_id: rig2020-no_crack-0003
-  label: no_crack
-  tile_id: rig-flat
-  session: 0
-  movement: 3
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-flat
+  surface_kind: flat
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0003
+  movement: 3
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-flat
+  session: 0
   truth:
     kind: flat
     width_m: 0.0
 - file: rig2020-no_crack-0004.csv.gz
-  acquisition_id: rig2020-no_crack-0004
-  label: no_crack
-  tile_id: rig-bump
-  session: 1
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-bump
+  surface_kind: bump
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0004
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-bump
+  session: 1
   truth:
     kind: bump
     width_m: 0.0
 - file: rig2020-no_crack-0005.csv.gz
-  acquisition_id: rig2020-no_crack-0005
-  label: no_crack
-  tile_id: rig-bump
-  session: 1
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-bump
+  surface_kind: bump
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0005
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-bump
+  session: 1
   truth:
     kind: bump
     width_m: 0.0
 - file: rig2020-no_crack-0006.csv.gz
-  acquisition_id: rig2020-no_crack-0006
-  label: no_crack
-  tile_id: rig-bump
-  session: 1
-  movement: 2
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-bump
+  surface_kind: bump
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0006
+  movement: 2
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-bump
+  session: 1
   truth:
     kind: bump
     width_m: 0.0
 - file: rig2020-no_crack-0007.csv.gz
-  acquisition_id: rig2020-no_crack-0007
-  label: no_crack
-  tile_id: rig-bump
-  session: 1
-  movement: 3
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-bump
+  surface_kind: bump
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 11204
+  acquisition_id: rig2020-no_crack-0007
+  movement: 3
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-bump
+  session: 1
   truth:
     kind: bump
     width_m: 0.0
 - file: rig2020-no_crack-0008.csv.gz
-  acquisition_id: rig2020-no_crack-0008
-  label: no_crack
-  tile_id: rig-wavy
-  session: 2
-  movement: 0
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-wavy
+  surface_kind: wavy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-no_crack-0008
+  movement: 0
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-wavy
+  session: 2
   truth:
     kind: wavy
     width_m: 0.0
 - file: rig2020-no_crack-0009.csv.gz
-  acquisition_id: rig2020-no_crack-0009
-  label: no_crack
-  tile_id: rig-wavy
-  session: 2
-  movement: 1
   units: adc_counts
   setup: rig2020
   surface_id: rig2020-rig-wavy
+  surface_kind: wavy
+  physics:
+    contact_fraction: 1.0
+    contact_fraction_all: 1.0
+    groove_fraction: 0.0
+    normal_force_median_n: 1.96
+    normal_force_p98_n: 1.96
+    n_contact_samples: 5602
+  acquisition_id: rig2020-no_crack-0009
+  movement: 1
   pose_frame: tile
-  speed_m_s: 0.00389
+  speed_m_s: 0.00457
+  label: no_crack
+  tile_id: rig-wavy
+  session: 2
   truth:
     kind: wavy
     width_m: 0.0
