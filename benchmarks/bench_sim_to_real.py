@@ -81,6 +81,17 @@ def main() -> None:
                 f"  RF {sensors:9s} F1 {m['f1']:5.1f}  precision {m['precision']:5.1f}  "
                 f"recall {m['recall']:5.1f}  | called crack: {called}"
             )
+            if sensors == "P":
+                # The feature the forest leans on most: its median per class, both data sets.
+                x_train = experiments._xy(train.table, sensors, slice(None))
+                x_test = experiments._xy(test.table, sensors, slice(None))
+                j = int(np.argmax(rf.model.feature_importances_))
+                tk = np.array([r.meta["truth"]["kind"] for r in panda])
+                med = [f"emulated {k} {np.median(x_train[tk == k, j]):.1f}"
+                       for k in ("flat", "bumpy", "crack")]  # fmt: skip
+                med += [f"real {k} {np.median(x_test[kinds == k, j]):.1f}"
+                        for k in ("flat", "crack", "bump", "wavy")]  # fmt: skip
+                print(f"    most important P feature (column {j}), medians: " + ", ".join(med))
 
 
 if __name__ == "__main__":
