@@ -129,8 +129,9 @@ def measure_path(surface, sensor, *, t_s, tip_uv_m, tip_z_m, phase, rng, meta,
     rng : numpy.random.Generator
         Random source of the sensor.
     meta : dict
-        The recording's metadata (the sensor's sample rate, units, setup and
-        surface id are added).
+        The recording's metadata (the sensor's sample rate, units, setup,
+        surface id and kind, and the contact diagnostics ``physics`` are
+        added).
     heading_rad : float, optional
         The finger's y axis in the tile frame (see
         :meth:`~emulator.finger.FingerSensor.measure`).
