@@ -21,7 +21,9 @@ __all__ = [
     "RigRun",
     "explore_surface",
     "load_or_explore",
+    "match_to_truth",
     "modality_runs",
+    "plain_render_truth",
     "run_explorations",
     "scan_truth",
 ]
@@ -63,6 +65,13 @@ def _segment_polyline_distance(a, b, pts, n=64) -> float:
 def scan_truth(surface, start_uv_m, end_uv_m) -> dict:
     """Ground truth of a scan from the tile's geometry (never seen by the sensor).
 
+    The label comes from what the scan's line crosses on the surface's true
+    graph (:attr:`emulator.surfaces.Surface.truth`): ``crack`` when it crosses
+    a groove (covered or not), ``no_crack`` otherwise, also on a board whose
+    other strokes are grooves. The branch of the truth is the one crossed
+    nearest the planned crossing point (the scan's middle: scans are centred
+    on their node); its width is the width of the crossed segment.
+
     Parameters
     ----------
     surface : emulator.surfaces.Surface
@@ -73,11 +82,16 @@ def scan_truth(surface, start_uv_m, end_uv_m) -> dict:
     Returns
     -------
     dict
-        ``label`` ('crack' when the path crosses a groove, else 'no_crack'),
-        ``branch`` (index of the nearest ground-truth branch, or None),
-        ``width_m``, ``length_m`` and ``orientation_rad`` of that branch (its
-        end minus start, folded into [0, pi)), ``distance_m`` from the path to
-        its centre line, and ``painted`` (the path crosses paint only).
+        ``label``; ``branch`` (index of the true graph's edge: the groove
+        crossed nearest the scan's middle, else the nearest edge, or None);
+        ``crack`` (its connected component), ``kind``, ``width_m`` (at the
+        crossing; the edge's widest segment when not crossed), ``length_m``
+        and ``orientation_rad`` of that edge (end minus start, folded into
+        [0, pi)), ``distance_m`` from the path to its centre line,
+        ``crossing_offset_m`` (where along the scan it is crossed, from the
+        middle), ``crossing_angle_rad`` (between the scan and the edge's
+        normal there), ``n_grooves_crossed`` and ``painted`` (the path crosses
+        paint and no groove).
 
     Examples
     --------
@@ -89,29 +103,42 @@ def scan_truth(surface, start_uv_m, end_uv_m) -> dict:
     >>> scan_truth(s, [0.005, 0.01], [0.01, 0.01])["label"]
     'no_crack'
     """
+    from emulator.truth import scan_crossings
+
     a, b = np.asarray(start_uv_m, float), np.asarray(end_uv_m, float)
-    out = {"label": "no_crack", "branch": None, "width_m": None, "length_m": None,
-           "orientation_rad": None, "distance_m": None, "painted": False}  # fmt: skip
-    if not surface.cracks:
+    out = {"label": "no_crack", "branch": None, "crack": None, "kind": None, "width_m": None,
+           "length_m": None, "orientation_rad": None, "distance_m": None,
+           "crossing_offset_m": None, "crossing_angle_rad": None, "n_grooves_crossed": 0,
+           "painted": False}  # fmt: skip
+    graph = surface.truth
+    if not graph.edges:
         return out
-    dists = [
-        _segment_polyline_distance(a, b, np.asarray(c.points_m, float)) for c in surface.cracks
-    ]
-    k = int(np.argmin(dists))
-    branch = surface.cracks[k]
-    crosses = dists[k] <= branch.width_m / 2
-    chord = branch.points_m[-1] - branch.points_m[0]
+    crossings = scan_crossings(graph, a, b)
+    middle = float(np.hypot(*(b - a))) / 2
+    grooves = [c for c in crossings if c["kind"] in ("groove", "covered")]
+    picked = min(grooves or crossings, key=lambda c: abs(c["s_m"] - middle), default=None)
+    if picked is not None:
+        k = picked["edge"]
+    else:
+        dists = [_segment_polyline_distance(a, b, e.points_m) for e in graph.edges]
+        k = int(np.argmin(dists))
+    edge = graph.edges[k]
     out.update(
         branch=k,
-        width_m=float(branch.width_m),
-        length_m=float(branch.length_m),
-        orientation_rad=float(np.mod(np.arctan2(chord[1], chord[0]), np.pi)),
-        distance_m=float(dists[k]),
+        crack=int(edge.crack),
+        kind=edge.kind,
+        width_m=float(picked["width_m"] if picked else np.max(edge.widths_m)),
+        length_m=edge.length_m,
+        orientation_rad=edge.orientation_rad,
+        distance_m=_segment_polyline_distance(a, b, edge.points_m),
+        n_grooves_crossed=len(grooves),
+        painted=bool(crossings) and not grooves,
     )
-    if crosses and surface.has_groove:
+    if picked is not None:
+        out.update(crossing_offset_m=float(picked["s_m"] - middle),
+                   crossing_angle_rad=float(picked["angle_rad"]))  # fmt: skip
+    if grooves:
         out["label"] = "crack"
-    elif crosses:
-        out["painted"] = True
     return out
 
 
@@ -203,14 +230,19 @@ def explore_surface(
     vision_method: str = "paper",
     offset_m: float = 0.015,
     noise_scale: float = 1.0,
+    paper_truth=None,
 ):
     """Run the online loop on one surface and label its scans from the geometry.
 
     The loop (:func:`cracklib.online.explore_scene`) runs on a fresh World with
     a newly mounted panda finger. Afterwards each recording gets, in its
-    metadata, its ground truth (:func:`scan_truth`; ``label``) and what vision
-    measured of the branch it scanned (``measured``: the branch's length and
-    orientation in the tile frame, from its pixels projected through the camera).
+    metadata, its ground truth (:func:`scan_truth`: ``label`` from what the
+    scan's line crosses), the one-to-one match of its vision branch to the true
+    graph (``matched``, :func:`match_to_truth`), the detection's true crack
+    (``detection_truth``) and what vision measured of the branch it scanned
+    (``measured``: the branch's length and orientation in the tile frame, from
+    its pixels projected through the camera, and the scan's angle to the
+    branch's local normal).
 
     Parameters
     ----------
@@ -228,6 +260,9 @@ def explore_surface(
         As for :func:`cracklib.online.explore_scene`.
     noise_scale : float
         Scale of the finger's white noise (see :func:`emulator.acquire.make_dataset`).
+    paper_truth : list of dict, optional
+        :func:`plain_render_truth` of the surface: adds ``truth_paper`` (the
+        paper's protocol) to every recording.
 
     Returns
     -------
@@ -252,23 +287,214 @@ def explore_surface(
             vision_method=vision_method, offset_m=offset_m, meta=meta,
         )  # fmt: skip
         for k, crack in enumerate(result.cracks):
+            if not crack.recordings:
+                continue
+            uvs = [
+                tile_pose.world_to_tile(rig.pixel_to_world(b.points_px + crack.offset_px))
+                for b in crack.graph.branches
+            ]
+            matched, detection = match_to_truth(uvs, surface.truth)
             for rec, p in zip(crack.recordings, crack.proba, strict=True):
                 node = int(rec.meta["node_id"])
-                branch = crack.graph.branches[node]
-                world_pts = rig.pixel_to_world(branch.points_px + crack.offset_px)
-                uv = tile_pose.world_to_tile(world_pts)
+                uv = uvs[node]
                 truth = rig.truth(rec)
                 info = {
                     **rec.meta,
                     "acquisition_id": f"{(meta or {}).get('exploration', 'x')}-d{k}-n{node}",
                     "label": truth["label"],
                     "truth": truth,
+                    "matched": matched[node],
+                    "detection_truth": detection,
+                    "tile_pose": {"centre_m": [float(c) for c in tile_pose.centre_m],
+                                  "yaw_rad": float(tile_pose.yaw_rad)},
                     "measured": {"length_m": polyline_length(uv),
                                  "orientation_rad": orientation_rad(uv[0], uv[-1]),
+                                 "crossing_angle_rad": _crossing_angle(uv, rec, tile_pose),
                                  "online_proba": float(p)},
                 }  # fmt: skip
+                if paper_truth is not None:
+                    info["truth_paper"] = _paper_node_truth(uv, paper_truth)
                 labelled.append(Recording(rec.t_s, rec.channels, info, rec.pose_m))
     return result, labelled
+
+
+#: Distance within which a vision branch's centre line covers a true one, m
+#: (skeleton and camera projection errors; half the widest groove).
+MATCH_TOL_M = 3e-3
+#: Half-length of the vision branch around its midpoint whose direction is the
+#: crack's local tangent at the crossing point, m.
+TANGENT_HALF_LENGTH_M = 4e-3
+
+
+def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M):
+    """One detection's vision branches matched one-to-one to the surface's true graph.
+
+    Parameters
+    ----------
+    measured_uv : list of (N, 2) ndarray
+        The detection's branches in the tile frame, m (its graph's order).
+    graph : emulator.truth.TruthGraph
+        The surface's true graph.
+    tol_m : float
+        Coverage distance of :func:`cracklib.matching.match_branches`, m.
+
+    Returns
+    -------
+    matched : list of dict
+        Per vision branch: ``branch`` (its one-to-one true edge, or None),
+        ``topology`` ('one-to-one', 'split', 'merge', 'split+merge' or
+        'unmatched'), ``length_m`` and ``orientation_rad`` of the true edge,
+        and the summed true and measured lengths of its group
+        (``group_true_length_m``, ``group_measured_length_m``: the matched
+        geometry a split or merge is compared over).
+    detection : dict
+        ``crack`` (the true crack the detection covers most, or None),
+        ``n_branches`` (that crack's groove edges), ``n_branches_drawn``
+        (all its edges, paint included), ``n_topology_errors`` of the match.
+    """
+    from cracklib.geometry import polyline_length
+    from cracklib.matching import match_branches
+
+    edges = graph.edges
+    m = match_branches(list(measured_uv), [e.points_m for e in edges], tol_m=tol_m)
+    partner = dict(m.pairs)
+    lengths = np.array([polyline_length(u) for u in measured_uv])
+    matched = []
+    group_of = {}
+    for gm, gt in m.groups():
+        for i in gm:
+            group_of[i] = (gm, gt)
+    for i in range(len(measured_uv)):
+        j = partner.get(i)
+        gm, gt = group_of.get(i, ((i,), () if j is None else (j,)))
+        if not gt:
+            topology = "unmatched"
+        elif len(gm) == 1 and len(gt) == 1:
+            topology = "one-to-one"
+        elif len(gt) == 1:
+            topology = "split"
+        elif len(gm) == 1:
+            topology = "merge"
+        else:
+            topology = "split+merge"
+        e = None if j is None else edges[j]
+        matched.append({
+            "branch": j, "topology": topology,
+            "kind": None if e is None else e.kind,
+            "length_m": None if e is None else e.length_m,
+            "orientation_rad": None if e is None else e.orientation_rad,
+            "group_true_length_m": float(sum(edges[t].length_m for t in gt)) if gt else None,
+            "group_measured_length_m": float(lengths[list(gm)].sum()),
+        })  # fmt: skip
+    detection = {"crack": None, "n_branches": 0, "n_branches_drawn": 0,
+                 "n_topology_errors": int(m.n_topology_errors)}  # fmt: skip
+    if edges and len(measured_uv):
+        cover = (m.coverage * lengths[:, None]).sum(axis=0)
+        by_crack = {}
+        for j, e in enumerate(edges):
+            by_crack[e.crack] = by_crack.get(e.crack, 0.0) + float(cover[j])
+        best = max(by_crack, key=by_crack.get)
+        if by_crack[best] > 0:
+            drawn = graph.n_branches(best, grooves_only=False)
+            detection.update(crack=int(best), n_branches=graph.n_branches(best),
+                             n_branches_drawn=drawn)  # fmt: skip
+    return matched, detection
+
+
+def _crossing_angle(uv, recording, tile_pose) -> float:
+    """Angle between a scan and the vision branch's normal near the scan's middle, rad.
+
+    The branch's local direction is its chord over the points within
+    :data:`TANGENT_HALF_LENGTH_M` (arc length) of the point nearest the scan's
+    middle; 0 when the scan runs along that normal.
+    """
+    ends = tile_pose.world_to_tile(
+        np.array([recording.meta["scan_start_m"], recording.meta["scan_end_m"]])
+    )
+    direction = ends[1] - ends[0]
+    direction = direction / max(float(np.hypot(*direction)), 1e-12)
+    centre = ends.mean(axis=0)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(uv, axis=0).T))])
+    i = int(np.argmin(np.hypot(*(uv - centre).T)))
+    near = np.abs(arc - arc[i]) <= TANGENT_HALF_LENGTH_M
+    pts = uv[near] if near.sum() >= 2 else uv
+    tangent = pts[-1] - pts[0]
+    tangent = tangent / max(float(np.hypot(*tangent)), 1e-12)
+    return float(np.arcsin(min(1.0, abs(float(direction @ tangent)))))
+
+
+def _paper_node_truth(uv, ground) -> dict:
+    """The paper's truth of a node: the plain render's branch nearest its midpoint.
+
+    ``ground`` is :func:`plain_render_truth`'s list (tile frame, so the known
+    rotation is already undone).
+    """
+    from cracklib.geometry import orientation_rad, polyline_length
+
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(uv, axis=0).T))])
+    mid = np.array([np.interp(arc[-1] / 2, arc, uv[:, 0]), np.interp(arc[-1] / 2, arc, uv[:, 1])])
+    if not ground:
+        return {"branch": None, "n_branches": 0}
+    d = [float(np.hypot(*(g["midpoint_m"] - mid))) for g in ground]
+    j = int(np.argmin(d))
+    g = ground[j]
+    return {"branch": j, "n_branches": len(ground), "distance_m": d[j],
+            "length_m": polyline_length(g["points_m"]),
+            "orientation_rad": orientation_rad(g["points_m"][0], g["points_m"][-1]),
+            "width_m": g["width_m"]}  # fmt: skip
+
+
+def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> list:
+    """The paper's ground truth: the same vision pipeline on a plain, unrotated render.
+
+    The surface is shown unoccluded (a covered groove as a plain groove),
+    unrotated at the camera's centre, in the default light; the detector and
+    :func:`cracklib.vision.analyse` run on it as in the online loop, and each
+    branch found is mapped to the tile frame, where the online nodes are too
+    (so remapping by the known rotation is exact).
+
+    Returns
+    -------
+    list of dict
+        Per branch: ``points_m`` (tile frame), ``midpoint_m``, ``width_m``
+        (the mask's median width through the camera's scale).
+    """
+    from cracklib import vision
+    from cracklib.online import _crop, suppress_nested
+    from emulator.surfaces import TilePose, crack_surface
+    from emulator.world import World
+
+    plain = surface
+    if surface.kind in ("occluded_screws", "occluded_textile"):
+        plain = crack_surface(
+            tuple(surface.cracks), surface_id=f"{surface.surface_id}-plain", kind="crack",
+            depth_m=surface.depth_m, tile_size_m=surface.size_m, px_per_m=surface.px_per_m,
+            rng=0,
+        )  # fmt: skip
+    pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=surface.thickness_m,
+                    size_m=surface.size_m)  # fmt: skip
+    out = []
+    with World(plain, tile_pose=pose, with_robot=False) as world:
+        image = world.render()
+        boxes, scores = detector.detect(image)
+        boxes = np.asarray(boxes, float).reshape(-1, 4)
+        scores = np.asarray(scores, float).reshape(-1)
+        boxes, scores = boxes[scores >= 0.5], scores[scores >= 0.5]
+        boxes = boxes[suppress_nested(boxes, scores)]
+        px_per_m = float(world.camera.px_per_m)
+        for box in boxes:
+            crop, offset = _crop(image, box, 10)
+            graph = vision.analyse(crop, method=vision_method)
+            for b in graph.branches:
+                uv = pose.world_to_tile(
+                    world.camera.pixel_to_world(b.points_px + offset, z_m=pose.top_z_m)
+                )
+                mid = pose.world_to_tile(
+                    world.camera.pixel_to_world((b.midpoint_px + offset)[None], z_m=pose.top_z_m)
+                )[0]
+                out.append({"points_m": uv, "midpoint_m": mid,
+                            "width_m": float(b.width_px) / px_per_m})  # fmt: skip
+    return out
 
 
 def modality_runs(*, n_orientations: int, n_multi: int, n_occluded: int, n_painted: int, rng):
@@ -334,26 +560,39 @@ def run_explorations(runs, *, detector, classify, rng, noise_scale: float = 1.0,
     recordings : list of Recording
         Every scan, labelled, with ``exploration``, ``modality`` and ``tile_id``.
     explorations : pandas.DataFrame
-        Per exploration: detections, nodes, true and found branches, empty
-        crops, skipped scans, robot seconds.
+        Per exploration: detections, nodes, true branches (groove edges of the
+        true graph) and cracks, found branches, empty crops, skipped scans,
+        robot seconds.
+
+    Notes
+    -----
+    Tiles (not boards) also get the paper's ground truth
+    (:func:`plain_render_truth`, once per tile), as ``truth_paper`` per scan.
     """
     import pandas as pd
     from tqdm import tqdm
 
     rng = check_rng(rng)
-    online, rows = [], []
+    online, rows, plain = [], [], {}
     for i, (modality, tile_id, s, p) in enumerate(
         tqdm(runs, desc="explorations", disable=not progress)
     ):
         ex = f"e{i:03d}"
+        paper_truth = None
+        if not tile_id.startswith("board-") and s.cracks:  # a tile: the paper's protocol
+            if tile_id not in plain:
+                plain[tile_id] = plain_render_truth(s, detector=detector)
+            paper_truth = plain[tile_id]
         res, recs = explore_surface(
             s, p, detector=detector, classify=classify, rng=rng, noise_scale=noise_scale,
             meta={"exploration": ex, "modality": modality, "tile_id": tile_id},
+            paper_truth=paper_truth,
         )  # fmt: skip
         online += recs
         rows.append({"exploration": ex, "modality": modality, "tile": tile_id,
                      "detections": len(res.boxes_px), "nodes": res.n_nodes,
-                     "true branches": len(s.cracks) if s.has_groove else 0,
+                     "true branches": sum(e.is_groove for e in s.truth.edges),
+                     "true cracks": len({e.crack for e in s.truth.edges if e.is_groove}),
                      "branches found": sum(c.n_branches for c in res.cracks),
                      "empty crops": sum(c.note == "empty graph" for c in res.cracks),
                      "skipped scans": sum(len(c.failures) for c in res.cracks),
@@ -387,7 +626,7 @@ def load_or_explore(key_params, explore_fn):
         **dict(key_params),
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "format": "online/2",
+        "format": "online/3",
     }
     key = io.dataset_key(params)
     folder = paths.PROCESSED / f"online-{key}"

@@ -34,12 +34,13 @@ with a coarse heightfield: about 0.02 s) and renders it once (about 0.13 s at
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from emulator.camera import Camera, CameraSpec, Lighting
 from emulator.surfaces import (
+    BRANCH_KIND_OF_LOOK,
     CRACK_KINDS,
     CrackBranchGeometry,
     Surface,
@@ -228,7 +229,11 @@ def _board(rng, px_per_m: float) -> tuple[Surface, list]:
         albedo=np.clip(albedo, 0.0, 1.0),
         px_per_m=px_per_m,
         cover_m=cover,
-        cracks=tuple(b for branches, _ in placed for b in branches),
+        cracks=tuple(
+            replace(b, kind=BRANCH_KIND_OF_LOOK[look])
+            for branches, look in placed
+            for b in branches
+        ),
         depth_m=_GROOVE_DEPTH_M if kind == "crack" else 0.0,
     )
     return surface, placed

@@ -24,11 +24,13 @@ models read only the maps.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
 __all__ = [
+    "BRANCH_KIND_OF_LOOK",
     "CRACK_KINDS",
     "SURFACE_KINDS",
     "CrackBranchGeometry",
@@ -47,6 +49,12 @@ SURFACE_KINDS = (
 #: Surface kinds whose geometry holds a real groove (the positive class for touch).
 GROOVE_KINDS = ("crack", "occluded_screws", "occluded_textile")
 
+#: The kind of a crack's branches for each crack look of :func:`crack_surface`.
+BRANCH_KIND_OF_LOOK = {
+    "crack": "groove", "painted": "painted", "occluded_screws": "covered",
+    "occluded_textile": "covered",
+}  # fmt: skip
+
 #: Side length of the paper's tiles, in metres.
 TILE_SIZE_M = 0.125
 
@@ -61,10 +69,14 @@ class CrackBranchGeometry:
         Polyline in the tile frame (u, v), metres.
     width_m : float
         Crack width across the branch, metres.
+    kind : {'groove', 'painted', 'covered'}
+        What the branch is (:data:`emulator.truth.BRANCH_KINDS`): cut into the
+        print, paint only, or a groove under screws or a textile.
     """
 
     points_m: np.ndarray
     width_m: float
+    kind: str = "groove"
 
     @property
     def length_m(self) -> float:
@@ -340,8 +352,24 @@ class Surface:
 
     @property
     def has_groove(self) -> bool:
-        """Ground truth: whether the geometry holds a real crack (groove)."""
+        """Ground truth: whether the geometry holds a real crack (groove) anywhere.
+
+        A surface-level flag: a board may carry a groove and a painted stroke,
+        so a scan's label comes from what its line crosses
+        (:attr:`truth`, :func:`emulator.rig.scan_truth`), not from this.
+        """
         return self.kind in GROOVE_KINDS
+
+    @cached_property
+    def truth(self):
+        """The true crack graph, as a skeleton would see it (:func:`emulator.truth.truth_graph`).
+
+        Vertices closer than 1.5 map pixels are one (a graph traced from a
+        mask meets its junctions within a pixel or two).
+        """
+        from emulator.truth import truth_graph
+
+        return truth_graph(self.cracks, tol_m=max(1e-6, 1.5 / self.px_per_m))
 
     def _sample(self, arr: np.ndarray, uv_m) -> np.ndarray:
         from scipy.ndimage import map_coordinates
@@ -572,7 +600,7 @@ def crack_surface(
         albedo=np.clip(albedo, 0.0, 1.0),
         px_per_m=px_per_m,
         cover_m=cover,
-        cracks=tuple(branches),
+        cracks=tuple(replace(b, kind=BRANCH_KIND_OF_LOOK[kind]) for b in branches),
         depth_m=0.0 if kind == "painted" else depth_m,
     )
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -122,3 +124,305 @@ def test_characterise_nodes_and_branch_counts():
     assert counts.to_dict("records") == [
         {"exploration": "e0", "counted": 2, "true": 1, "rel_err": 1.0}
     ]
+
+
+# ---------------------------------------------------------------------------
+# width_half_level: the dip's width at half depth
+# ---------------------------------------------------------------------------
+GUMBEL_MEDIAN = -np.log(np.log(2.0))  # F(x) = exp(-exp(-x)) is 1/2 here; steepest at x = 0
+
+
+def skewed_dip(path_width_m, *, speed=0.005, rate=800.0, depth=400.0, edge_m=4e-4,
+               centre_m=0.015, length_m=0.03, noise=0.0, rng=0):  # fmt: skip
+    """A dip whose two edges are mirror images of a skewed step.
+
+    Each edge is a Gumbel step: half way at the nominal rim, steepest
+    ``0.37 edge_m`` outside it (as P, whose steepest slope is at the rim's
+    outer top). ``path_width_m`` is the dip's width along the path.
+    """
+    t = np.arange(0, length_m / speed, 1 / rate)
+    u = speed * t
+
+    def inside(v):  # v: distance into the groove from a rim, m
+        return np.exp(-np.exp(-(v / edge_m + GUMBEL_MEDIAN)))
+
+    lo, hi = centre_m - path_width_m / 2, centre_m + path_width_m / 2
+    p = 600 - depth * inside(u - lo) * inside(hi - u)
+    return t, p + np.random.default_rng(rng).normal(0, noise, t.size)
+
+
+def low_pass(p):
+    from scipy.signal import sosfiltfilt
+
+    from cracklib.signals import butter_sos
+
+    return sosfiltfilt(butter_sos(cutoff_hz=30.0, sample_rate_hz=800.0, order=4), p)
+
+
+@pytest.mark.parametrize("width_mm", [3.0, 5.0, 8.0])
+@pytest.mark.parametrize("noise", [0.0, 3.0])
+def test_half_level_is_unbiased_where_the_steepest_slope_is_not(width_mm, noise):
+    t, p = skewed_dip(width_mm / 1000, noise=noise)
+    p = low_pass(p)
+    half = geo.width_half_level(t, p, speed_m_s=0.005)
+    paper = geo.width_from_pass(t, p, speed_m_s=0.005)
+    assert half.reason == ""
+    assert half.width_m == pytest.approx(width_mm / 1000, rel=0.02)
+    # The steepest slopes sit at the rims' outer tops: ~0.3 mm too wide.
+    assert paper.width_m - width_mm / 1000 > 0.1e-3
+    fall, rise = half.edges_s
+    assert fall * 0.005 == pytest.approx(0.015 - width_mm / 2000, abs=3e-5)
+    assert rise * 0.005 == pytest.approx(0.015 + width_mm / 2000, abs=3e-5)
+
+
+def test_half_level_edges_are_interpolated_between_samples():
+    # A triangle dip, 10 samples per mm, its apex on a sample: the half-level
+    # crossings fall between samples and are found exactly (linear interpolation).
+    t = np.arange(0, 6, 1 / 50)
+    u = 0.005 * t
+    p = 600 - np.clip(400 - 400 * np.abs(u - 0.015) / 0.00403, 0, None)
+    w = geo.width_half_level(t, p, speed_m_s=0.005)
+    assert w.width_m == pytest.approx(0.00403, rel=1e-9)
+    assert w.edges_s[0] * 0.005 == pytest.approx(0.015 - 0.002015, rel=1e-9)
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 20.0, 35.0, -60.0])
+def test_oblique_crossing_is_corrected_by_the_cosine(angle_deg):
+    a = np.radians(angle_deg)
+    t, p = skewed_dip(0.005 / np.cos(a), noise=2.0)
+    p = low_pass(p)
+    corrected = geo.width_half_level(t, p, speed_m_s=0.005, crossing_angle_rad=a)
+    along_path = geo.width_half_level(t, p, speed_m_s=0.005)
+    assert corrected.width_m == pytest.approx(0.005, rel=0.02)
+    assert along_path.width_m == pytest.approx(0.005 / np.cos(a), rel=0.02)
+
+
+def test_two_dips_give_no_width_and_say_where():
+    t, p1 = skewed_dip(0.003, centre_m=0.011, noise=2.0)
+    _, p2 = skewed_dip(0.003, centre_m=0.019, noise=2.0, rng=1)
+    w = geo.width_half_level(t, low_pass(p1 + p2 - 600), speed_m_s=0.005)
+    assert w.width_m is None and w.edges_s is None
+    assert w.reason.startswith("several dips: 2 dips")
+    where = [float(s) for s in re.findall(r"\(([\d.]+) mm into the pass\)", w.reason)]
+    assert where == pytest.approx([11.0, 19.0], abs=0.3)
+
+
+@pytest.mark.parametrize("noise", [0.0, 2.0])
+def test_a_dip_split_by_a_low_hump_is_two_dips(noise):
+    # Two grooves 1 mm apart: between them P climbs back above the half level
+    # (400) but not to the plateau (600), as near a junction.
+    t, p1 = skewed_dip(0.003, centre_m=0.013, edge_m=1e-4, noise=noise)
+    _, p2 = skewed_dip(0.003, centre_m=0.017, edge_m=1e-4)
+    w = geo.width_half_level(t, low_pass(np.minimum(np.minimum(p1, p2), 450.0)),
+                             speed_m_s=0.005)  # fmt: skip
+    assert w.reason.startswith("several dips: 2 dips")
+
+
+def test_the_low_pass_ringing_of_a_sharp_noiseless_dip_is_no_second_dip():
+    t, p = skewed_dip(0.004, edge_m=2e-5)
+    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    assert w.reason == "" and w.width_m == pytest.approx(0.004, rel=0.02)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_noise_on_a_slow_edge_does_not_make_a_second_dip(seed):
+    # Slow edges, a shallow dip and noise: the signal wanders across the
+    # detection and half levels on each edge; the hysteresis keeps one dip.
+    t, p = skewed_dip(0.008, edge_m=1e-3, depth=60.0, noise=4.0, rng=seed)
+    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    assert w.reason == "" and w.width_m == pytest.approx(0.008, rel=0.1)
+
+
+def test_a_level_step_is_not_a_groove():
+    # An albedo edge (e.g. a cloth's border) in the middle of the pass.
+    t = np.arange(0, 6, 1 / 800)
+    step = 1 / (1 + np.exp(-(0.005 * t - 0.015) / 2e-4))
+    for sign in (-1, 1):
+        p = low_pass(400 + sign * 150 * step + np.random.default_rng(0).normal(0, 2, t.size))
+        w = geo.width_half_level(t, p, speed_m_s=0.005)
+        assert w.width_m is None and w.reason.startswith("unequal plateaus: ")
+    # A groove beside a cloth edge: the plateaus differ by more than a quarter
+    # of the dip's depth.
+    _, dip = skewed_dip(0.004)
+    w = geo.width_half_level(t, low_pass(dip - 120 * step), speed_m_s=0.005)
+    assert w.reason.startswith("unequal plateaus: ")
+    # Tilted plateaus well within the limit still give the width.
+    w = geo.width_half_level(t, low_pass(dip - 40 * step), speed_m_s=0.005)
+    assert w.reason == "" and w.width_m == pytest.approx(0.004, rel=0.03)
+
+
+@pytest.mark.parametrize("kind", ["constant", "noise", "shallow"])
+def test_no_dip_gives_a_reason(kind):
+    t = np.arange(0, 6, 1 / 800)
+    noise = np.random.default_rng(0).normal(0, 2, t.size)
+    p = {"constant": np.full(t.size, 600.0), "noise": 600 + noise,
+         "shallow": skewed_dip(0.005, depth=1.0)[1] + noise}[kind]  # fmt: skip
+    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    assert w.width_m is None and w.reason.startswith("no dip: ")
+
+
+@pytest.mark.parametrize("centre_mm", [1.0, 29.5])
+def test_a_dip_cut_by_the_pass_end_gives_no_width(centre_mm):
+    # The dip covers less than half of the end's plateau window: that side's
+    # level is still the plateau, and the cut edge is reported.
+    t, p = skewed_dip(0.002, centre_m=centre_mm / 1000, noise=2.0)
+    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    side = "start" if centre_mm < 15 else "end"
+    assert w.width_m is None
+    assert w.reason.startswith("dip at the pass end: ") and f"pass's {side}" in w.reason
+
+
+def test_the_dip_at_the_crossing_point_is_measured():
+    t, p = skewed_dip(0.004, centre_m=0.02, noise=2.0)
+    p = low_pass(p)
+    for crossing in (None, 1.0, 4.0, t[-1]):
+        w = geo.width_half_level(t, p, speed_m_s=0.005, crossing_s=crossing)
+        assert w.width_m == pytest.approx(0.004, rel=0.02)
+
+
+def test_half_level_does_not_modify_its_input_and_is_affine_invariant():
+    t, p = skewed_dip(0.005, noise=2.0)
+    p = low_pass(p)
+    before = p.copy()
+    w = geo.width_half_level(t, p, speed_m_s=0.005)
+    np.testing.assert_array_equal(p, before)
+    # A mounting's gain and offset, and a clock offset, change nothing.
+    w2 = geo.width_half_level(t + 12.5, 1.7 * p + 40, speed_m_s=0.005)
+    assert w2.width_m == pytest.approx(w.width_m, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"crossing_angle_rad": np.radians(80.0)}, ValueError, "'crossing_angle_rad' must be"),
+        ({"crossing_angle_rad": -1.5}, ValueError, r"got -1.5 \(-85.9 degrees\)"),
+        ({"crossing_angle_rad": np.nan}, ValueError, "'crossing_angle_rad' must be finite"),
+        ({"crossing_angle_rad": "30"}, TypeError, "'crossing_angle_rad' must be a real"),
+        ({"crossing_s": 99.0}, ValueError, "'crossing_s' must lie within the pass"),
+        ({"crossing_s": "1"}, TypeError, "'crossing_s' must be None or a real"),
+        ({"dip_z": 0.0}, ValueError, "'dip_z' must be a finite number > 0"),
+        ({"plateau_fraction": 0.5}, ValueError, r"'plateau_fraction' must be in \(0, 0.5\)"),
+        ({"max_plateau_step": -1.0}, ValueError, "'max_plateau_step' must be"),
+        ({"speed_m_s": 0.25}, ValueError, "mm between samples"),
+    ],
+)
+def test_width_half_level_rejects_bad_input(kwargs, error, match):
+    t, p = skewed_dip(0.004)
+    with pytest.raises(error, match=match):
+        geo.width_half_level(t, p, **{"speed_m_s": 0.005, **kwargs})
+
+
+def test_width_half_level_rejects_bad_arrays():
+    t, p = skewed_dip(0.004)
+    with pytest.raises(ValueError, match="must be finite, got NaN"):
+        geo.width_half_level(t, np.where(t > 1, p, np.nan), speed_m_s=0.005)
+    with pytest.raises(ValueError, match="one length >= 5"):
+        geo.width_half_level(t, p[:-1], speed_m_s=0.005)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        geo.width_half_level(t[::-1], p, speed_m_s=0.005)
+
+
+def oblique_scan_recording(width_m, angle_rad, *, meta_angle=True):
+    """scan_recording with the dips' path width 1 / cos(angle) longer."""
+    rec = scan_recording(width_m / np.cos(angle_rad))
+    meta = {**rec.meta, "crossing_angle_rad": angle_rad} if meta_angle else rec.meta
+    return Recording(rec.t_s, rec.channels, meta, rec.pose_m)
+
+
+def test_estimate_width_half_takes_the_angle_from_the_metadata():
+    a = np.radians(35.0)
+    rec = oblique_scan_recording(0.004, a)
+    est = geo.estimate_width(rec, method="half")
+    assert est.method == "half" and len(est.passes) == 2
+    assert est.width_m == pytest.approx(0.004, rel=0.03)
+    assert est.width_m == pytest.approx(np.mean([p.width_m for p in est.passes]))
+    # The argument wins over the metadata; without either the crossing is perpendicular.
+    assert geo.estimate_width(rec, method="half", crossing_angle_rad=0.0).width_m == (
+        pytest.approx(0.004 / np.cos(a), rel=0.03)
+    )
+    bare = oblique_scan_recording(0.004, a, meta_angle=False)
+    assert geo.estimate_width(bare, method="half").width_m == pytest.approx(
+        0.004 / np.cos(a), rel=0.03
+    )
+    # The paper's rule reads the path: w / cos(angle).
+    assert geo.estimate_width(rec, method="paper").width_m == pytest.approx(
+        0.004 / np.cos(a), rel=0.03
+    )
+
+
+def test_estimate_width_half_reasons_and_angle_errors():
+    rec = scan_recording(0.004)
+    flat = Recording(rec.t_s, {**rec.channels, "P": np.full(rec.n_samples, 600.0)}, rec.meta,
+                     rec.pose_m)  # fmt: skip
+    est = geo.estimate_width(flat, method="half")
+    assert est.width_m is None
+    assert [r.startswith("no dip: ") for r in est.reason.split("; ")] == [True, True]
+    with pytest.raises(ValueError, match="'crossing_angle_rad' must be finite with"):
+        geo.estimate_width(rec, method="half", crossing_angle_rad=np.radians(85))
+    bad = Recording(rec.t_s, rec.channels, {**rec.meta, "crossing_angle_rad": 1.5}, rec.pose_m)
+    with pytest.raises(ValueError, match="'crossing_angle_rad' must be finite with"):
+        geo.estimate_width(bad, method="half")
+    with pytest.raises(ValueError, match="applies to method='half' only"):
+        geo.estimate_width(rec, method="paper", crossing_angle_rad=0.1)
+
+
+# ---------------------------------------------------------------------------
+# The product's path: the Panda finger across the 2020 rig's straight grooves
+# ---------------------------------------------------------------------------
+RIG_WIDTHS_MM = (1, 2, 5, 8, 10)
+
+
+def panda_groove_scan(width_mm, angle_deg, seed):
+    """A Panda scan (dwell, start -> end -> start) across a 2020 rig groove.
+
+    The analytic path of emulator.acquire (no PyBullet): the tip height from
+    scan_height_m, the metadata of record_scan, through measure_path. The
+    groove runs along v at u = 30 mm; the scan is centred on it, 30 mm long,
+    ``angle_deg`` off its normal.
+    """
+    from emulator.acquire import DWELL_S, SCAN_HALF_LENGTH_M, measure_path, scan_height_m
+    from emulator.finger import FingerSensor, line_trajectory, load_params
+    from emulator.tiles import build_tile
+
+    surface = build_tile(f"rig-crack-{width_mm}mm")
+    params, setups = load_params()
+    rng = np.random.default_rng(seed)
+    sensor = FingerSensor(params, setups["panda"], rng=rng)
+    speed, z = sensor.setup.scan_speed_m_s, scan_height_m(sensor)
+    a = np.radians(angle_deg)
+    centre = np.array([surface.cracks[0].points_m[0][0], rng.uniform(0.02, 0.04)])
+    normal = np.array([np.cos(a), np.sin(a)])
+    start, end = centre - SCAN_HALF_LENGTH_M * normal, centre + SCAN_HALF_LENGTH_M * normal
+    t, uv, tip_z = line_trajectory(start, end, speed_m_s=speed, tip_z_m=z, dwell_s=DWELL_S,
+                                   return_pass=True)  # fmt: skip
+    move = 2 * SCAN_HALF_LENGTH_M / speed
+    phase = np.where(t <= DWELL_S, "dwell", np.where(t - DWELL_S <= move, "forward", "backward"))
+    meta = {"acquisition_id": f"groove-{width_mm}mm-{angle_deg:g}deg-{seed}",
+            "scan_start_m": [*start, z], "scan_end_m": [*end, z], "speed_m_s": float(speed),
+            "crossing_angle_rad": float(a), "label": "crack",
+            "truth": {"width_m": float(surface.cracks[0].width_m)}}  # fmt: skip
+    return measure_path(surface, sensor, t_s=t, tip_uv_m=uv, tip_z_m=tip_z, phase=phase,
+                        rng=rng, meta=meta)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def rig_groove_scans():
+    return [panda_groove_scan(w, angle, seed)
+            for w in RIG_WIDTHS_MM for angle in (0.0, 30.0) for seed in (0, 1)]  # fmt: skip
+
+
+def test_half_level_on_the_panda_finger_across_rig_grooves(rig_groove_scans):
+    errors = {"paper": [], "half": []}
+    for rec in rig_groove_scans:
+        # The real path's invariants first: the finger touched, P dipped.
+        assert rec.meta["physics"]["contact_fraction"] > 0.95, rec.name
+        assert np.ptp(rec.channels["P"]) > 100, rec.name
+        true = rec.meta["truth"]["width_m"]
+        for method in errors:
+            est = geo.estimate_width(rec, method=method)
+            assert est.width_m is not None, (rec.name, method, est.reason)
+            errors[method].append((est.width_m - true) / true)
+        if true >= 2e-3:
+            assert abs(errors["half"][-1]) <= 0.15, (rec.name, errors["half"][-1])
+    half, paper = np.abs(errors["half"]), np.abs(errors["paper"])
+    assert half.mean() <= paper.mean(), (half.mean(), paper.mean())

@@ -152,3 +152,59 @@ def test_explore_surface_labels_from_geometry():
     # Paint: vision found it, the geometry says no groove; vision's branch lengths are kept.
     assert all(r.label == "no_crack" and r.meta["truth"]["painted"] for r in recs)
     assert all(r.meta["measured"]["length_m"] > 0.005 for r in recs)
+
+
+class DarkBoxDetector:
+    """A detector that boxes the image's dark pixels (a groove's shadow on a bright tile)."""
+
+    def detect(self, image):
+        gray = image.mean(axis=2)
+        top = np.percentile(gray, 99)
+        ty, tx = np.nonzero(gray > 0.8 * top)  # the bright tile
+        tile = gray[ty.min() + 3 : ty.max() - 3, tx.min() + 3 : tx.max() - 3]
+        ys, xs = np.nonzero(tile < 0.5 * top)
+        ys, xs = ys + ty.min() + 3, xs + tx.min() + 3
+        return np.array([[xs.min() - 8.0, ys.min() - 8.0, xs.max() + 8.0, ys.max() + 8.0]]), [0.9]
+
+
+def test_explore_surface_labels_and_matches_follow_the_geometry():
+    """Physical invariants on the product's path: labels from the map, matches on the truth."""
+    from cracklib.matching import match_branches
+    from emulator.rig import explore_surface, plain_render_truth
+    from emulator.surfaces import TilePose
+    from emulator.tiles import build_tile
+    from emulator.world import World
+
+    surface = build_tile("crack-complex-3", px_per_m=2000)
+    pose = TilePose(centre_m=(0.5, 0.01), yaw_rad=0.7, top_z_m=surface.thickness_m,
+                    size_m=surface.size_m)  # fmt: skip
+    with World(surface, tile_pose=pose) as world:
+        pts = np.vstack([b.points_m for b in surface.cracks])
+        px = world.camera.world_to_pixel(pose.tile_to_world(pts))
+    box = [*px.min(axis=0) - 8, *px.max(axis=0) + 8]
+    ground = plain_render_truth(surface, detector=DarkBoxDetector())
+    result, recs = explore_surface(surface, pose, detector=BoxDetector([box]),
+                                   classify=lambda r: np.full(len(r), 0.7), rng=0,
+                                   meta={"exploration": "c0"}, paper_truth=ground)  # fmt: skip
+    assert len(recs) >= 5
+    edges = surface.truth.edges
+    for r in recs:
+        ends = pose.world_to_tile(np.array([r.meta["scan_start_m"], r.meta["scan_end_m"]]))
+        line = ends[0] + np.linspace(0, 1, 600)[:, None] * (ends[1] - ends[0])
+        dips = surface.height_at(line).min() < -0.5 * surface.depth_m
+        assert (r.label == "crack") == dips, r.name
+        m = r.meta["matched"]
+        assert m["topology"] in ("one-to-one", "split", "merge", "split+merge", "unmatched")
+        assert r.meta["detection_truth"]["crack"] == 0
+        assert r.meta["detection_truth"]["n_branches"] == len(edges)
+        assert r.meta["truth_paper"]["n_branches"] == len(ground)
+        assert abs(r.meta["measured"]["crossing_angle_rad"]) < np.radians(60)
+    assert sum(r.label == "crack" for r in recs) >= 0.8 * len(recs)
+    # The plain render's branches lie on the true graph (it is the same crack, unrotated).
+    from emulator.rig import _segment_polyline_distance
+
+    for b in ground:  # the frame is right: every branch found lies on a groove
+        mid = b["midpoint_m"]
+        assert min(_segment_polyline_distance(mid, mid, e.points_m, n=2) for e in edges) < 5e-3
+    g = match_branches([b["points_m"] for b in ground], [e.points_m for e in edges], tol_m=3e-3)
+    assert len(g.pairs) >= len(edges) - 2
