@@ -32,12 +32,16 @@ import numpy as np
 from cracklib._validation import check_option, check_points, check_positive
 
 __all__ = [
+    "ORIENTATION_DEFINITIONS",
+    "WIDTH_LABELS",
     "WIDTH_METHODS",
     "branch_count_errors",
+    "branch_count_per_crack",
     "characterise_nodes",
     "PassWidth",
     "WidthEstimate",
     "estimate_width",
+    "geometry_mre",
     "mean_relative_error",
     "orientation_error_rad",
     "orientation_rad",
@@ -633,14 +637,38 @@ def orientation_error_rad(measured, true) -> np.ndarray:
     return np.minimum(d, np.pi - d)
 
 
-def orientation_relative_error(measured, true) -> np.ndarray:
-    """Orientation error as a fraction of the largest possible error (90 degrees).
+#: Definitions of an orientation's relative error (:func:`orientation_relative_error`).
+ORIENTATION_DEFINITIONS = ("paper", "of_90")
 
-    An orientation has no natural zero (a relative error against the true
-    angle would explode near 0 degrees), so its relative error is the angular
-    error over the worst case, pi / 2.
+
+def orientation_relative_error(measured, true, *, definition: str = "paper") -> np.ndarray:
+    """Relative error of an orientation.
+
+    Parameters
+    ----------
+    measured, true : array_like of float
+        Orientations, rad (any range: compared modulo pi).
+    definition : {'paper', 'of_90'}
+        ``'paper'``: the paper's mean relative error, the angular error over
+        the true angle (atan2 of end minus start, folded into [0, pi)); it
+        grows without bound for branches near 0 rad, and is NaN at exactly 0.
+        ``'of_90'``: the angular error over the largest possible error, pi / 2
+        (bounded, frame-independent; a reader comparing setups needs it).
+
+    Examples
+    --------
+    >>> float(orientation_relative_error(np.radians(33), np.radians(30)))  # 3 / 30
+    0.1
+    >>> float(orientation_relative_error(np.radians(33), np.radians(30), definition="of_90"))
+    0.0333...
     """
-    return orientation_error_rad(measured, true) / (np.pi / 2)
+    check_option("definition", definition, ORIENTATION_DEFINITIONS)
+    err = orientation_error_rad(measured, true)
+    if definition == "of_90":
+        return err / (np.pi / 2)
+    t = np.mod(np.asarray(true, float), np.pi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(t > 0, err / np.where(t > 0, t, 1.0), np.nan)
 
 
 def mean_relative_error(measured, true) -> float:
@@ -666,63 +694,126 @@ def mean_relative_error(measured, true) -> float:
     return float(np.mean(np.abs(m[ok] - t[ok]) / np.abs(t[ok])))
 
 
+def _rel(measured, true):
+    ok = measured is not None and true is not None and true == true and true != 0
+    return abs(measured - true) / abs(true) if ok and measured == measured else np.nan
+
+
 def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
     """Width, length and orientation of every scanned node, beside its ground truth.
+
+    Two protocols are scored side by side where the metadata allows:
+
+    - **physical** (the emulator's truth): width against the true width at the
+      crossing (``truth.width_m``); length and orientation against the true
+      graph's branch that vision's branch was matched to one-to-one
+      (``matched``, :func:`emulator.rig.match_to_truth`), lengths compared
+      over the matched geometry (a split or merged group's summed lengths);
+    - **paper** (``truth_paper``: the same vision pipeline on an unoccluded,
+      unrotated render, nodes remapped by the known rotation to the nearest
+      ground branch): columns prefixed ``paper_``.
+
+    A folder without ``matched`` falls back to ``truth.length_m`` and
+    ``truth.orientation_rad`` (whatever branch its truth names).
 
     Parameters
     ----------
     recordings : list of Recording
-        Online scans whose ``meta`` holds ``truth`` (``label``, ``width_m``,
-        ``length_m``, ``orientation_rad`` of the nearest true branch) and
-        ``measured`` (``length_m``, ``orientation_rad`` of the branch vision
-        found, in the same frame).
+        Online scans whose ``meta`` holds ``truth`` (``label``, ``width_m``, ...)
+        and ``measured`` (``length_m``, ``orientation_rad``, optionally
+        ``crossing_angle_rad``), optionally ``matched``, ``detection_truth``
+        and ``truth_paper``.
     methods : sequence of str
-        Width methods (:data:`WIDTH_METHODS`).
+        Width methods (:data:`WIDTH_METHODS`); ``'half'`` corrects the
+        crossing angle with ``measured.crossing_angle_rad`` (vision's tangent).
 
     Returns
     -------
     pandas.DataFrame
         One row per recording, indexed by acquisition id: the truth, the
         measurements, ``width_<method>_m`` (NaN with ``width_<method>_reason``
-        when a scan shows no clear edges) and the relative errors
+        when a scan gives no width), the relative errors
         ``rel_err_width_<method>``, ``rel_err_length``, ``rel_err_orientation``
-        and ``orientation_err_deg`` (NaN where the scan crossed no true crack).
+        (the paper's definition), ``rel_err_orientation_of_90`` and
+        ``orientation_err_deg`` (NaN where the scan crossed no true crack),
+        ``topology`` of the match, ``detection`` (exploration and detection)
+        with ``true_crack_branches``, and the ``paper_`` columns.
     """
     import pandas as pd
 
     rows = []
     for rec in recordings:
-        truth, meas = rec.meta.get("truth", {}), rec.meta.get("measured", {})
-        row = {"acquisition_id": rec.name, "label": rec.label,
-               "exploration": rec.meta.get("exploration"), "modality": rec.meta.get("modality"),
-               "true_width_m": truth.get("width_m", np.nan),
-               "true_length_m": truth.get("length_m", np.nan),
-               "true_orientation_rad": truth.get("orientation_rad", np.nan),
-               "length_m": meas.get("length_m", np.nan),
-               "orientation_rad": meas.get("orientation_rad", np.nan)}  # fmt: skip
+        meta = rec.meta
+        truth, meas = meta.get("truth") or {}, meta.get("measured") or {}
+        matched, paper = meta.get("matched"), meta.get("truth_paper") or {}
+        detection = meta.get("detection_truth") or {}
         crack = rec.label == "crack"
+        true_len = truth.get("length_m", np.nan)
+        true_ori = truth.get("orientation_rad", np.nan)
+        meas_len = meas.get("length_m", np.nan)
+        if matched is not None:
+            true_len = matched.get("length_m")
+            true_ori = matched.get("orientation_rad")
+        row = {"acquisition_id": rec.name, "label": rec.label,
+               "exploration": meta.get("exploration"), "modality": meta.get("modality"),
+               "detection": f"{meta.get('exploration')}-d{meta.get('detection', 0)}",
+               "topology": None if matched is None else matched.get("topology"),
+               "true_crack_branches": detection.get("n_branches", np.nan),
+               "true_width_m": truth.get("width_m", np.nan),
+               "true_length_m": np.nan if true_len is None else true_len,
+               "true_orientation_rad": np.nan if true_ori is None else true_ori,
+               "true_crossing_angle_deg": np.degrees(truth["crossing_angle_rad"])
+               if truth.get("crossing_angle_rad") is not None else np.nan,
+               "n_grooves_crossed": truth.get("n_grooves_crossed", np.nan),
+               "length_m": meas_len, "orientation_rad": meas.get("orientation_rad", np.nan),
+               "crossing_angle_deg": np.degrees(meas.get("crossing_angle_rad", 0.0)),
+               "paper_true_branches": paper.get("n_branches", np.nan),
+               "paper_true_length_m": paper.get("length_m", np.nan),
+               "paper_true_width_m": paper.get("width_m", np.nan)}  # fmt: skip
         for m in methods:
-            est = estimate_width(rec, method=m)
-            row[f"width_{m}_m"] = np.nan if est.width_m is None else est.width_m
+            kw = {}
+            if m == "half":
+                angle = float(meas.get("crossing_angle_rad", 0.0))
+                kw["crossing_angle_rad"] = angle if abs(angle) < np.radians(80) else 0.0
+            est = estimate_width(rec, method=m, **kw)
+            w = np.nan if est.width_m is None else est.width_m
+            row[f"width_{m}_m"] = w
             row[f"width_{m}_reason"] = est.reason
-            row[f"rel_err_width_{m}"] = (
-                abs(est.width_m - truth["width_m"]) / truth["width_m"]
-                if crack and est.width_m is not None and truth.get("width_m") else np.nan
-            )  # fmt: skip
-        if crack and meas.get("length_m") is not None and truth.get("length_m"):
-            row["rel_err_length"] = abs(meas["length_m"] - truth["length_m"]) / truth["length_m"]
-            err = float(orientation_error_rad(meas["orientation_rad"], truth["orientation_rad"]))
+            row[f"rel_err_width_{m}"] = _rel(w, truth.get("width_m")) if crack else np.nan
+            row[f"paper_rel_err_width_{m}"] = _rel(w, paper.get("width_m")) if crack else np.nan
+        row["rel_err_length"] = row["rel_err_orientation"] = np.nan
+        row["rel_err_orientation_of_90"] = row["orientation_err_deg"] = np.nan
+        if crack and meas_len == meas_len and true_len is not None and true_len == true_len:
+            if matched is not None:  # matched geometry: a split / merged group's sums
+                row["rel_err_length"] = _rel(matched["group_measured_length_m"],
+                                             matched["group_true_length_m"])  # fmt: skip
+            else:
+                row["rel_err_length"] = _rel(meas_len, true_len)
+            err = float(orientation_error_rad(meas["orientation_rad"], true_ori))
             row["orientation_err_deg"] = float(np.degrees(err))
-            row["rel_err_orientation"] = err / (np.pi / 2)
-        else:
-            for key in ("rel_err_length", "orientation_err_deg", "rel_err_orientation"):
-                row[key] = np.nan
+            row["rel_err_orientation"] = float(
+                orientation_relative_error(meas["orientation_rad"], true_ori)
+            )
+            row["rel_err_orientation_of_90"] = err / (np.pi / 2)
+        row["paper_rel_err_length"] = row["paper_rel_err_orientation"] = np.nan
+        row["paper_orientation_err_deg"] = np.nan
+        if crack and paper.get("length_m") is not None and meas_len == meas_len:
+            row["paper_rel_err_length"] = _rel(meas_len, paper["length_m"])
+            err = float(orientation_error_rad(meas["orientation_rad"], paper["orientation_rad"]))
+            row["paper_orientation_err_deg"] = float(np.degrees(err))
+            row["paper_rel_err_orientation"] = float(
+                orientation_relative_error(meas["orientation_rad"], paper["orientation_rad"])
+            )
         rows.append(row)
     return pd.DataFrame(rows).set_index("acquisition_id")
 
 
 def branch_count_errors(nodes, is_crack, true_branches):
-    """Relative error of the paper's branch count, per exploration.
+    """Relative error of the paper's branch count, per exploration (a whole surface).
+
+    The paper's count (+1 for each scanned segment classified as crack)
+    against a surface's true branch count; boards with several cracks are
+    pooled. :func:`branch_count_per_crack` scores each crack on its own.
 
     Parameters
     ----------
@@ -751,6 +842,50 @@ def branch_count_errors(nodes, is_crack, true_branches):
              "rel_err": abs(int(counted.get(e, 0)) - n) / n}
             for e, n in true_branches.items() if n > 0]  # fmt: skip
     return pd.DataFrame(rows, columns=["exploration", "counted", "true", "rel_err"])
+
+
+def branch_count_per_crack(nodes, is_crack, *, truth: str = "true_crack_branches"):
+    """Relative error of the paper's branch count, per detection matched to a true crack.
+
+    Parameters
+    ----------
+    nodes : pandas.DataFrame
+        From :func:`characterise_nodes` (``detection`` and the ``truth`` column).
+    is_crack : (N,) array_like of bool
+        A model's decision per node (same order as ``nodes``).
+    truth : {'true_crack_branches', 'paper_true_branches'}
+        The true count: the groove branches of the crack the detection covers
+        most (physical protocol), or the branches vision finds on the plain
+        render (the paper's protocol). Detections without a true count
+        (a false detection, paint, a folder without the metadata) are left out.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``detection``, ``counted``, ``true``, ``rel_err``.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> nodes = pd.DataFrame({"detection": ["e0-d0"] * 3 + ["e1-d0"],
+    ...                       "true_crack_branches": [3, 3, 3, 0]})
+    >>> branch_count_per_crack(nodes, [True, True, False, True]).to_dict("records")
+    [{'detection': 'e0-d0', 'counted': 2, 'true': 3, 'rel_err': 0.333...}]
+    """
+    import pandas as pd
+
+    check_option("truth", truth, ("true_crack_branches", "paper_true_branches"))
+    decided = np.asarray(is_crack, bool)
+    if decided.shape != (len(nodes),):
+        raise ValueError(f"'is_crack' must hold one decision per node ({len(nodes)}), got "
+                         f"{decided.shape}.")  # fmt: skip
+    frame = pd.DataFrame({"detection": nodes["detection"].to_numpy(), "counted": decided,
+                          "true": nodes[truth].to_numpy(float)})  # fmt: skip
+    grouped = frame.groupby("detection", sort=True)
+    out = grouped.agg(counted=("counted", "sum"), true=("true", "first")).reset_index()
+    out = out[out["true"] > 0].astype({"counted": int, "true": int})
+    out["rel_err"] = (out["counted"] - out["true"]).abs() / out["true"]
+    return out.reset_index(drop=True)
 
 
 def split_recordings(recordings, *, train_setup: str, source: str = "the recordings"):
@@ -805,3 +940,81 @@ def split_recordings(recordings, *, train_setup: str, source: str = "the recordi
     true_branches = {r.meta["exploration"]: int(r.meta["true_branches"])
                      for r in nodes if "true_branches" in r.meta}  # fmt: skip
     return nodes, train, true_branches
+
+
+#: Column name of each width method in :func:`geometry_mre`'s tables.
+WIDTH_LABELS = {"paper": "width (paper)", "subsample": "width (sub-sample)",
+                "fused": "width (fused P + D)", "half": "width (half level)"}  # fmt: skip
+
+
+def geometry_mre(nodes, is_crack, *, true_branches=None) -> dict:
+    """One model's mean relative errors (percent), both protocols, over the nodes it confirmed.
+
+    Parameters
+    ----------
+    nodes : pandas.DataFrame
+        From :func:`characterise_nodes`.
+    is_crack : (N,) array_like of bool
+        The model's decision per node.
+    true_branches : mapping of str to int, optional
+        Exploration -> true branch count, for the per-surface branch count
+        (the earlier definition, boards pooled).
+
+    Returns
+    -------
+    dict
+        ``confirmed``; physical protocol: one ``width (...)`` per method,
+        ``length``, ``orientation`` (the paper's definition),
+        ``orientation (of 90 deg)``, ``orientation error (deg)``, ``branches``
+        (per crack; per exploration for a folder without detection truth),
+        ``branches (per surface)``; the paper's protocol: the same names with
+        `` [paper protocol]``; ``no width (half level)``: the share of
+        confirmed crack nodes without a half-level width. NaN where nothing
+        can be scored.
+    """
+    decided = np.asarray(is_crack, bool)
+    if decided.shape != (len(nodes),):
+        raise ValueError(f"'is_crack' must hold one decision per node ({len(nodes)}), got "
+                         f"{decided.shape}.")  # fmt: skip
+    sel = nodes[decided]
+
+    def pct(column):
+        return 100 * float(sel[column].mean()) if column in sel and sel[column].notna().any() \
+            else float("nan")  # fmt: skip
+
+    out = {"confirmed": int(decided.sum())}
+    for m, label in WIDTH_LABELS.items():
+        if f"rel_err_width_{m}" in nodes:
+            out[label] = pct(f"rel_err_width_{m}")
+    out["length"] = pct("rel_err_length")
+    out["orientation"] = pct("rel_err_orientation")
+    out["orientation (of 90 deg)"] = pct("rel_err_orientation_of_90")
+    out["orientation error (deg)"] = (
+        float(sel["orientation_err_deg"].mean()) if sel["orientation_err_deg"].notna().any()
+        else float("nan")
+    )  # fmt: skip
+    per_surface = (branch_count_errors(nodes, decided, true_branches)
+                   if true_branches else None)  # fmt: skip
+    if nodes["true_crack_branches"].notna().any():
+        counts = branch_count_per_crack(nodes, decided)
+    else:
+        counts = per_surface
+    out["branches"] = (100 * float(counts["rel_err"].mean())
+                       if counts is not None and len(counts) else float("nan"))  # fmt: skip
+    out["branches (per surface)"] = (100 * float(per_surface["rel_err"].mean())
+                                     if per_surface is not None and len(per_surface)
+                                     else float("nan"))  # fmt: skip
+    out["width (paper) [paper protocol]"] = pct("paper_rel_err_width_paper")
+    out["length [paper protocol]"] = pct("paper_rel_err_length")
+    out["orientation [paper protocol]"] = pct("paper_rel_err_orientation")
+    if nodes["paper_true_branches"].notna().any():
+        paper_counts = branch_count_per_crack(nodes, decided, truth="paper_true_branches")
+        out["branches [paper protocol]"] = (100 * float(paper_counts["rel_err"].mean())
+                                            if len(paper_counts) else float("nan"))  # fmt: skip
+    else:
+        out["branches [paper protocol]"] = float("nan")
+    cracks = sel[sel["label"] == "crack"]
+    out["no width (half level)"] = (float(cracks["width_half_m"].isna().mean())
+                                    if "width_half_m" in cracks and len(cracks)
+                                    else float("nan"))  # fmt: skip
+    return out

@@ -18,6 +18,7 @@ __all__ = [
     "plot_processing_stages",
     "plot_raster",
     "plot_recording",
+    "plot_scan_on_map",
     "plot_timings",
 ]
 
@@ -391,3 +392,47 @@ def plot_real_vs_emulated(real, emulated, *, kinds=("flat", "crack", "bump", "wa
     axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+_KIND_COLOURS = {"groove": "tab:blue", "painted": "tab:orange", "covered": "tab:purple"}
+
+
+def plot_scan_on_map(height_m, px_per_m: float, scan_uv_m, *, branches=(), highlight=None,
+                     ax=None, title=None):  # fmt: skip
+    """A scan's line over a tile's height map, with the true branches drawn by kind.
+
+    Parameters
+    ----------
+    height_m : (M, N) array_like of float
+        The tile's height map, m (tile frame: u along columns, v along rows).
+    px_per_m : float
+        Map resolution.
+    scan_uv_m : (2, 2) array_like of float
+        The scan's start and end in the tile frame, m.
+    branches : sequence of (points_m (K, 2), kind)
+        True branches (kind 'groove', 'painted' or 'covered').
+    highlight : int, optional
+        Index of the branch to draw thick (e.g. the one the scan was matched to).
+    ax : matplotlib.axes.Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    h = np.asarray(height_m, float)
+    extent = (0, h.shape[1] / px_per_m * 1e3, h.shape[0] / px_per_m * 1e3, 0)
+    ax.imshow(h * 1e3, cmap="gray", extent=extent, interpolation="nearest")
+    for k, (pts, kind) in enumerate(branches):
+        pts = np.asarray(pts, float) * 1e3
+        ax.plot(pts[:, 0], pts[:, 1], color=_KIND_COLOURS.get(kind, "k"),
+                lw=3 if k == highlight else 1, alpha=0.9 if k == highlight else 0.6)  # fmt: skip
+    line = np.asarray(scan_uv_m, float) * 1e3
+    ax.plot(line[:, 0], line[:, 1], "r-", lw=1.5)
+    ax.plot(*line.mean(axis=0), "r+", ms=10)
+    ax.set_xlabel("u (mm)")
+    ax.set_ylabel("v (mm)")
+    if title:
+        ax.set_title(title, fontsize=8)
+    return ax

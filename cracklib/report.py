@@ -72,6 +72,10 @@ FINDING_IDS = (
     "mre_width",
     "mre_orientation",
     "mre_branches",
+    "mre_length_physical",
+    "mre_width_physical",
+    "mre_orientation_physical",
+    "mre_branches_physical",
 )
 
 
@@ -387,6 +391,13 @@ def _online(results, paper):
 
 
 def _geometry(results, paper):
+    """The four MRE claims, under the paper's protocol and under the physical one.
+
+    The paper's protocol (truth from the same vision on a plain render) is
+    the one its figures were measured with; the physical protocol (the
+    emulator's true graph, one-to-one matching) says how well the method
+    measures the geometry itself. Notebook 70 explains both.
+    """
     mre = _frame(results.get("70_geometry_mre", {}).get("mre_percent"))
     p = paper.get("geometry_mre_percent", {"length": 18, "width": [20, 30], "orientation": 15,
                                             "branches": 9})  # fmt: skip
@@ -395,27 +406,34 @@ def _geometry(results, paper):
         sel = mre[(mre["model"] == _ONLINE[0]) & (mre["sensors"] == _ONLINE[1])]
         row = None if sel.empty else sel.iloc[0]
     out = []
-    for key, column, what in (
-        ("length", "length", "branch length"),
-        ("width", "width (paper)", "crack width (the paper's P-derivative rule)"),
-        ("orientation", "orientation", "branch orientation"),
-        ("branches", "branches", "number of branches"),
+    for suffix, column_suffix, protocol in (
+        ("", " [paper protocol]", "the paper's protocol: truth from vision on a plain render"),
+        ("_physical", "", "physical protocol: the true graph, one-to-one matching"),
     ):
-        ref = p[key]
-        top = float(max(ref) if isinstance(ref, list) else ref)
-        paper_text = f"{ref[0]}-{ref[1]} %" if isinstance(ref, list) else f"{ref} %"
-        value = None if row is None else row.get(column)
-        out.append(
-            _finding(
-                f"mre_{key}",
-                f"the {what} is measured with a mean relative error of ~{paper_text}",
-                "70_geometry_mre",
-                paper_text,
-                f"MRE of RF D1,2+P <= {top + ERROR_TOLERANCE:g} % (paper + {ERROR_TOLERANCE:g})",
-                None if value is None or value != value else f"{value:.1f} % (RF D1,2+P)",
-                None if value is None or value != value else value <= top + ERROR_TOLERANCE,
-            )  # fmt: skip
-        )
+        for key, column, what in (
+            ("length", "length", "branch length"),
+            ("width", "width (paper)", "crack width (the paper's P-derivative rule)"),
+            ("orientation", "orientation", "branch orientation"),
+            ("branches", "branches", "number of branches"),
+        ):
+            ref = p[key]
+            top = float(max(ref) if isinstance(ref, list) else ref)
+            paper_text = f"{ref[0]}-{ref[1]} %" if isinstance(ref, list) else f"{ref} %"
+            value = None if row is None else row.get(column + column_suffix)
+            measured = None if value is None or value != value else f"{value:.1f} % (RF D1,2+P)"
+            limit = top + ERROR_TOLERANCE
+            out.append(
+                _finding(
+                    f"mre_{key}{suffix}",
+                    f"the {what} is measured with a mean relative error of ~{paper_text} "
+                    f"({protocol})",
+                    "70_geometry_mre",
+                    paper_text,
+                    f"MRE of RF D1,2+P <= {limit:g} % (paper + {ERROR_TOLERANCE:g})",
+                    measured,
+                    None if measured is None else value <= limit,
+                )  # fmt: skip
+            )
     return out
 
 

@@ -95,7 +95,7 @@ def test_length_orientation_and_mre():
     assert np.degrees(geo.orientation_error_rad(np.radians(5), np.radians(175))) == pytest.approx(
         10
     )
-    assert geo.orientation_relative_error(np.pi / 2, 0.0) == pytest.approx(1.0)
+    assert geo.orientation_relative_error(np.pi / 2, 0.0, definition="of_90") == pytest.approx(1.0)
     assert geo.mean_relative_error([110, 90], [100, 100]) == pytest.approx(0.1)
     assert np.isnan(geo.mean_relative_error([None], [1.0]))
     with pytest.raises(ValueError, match="non-zero"):
@@ -124,6 +124,49 @@ def test_characterise_nodes_and_branch_counts():
     assert counts.to_dict("records") == [
         {"exploration": "e0", "counted": 2, "true": 1, "rel_err": 1.0}
     ]
+
+
+def test_both_protocols_matched_geometry_and_per_crack_counts():
+    """A merged vision branch is compared over its group; the paper's truth beside it."""
+    base = scan_recording(0.004)
+
+    def node(aid, det, matched, paper, label="crack"):
+        return Recording(base.t_s, base.channels, {
+            **base.meta, "acquisition_id": aid, "label": label, "exploration": "e0",
+            "detection": det, "truth": {"width_m": 0.004, "crossing_angle_rad": 0.0},
+            "measured": {"length_m": 0.08, "orientation_rad": 0.33, "crossing_angle_rad": 0.0},
+            "matched": matched, "truth_paper": paper,
+            "detection_truth": {"crack": 0, "n_branches": 3},
+        }, base.pose_m)  # fmt: skip
+
+    merged = {"branch": 0, "topology": "merge", "length_m": 0.05, "orientation_rad": 0.3,
+              "group_true_length_m": 0.09, "group_measured_length_m": 0.08}  # fmt: skip
+    paper = {"branch": 1, "n_branches": 2, "length_m": 0.1, "orientation_rad": 0.3,
+             "width_m": 0.005}  # fmt: skip
+    recs = [
+        node("a", 0, merged, paper),
+        node("b", 0, {**merged, "topology": "one-to-one", "group_true_length_m": 0.08}, paper),
+    ]
+    nodes = geo.characterise_nodes(recs)
+    assert nodes.loc["a", "rel_err_length"] == pytest.approx(1 / 9)  # the group's sums
+    assert nodes.loc["b", "rel_err_length"] == pytest.approx(0.0)
+    assert nodes.loc["a", "paper_rel_err_length"] == pytest.approx(0.2)
+    assert nodes.loc["a", "rel_err_orientation"] == pytest.approx(0.1)  # 0.03 / 0.3 rad
+    assert nodes.loc["a", "rel_err_orientation_of_90"] == pytest.approx(0.03 / (np.pi / 2))
+    assert nodes.loc["a", "rel_err_width_half"] == pytest.approx(0.0, abs=0.05)
+    counts = geo.branch_count_per_crack(nodes, [True, False])
+    assert counts.to_dict("records") == [
+        {"detection": "e0-d0", "counted": 1, "true": 3, "rel_err": pytest.approx(2 / 3)}
+    ]
+    mre = geo.geometry_mre(nodes, [True, True])
+    assert mre["branches"] == pytest.approx(100 / 3)
+    assert mre["branches [paper protocol]"] == pytest.approx(0.0)
+    assert mre["length"] == pytest.approx(100 / 18)
+    with pytest.raises(ValueError, match="'is_crack'"):
+        geo.geometry_mre(nodes, [True])
+    with pytest.raises(ValueError, match="'definition'"):
+        geo.orientation_relative_error(0.1, 0.2, definition="relative")
+    assert np.isnan(geo.orientation_relative_error(0.1, 0.0))
 
 
 # ---------------------------------------------------------------------------

@@ -53,9 +53,13 @@ def online_scores(m1_f1=95.0, mcnn_recall=99.0, occluded_recall=100.0, painted=(
     return rows
 
 
-def mre_rows(length=17.0, width=25.0, orientation=12.0, branches=8.0):
-    return [{"model": m, "sensors": s, "length": length, "width (paper)": width,
-             "orientation": orientation, "branches": branches}
+def mre_rows(length=17.0, width=25.0, orientation=12.0, branches=8.0, physical=None):
+    """Notebook 70's rows: the paper's protocol as given, the physical one as ``physical``."""
+    phys = {"length": length, "width (paper)": width, "orientation": orientation,
+            "branches": branches, **(physical or {})}  # fmt: skip
+    return [{"model": m, "sensors": s, **phys, "length [paper protocol]": length,
+             "width (paper) [paper protocol]": width, "orientation [paper protocol]": orientation,
+             "branches [paper protocol]": branches}
             for m in ("RF", "CNN", "M-CNN") for s in SUBSETS]  # fmt: skip
 
 
@@ -110,6 +114,10 @@ def test_nothing_ran_means_not_run_not_false():
         ({"mre": {"width": 36.0}}, "mre_width"),
         ({"mre": {"orientation": 21.0}}, "mre_orientation"),
         ({"mre": {"branches": 15.0}}, "mre_branches"),
+        ({"mre": {"physical": {"length": 30.0}}}, "mre_length_physical"),
+        ({"mre": {"physical": {"width (paper)": 36.0}}}, "mre_width_physical"),
+        ({"mre": {"physical": {"orientation": 21.0}}}, "mre_orientation_physical"),
+        ({"mre": {"physical": {"branches": 15.0}}}, "mre_branches_physical"),
     ],
 )
 def test_each_rule_can_fail(kw, finding):
