@@ -182,8 +182,11 @@ def test_analysis_notebooks_on_a_folder_of_recordings(tmp_path):
     r40 = io.read_results(result.run_dir, "40_feature_extraction")
     assert r40["n_acquisitions"] == {"panda": 20, "rig2020": 20}
     goals = {g["quantity"]: g for g in io.read_results(result.run_dir, "70_geometry_mre")["goals"]}
-    assert goals["width (paper)"]["best here %"] is not None  # widths measured against truth
-    assert goals["length"]["best here %"] is None  # no measured lengths in the sample folder
+    best = "best here % (physical)"
+    assert goals["width (half level)"][best] is not None  # widths measured against truth
+    assert goals["length"][best] is None  # no measured lengths in the sample folder
+    mre = io.read_results(result.run_dir, "70_geometry_mre")["mre_percent"]
+    assert all(row["width (paper)"] == row["width (paper)"] for row in mre)  # not NaN
 
 
 def test_cli_resolves_a_relative_data_source(tmp_path, monkeypatch):
