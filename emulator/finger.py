@@ -56,6 +56,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,9 +68,13 @@ __all__ = [
     "FingerParams",
     "FingerSensor",
     "SetupParams",
+    "apply_overrides",
     "fibre_intensity",
     "line_trajectory",
     "load_params",
+    "parse_overrides",
+    "proximity_spot_radius",
+    "textile_sink",
 ]
 
 #: Names of the ADC streams, in order.
@@ -78,6 +83,11 @@ CHANNELS = ("D1", "D2", "D3", "P")
 CONTACT_MODES = ("pressed", "weight")
 
 _ROW_CHUNK = 2048  # map nodes dilated at once (bounds the gather's memory)
+#: Flicker of the ambient light on P, as a share of its level (lamps at twice mains).
+AMBIENT_FLICKER = 0.1
+#: Smallest rest gap of a D pair or stand-off of P a mounting can give, m (the
+#: fibre ends stay in their holders).
+MIN_GAP_M = 0.2e-3
 
 
 # ---------------------------------------------------------------------------
@@ -145,7 +155,13 @@ class FingerParams:
     proximity_standoff_m : float
         Height of the P fibre ends above the tip's lowest point, m.
     proximity_spot_radius_m : float
-        Radius of P's sensing spot on the surface, m.
+        Radius of P's sensing spot on the surface at zero distance (the
+        fibres' cores), m.
+    proximity_numerical_aperture : float
+        Numerical aperture of P's fibres, dimensionless (0-1): the spot's
+        radius grows with the distance d to the surface as
+        ``proximity_spot_radius_m + d tan(asin(NA))``, so a groove narrower
+        than the spot gives a partial, blurred dip. 0: a fixed spot.
     proximity_specular_gain : float
         Specular (gloss) share of P's return, relative to the diffuse one at
         the same distance, dimensionless; 0 disables it. A glossy print sends
@@ -158,8 +174,12 @@ class FingerParams:
     proximity_specular_width_deg : float
         Angular width (sd) of the specular lobe, degrees (fibre aperture and
         print roughness).
-    textile_sag_fraction : float
-        Fraction of an unsupported gap a textile cover sinks into, 0-1.
+    textile_tension_n_per_m : float
+        Tension of a textile cover stretched over the surface, N per metre of
+        cloth. Over a groove the cloth is a membrane loaded by the tip: it
+        sinks by ``F s (w - s) / (T b w)`` at distance s from a rim of a gap w
+        wide (load F over a length b of one tip radius along the groove),
+        never below the groove's floor; more load or a wider gap, more sink.
     textile_smoothing_m : float
         Bending length of the textile: how far from a rim it reaches its full
         sink, m.
@@ -196,10 +216,11 @@ class FingerParams:
     curve_tail_exponent: float
     proximity_standoff_m: float
     proximity_spot_radius_m: float
+    proximity_numerical_aperture: float
     proximity_specular_gain: float
     proximity_specular_tilt_deg: float
     proximity_specular_width_deg: float
-    textile_sag_fraction: float
+    textile_tension_n_per_m: float
     textile_smoothing_m: float
     textile_stiffness_n_per_m: float
     adc_max_counts: int
@@ -217,13 +238,14 @@ class FingerParams:
                 "stick_slope_full", "moving_speed_min_m_s", "fibre_radius_m", "rest_gap_m",
                 "curve_peak_m", "curve_tail_exponent", "proximity_standoff_m",
                 "proximity_spot_radius_m", "proximity_specular_width_deg", "textile_smoothing_m",
-                "textile_stiffness_n_per_m",
+                "textile_stiffness_n_per_m", "textile_tension_n_per_m",
                 "adc_max_counts",
                 "sample_rate_hz", "led_drift_tau_s",
             ),
             non_negative=(
-                "friction_kinetic", "friction_static", "textile_sag_fraction", "jitter_sd_s",
+                "friction_kinetic", "friction_static", "jitter_sd_s",
                 "proximity_specular_gain", "proximity_specular_tilt_deg",
+                "proximity_numerical_aperture",
             ),
             tuples=(("fibre_angles_deg", 3),),
         )  # fmt: skip
@@ -236,9 +258,10 @@ class FingerParams:
             raise ValueError(
                 f"'max_contact_angle_deg' must be < 90, got {self.max_contact_angle_deg}."
             )
-        if self.textile_sag_fraction > 1:
+        if not self.proximity_numerical_aperture < 1:
             raise ValueError(
-                f"'textile_sag_fraction' must lie in [0, 1], got {self.textile_sag_fraction}."
+                "'proximity_numerical_aperture' must lie in [0, 1), got "
+                f"{self.proximity_numerical_aperture}."
             )
 
     @property
@@ -290,6 +313,20 @@ class SetupParams:
         Mains frequency, Hz.
     mount_yaw_sd_deg : float
         Standard deviation of the finger's yaw about its axis per mounting, deg.
+    rest_gap_sd_m : float
+        Standard deviation of each D pair's rest gap between mountings, m:
+        relocating a sensor whose cables are free slides the fibre ends in
+        their holders, which moves each channel's operating point along the
+        non-linear intensity curve (its sensitivity changes, and a gap pushed
+        below the curve's peak reverses the channel's response). Drawn per
+        mounting and channel, kept above ``MIN_GAP_M``.
+    proximity_standoff_sd_m : float
+        Standard deviation of P's stand-off between mountings, m (the same
+        mechanism for the tip's fibres).
+    proximity_ambient_counts : float
+        Ambient light reaching P's receiver, counts: a level from the lab's
+        lighting that the surface does not modulate, plus its flicker at twice
+        the mains frequency (10 % of it).
     drive_stiffness_n_per_m : float
         Weight mode: stiffness of the rig's position servo along the slide,
         N/m; the tip lags the set point by the resisting force over this, and
@@ -316,6 +353,9 @@ class SetupParams:
     mains_amplitude_counts: float
     mains_frequency_hz: float
     mount_yaw_sd_deg: float
+    rest_gap_sd_m: float
+    proximity_standoff_sd_m: float
+    proximity_ambient_counts: float
     drive_stiffness_n_per_m: float
     finger_overrides: tuple
 
@@ -343,7 +383,8 @@ class SetupParams:
             non_negative=(
                 "preload_m", "weight_n", "free_travel_m", "gain_log_sd", "offset_sd_counts",
                 "led_drift_rel_sd", "mains_amplitude_counts", "mount_yaw_sd_deg",
-                "drive_stiffness_n_per_m",
+                "drive_stiffness_n_per_m", "rest_gap_sd_m", "proximity_standoff_sd_m",
+                "proximity_ambient_counts",
             ),
             tuples=(("gain_median_counts", 4), ("offset_mean_counts", 4), ("noise_sd_counts", 4)),
         )  # fmt: skip
@@ -515,25 +556,78 @@ def _slope_at(hmap, px_per_m, uv):
     return np.hypot(_bilinear(gr, px_per_m, uv), _bilinear(gc, px_per_m, uv))
 
 
-def _effective_height(height, cover, px_per_m, params):
+def textile_sink(span_m, width_m, load_n, params) -> np.ndarray:
+    """How far a textile cover sinks into a groove under the tip's load, m.
+
+    The cloth over a groove is a membrane under tension T (N per metre of
+    cloth) spanning the gap w; the tip's load F, spread along the groove over
+    one tip radius b, deflects it under the tip by ``F s (w - s) / (T b w)``
+    at distance s from the nearest rim (zero at the rims, ``F w / (4 T b)``
+    in the middle), rounded near the rims over the cloth's bending length l
+    (``x (1 - exp(-(s / l)^2))``). More load or a wider gap: more sink. The
+    caller caps it at the groove's depth (the floor).
+
+    Parameters
+    ----------
+    span_m : array_like of float
+        Distance to the nearest support (rim), m.
+    width_m : array_like of float
+        Local width of the gap, m (at least ``2 span_m``).
+    load_n : float
+        Normal load of the tip, N.
+    params : FingerParams
+        ``textile_tension_n_per_m``, ``tip_radius_m``, ``textile_smoothing_m``.
+
+    Returns
+    -------
+    ndarray of float
+        Sink, m, the broadcast shape of ``span_m`` and ``width_m``.
+
+    Examples
+    --------
+    >>> params, _ = load_params()
+    >>> [round(float(textile_sink(1.5e-3, 3e-3, f, params)) * 1e3, 2) for f in (1.2, 2.4)]
+    [0.33, 0.66]
+    """
+    s = np.asarray(span_m, float)
+    w = np.maximum(np.asarray(width_m, float), 2.0 * s)
+    b = params.tip_radius_m
+    with np.errstate(invalid="ignore", divide="ignore"):
+        membrane = np.where(
+            w > 0, load_n * s * (w - s) / (params.textile_tension_n_per_m * b * w), 0.0
+        )
+    drape = 1.0 - np.exp(-((s / params.textile_smoothing_m) ** 2))
+    return membrane * drape
+
+
+def _effective_height(height, cover, px_per_m, params, load_n):
     """Height map of what the tip touches: the bare map, or a textile's top.
 
     Where covered, the textile rests at ``max(h, 0) + cover`` on its supports
-    and, over a gap below it (a groove), sinks by ``textile_sag_fraction`` of
-    the gap's depth, reached smoothly away from the rims: the sink grows as
-    ``1 - exp(-(s / l)^2)`` with the distance s to the nearest support and the
-    textile's bending length l. The groove is shallower and has no sharp rim.
+    and, over a gap below it (a groove), sinks under the tip's load
+    (:func:`textile_sink`, with the setup's nominal load: the tip is where
+    the cloth is pressed), never below the groove's floor. The local width
+    of the gap is twice the largest distance to a support within the
+    widest half-width of the map around each point.
     """
     covered = cover > 0
     if not covered.any():
         return height
-    from scipy.ndimage import distance_transform_edt
+    from scipy.ndimage import distance_transform_edt, grey_dilation
 
     support = np.maximum(height, 0.0)
     gap = support - height
-    span_m = distance_transform_edt(gap > 0) / px_per_m
-    drape = 1.0 - np.exp(-((span_m / params.textile_smoothing_m) ** 2))
-    top = support - params.textile_sag_fraction * gap * drape + cover
+    inside = gap > 0
+    span_px = distance_transform_edt(inside)
+    k = int(np.ceil(span_px.max()))
+    if k == 0:
+        return np.where(covered, support + cover, height)
+    yy, xx = np.mgrid[-k : k + 1, -k : k + 1]
+    ridge_px = grey_dilation(span_px, footprint=np.hypot(yy, xx) <= k)
+    # the ridge of the nearest groove: its half-width, where the dilation stayed inside
+    width_m = 2.0 * np.where(inside, np.minimum(ridge_px, span_px + k), 0.0) / px_per_m
+    sink = textile_sink(span_px / px_per_m, width_m, load_n, params)
+    top = support - np.minimum(sink, gap) + cover
     return np.where(covered, top, height)
 
 
@@ -639,9 +733,12 @@ class FingerSensor:
 
     Mounting the sensor fixes how well each fibre couples (the free cables
     move whenever the sensor is relocated): each channel's gain and dark
-    offset, and the finger's small yaw error about its axis, are drawn from the
-    setup's distributions. Time-domain magnitudes therefore change between
-    mountings and setups; the shapes of the signals do not.
+    offset, the finger's small yaw error about its axis, and where each fibre
+    end sits in its holder (each D pair's rest gap and P's stand-off, the
+    channels' operating points on the non-linear intensity curve) are drawn
+    from the setup's distributions. Gains and offsets change only the
+    magnitudes; a moved operating point changes a channel's sensitivity, and
+    one pushed below the curve's peak reverses its response.
 
     Parameters
     ----------
@@ -662,6 +759,11 @@ class FingerSensor:
         Dark levels of D1, D2, D3, P, counts (read-only).
     mount_yaw_rad : float
         Yaw error of the finger about its axis, rad.
+    rest_gap_m : (3,) ndarray of float
+        Rest gaps of D1, D2, D3 in this mounting, m (the operating points on
+        the intensity curve; read-only).
+    proximity_standoff_m : float
+        P's stand-off in this mounting, m.
 
     Examples
     --------
@@ -695,10 +797,24 @@ class FingerSensor:
         self.gain_counts = gain
         self.offset_counts = offset
         self.mount_yaw_rad = float(np.deg2rad(rng.normal(0.0, setup.mount_yaw_sd_deg)))
+        # The operating points: where each fibre end sits in its holder.
+        rest = np.maximum(params.rest_gap_m + rng.normal(0.0, setup.rest_gap_sd_m, 3), MIN_GAP_M)
+        rest.flags.writeable = False
+        self.rest_gap_m = rest
+        self.proximity_standoff_m = max(
+            params.proximity_standoff_m + rng.normal(0.0, setup.proximity_standoff_sd_m), MIN_GAP_M
+        )
 
     def __repr__(self) -> str:
         gains = ", ".join(f"{g:.0f}" for g in self.gain_counts)
         return f"FingerSensor(setup={self.setup.name!r}, gain_counts=[{gains}])"
+
+    @property
+    def _nominal_load_n(self) -> float:
+        """The setup's normal load on a level face, N (what presses a textile into a groove)."""
+        if self.setup.contact_mode == "pressed":
+            return self.params.axial_stiffness_n_per_m * self.setup.preload_m
+        return self.setup.weight_n
 
     def relocate(self, *, rng) -> FingerSensor:
         """A new mounting of the same finger on the same setup.
@@ -739,7 +855,7 @@ class FingerSensor:
         p = self.params
         h_eff = _effective_height(
             np.asarray(surface.height_m, float), np.asarray(surface.cover_m, float),
-            float(surface.px_per_m), p,
+            float(surface.px_per_m), p, self._nominal_load_n,
         )  # fmt: skip
         return _contact_height(h_eff, float(surface.px_per_m), uv, p.tip_radius_m)
 
@@ -832,8 +948,9 @@ class FingerSensor:
         # Geometry under the tip.
         px = float(surface.px_per_m)
         h_eff = _effective_height(
-            np.asarray(surface.height_m, float), np.asarray(surface.cover_m, float), px, p
-        )
+            np.asarray(surface.height_m, float), np.asarray(surface.cover_m, float), px, p,
+            self._nominal_load_n,
+        )  # fmt: skip
         c, grad = _contact_height(h_eff, px, uv, p.tip_radius_m)
 
         # Normal load and where the tip is. A textile cover is a spring in
@@ -882,18 +999,22 @@ class FingerSensor:
         phi = np.deg2rad(np.asarray(p.fibre_angles_deg))
         per_newton = p.fibre_radius_m * p.lever_arm_m / p.bending_stiffness_nm_per_rad
         bend = per_newton * (f_finger[:, :1] * np.cos(phi) + f_finger[:, 1:] * np.sin(phi))
-        gap = np.clip(p.rest_gap_m - delta[:, None] - bend, 0.0, None)
+        gap = np.clip(self.rest_gap_m[None, :] - delta[:, None] - bend, 0.0, None)
         intensity = np.empty((len(CHANNELS), n))
         intensity[:3] = fibre_intensity(
             gap.T, peak_m=p.curve_peak_m, exponent=p.curve_tail_exponent
         )
 
         # Proximity: stand-off plus the tip's height above the surface under the spot.
-        spot, weight = _spot_pattern()
-        spot_uv = uv[:, None, :] + p.proximity_spot_radius_m * spot[None, :, :]
         # The textile under the spot is pressed down with the tip: add back the sink.
         seen_from = tip_h + sunk
-        distance = p.proximity_standoff_m + seen_from[:, None] - _bilinear(h_eff, px, spot_uv)
+        standoff = self.proximity_standoff_m
+        spot_r = proximity_spot_radius(
+            standoff + seen_from - _bilinear(h_eff, px, uv), p
+        )  # the footprint grows with the distance at the spot's centre (the fibres' NA)
+        spot, weight = _spot_pattern()
+        spot_uv = uv[:, None, :] + spot_r[:, None, None] * spot[None, :, :]
+        distance = standoff + seen_from[:, None] - _bilinear(h_eff, px, spot_uv)
         albedo = np.asarray(surface.albedo_at(spot_uv), float)
         falloff = fibre_intensity(distance, peak_m=p.curve_peak_m, exponent=p.curve_tail_exponent)
         gloss = 1.0
@@ -931,8 +1052,43 @@ class FingerSensor:
             2 * np.pi * s.mains_frequency_hz * t[None, :] + phase[:, None]
         )
         volts = self.gain_counts[:, None] * drift * intensity + self.offset_counts[:, None]
+        if s.proximity_ambient_counts > 0:  # lamps: a level and its flicker at 2 x mains
+            flicker = np.sin(4 * np.pi * s.mains_frequency_hz * t + rng.uniform(0.0, 2 * np.pi))
+            volts[3] += s.proximity_ambient_counts * (1.0 + AMBIENT_FLICKER * flicker)
         raw = np.rint(volts + mains + noise)
         return np.clip(raw, 0, p.adc_max_counts).astype(np.int32)
+
+
+def proximity_spot_radius(distance_m, params) -> np.ndarray:
+    """Radius of P's sensing spot at a distance from the surface, m.
+
+    The emitting and receiving fibres' cones open with the fibres' numerical
+    aperture: ``r = r0 + d tan(asin(NA))`` with ``r0`` the spot at contact
+    (``proximity_spot_radius_m``), so the spot covers more of the surface the
+    farther the fibre ends are, and a groove narrower than the spot gives a
+    partial, blurred dip.
+
+    Parameters
+    ----------
+    distance_m : array_like of float
+        Fibre ends to surface, m (negative counts as 0).
+    params : FingerParams
+
+    Returns
+    -------
+    ndarray of float
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> params, _ = load_params()
+    >>> p = dataclasses.replace(params, proximity_numerical_aperture=0.5)
+    >>> np.round(proximity_spot_radius([0.0, 2e-3], p) * 1e3, 2).tolist()
+    [0.75, 1.9]
+    """
+    d = np.clip(np.asarray(distance_m, float), 0.0, None)
+    na = params.proximity_numerical_aperture
+    return params.proximity_spot_radius_m + d * (na / math.sqrt(1.0 - na * na))
 
 
 def _spot_pattern(n_points=19):
@@ -1059,3 +1215,119 @@ def line_trajectory(
         frac = np.where(tau <= move, frac, np.clip(2.0 - tau / move, 0.0, 1.0))
     uv = a + frac[:, None] * (b - a)
     return t, uv, np.full(len(t), float(tip_z_m))
+
+
+# ---------------------------------------------------------------------------
+# Overrides (sensitivity sweeps)
+# ---------------------------------------------------------------------------
+def parse_overrides(text) -> dict:
+    """Read ``'key=value; key=value'`` physics overrides (a notebook parameter's string form).
+
+    Parameters
+    ----------
+    text : str or mapping
+        ``;``- or ``,``-separated ``key=value`` pairs (keys as in
+        :func:`apply_overrides`; values numbers, or ``[a, b, c]`` lists for
+        per-channel fields); empty: none. A mapping is returned as a dict.
+
+    Returns
+    -------
+    dict of str to float or tuple of float
+
+    Examples
+    --------
+    >>> parse_overrides("panda.rest_gap_sd_m=1e-3; finger.proximity_numerical_aperture=0.3")
+    {'panda.rest_gap_sd_m': 0.001, 'finger.proximity_numerical_aperture': 0.3}
+    >>> parse_overrides("")
+    {}
+    """
+    if isinstance(text, dict):
+        return dict(text)
+    if not isinstance(text, str):
+        raise TypeError(f"'overrides' must be a str or a mapping, got {type(text).__name__}.")
+    out = {}
+    # split on ';' always, and on ',' outside brackets
+    parts, depth, cur = [], 0, ""
+    for ch in text:
+        depth += (ch == "[") - (ch == "]")
+        if ch == ";" or (ch == "," and depth == 0):
+            parts.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    parts.append(cur)
+    for part in (p.strip() for p in parts):
+        if not part:
+            continue
+        key, sep, value = part.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"'overrides': expected key=value, got {part!r}.")
+        value = value.strip()
+        try:
+            if value.startswith("[") and value.endswith("]"):
+                parsed = tuple(float(x) for x in value[1:-1].split(",") if x.strip())
+            else:
+                parsed = float(value)
+        except ValueError:
+            raise ValueError(
+                f"'overrides': {key.strip()!r} needs a number or [a, b, ...], got {value!r}."
+            ) from None
+        out[key.strip()] = parsed
+    return out
+
+
+def apply_overrides(params: FingerParams, setups: Mapping, overrides) -> tuple:
+    """The constants with some fields replaced (one point of a sensitivity sweep).
+
+    Parameters
+    ----------
+    params : FingerParams
+    setups : mapping of str to SetupParams
+    overrides : mapping or str
+        Keys ``'finger.<field>'`` (the common finger; a setup whose
+        ``finger_overrides`` sets the same field keeps its own),
+        ``'<setup>.<field>'`` (a :class:`SetupParams` field) or
+        ``'<setup>.finger.<field>'`` (that setup's build of the finger); a
+        string is read by :func:`parse_overrides`. Every value is checked as
+        the YAML's would be.
+
+    Returns
+    -------
+    params : FingerParams
+    setups : dict of str to SetupParams
+
+    Examples
+    --------
+    >>> params, setups = load_params()
+    >>> p, s = apply_overrides(params, setups, "panda.rest_gap_sd_m=0; finger.tip_radius_m=5e-3")
+    >>> p.tip_radius_m, s["panda"].rest_gap_sd_m, s["rig2020"] == setups["rig2020"]
+    (0.005, 0.0, True)
+    """
+    items = parse_overrides(overrides)
+    finger_fields = {f.name for f in dataclasses.fields(FingerParams)}
+    setup_fields = {f.name for f in dataclasses.fields(SetupParams)} - {"name", "finger_overrides"}
+    common, per_setup, per_build = {}, {}, {}
+    for key, value in items.items():
+        head, _, rest = key.partition(".")
+        if head == "finger" and rest in finger_fields:
+            common[rest] = value
+        elif head in setups and rest in setup_fields:
+            per_setup.setdefault(head, {})[rest] = value
+        elif head in setups and rest.startswith("finger.") and rest[7:] in finger_fields:
+            per_build.setdefault(head, {})[rest[7:]] = value
+        else:
+            raise ValueError(
+                f"'overrides': unknown key {key!r}; expected 'finger.<field>' "
+                f"({', '.join(sorted(finger_fields))}), '<setup>.<field>' "
+                f"({', '.join(sorted(setup_fields))}) or '<setup>.finger.<field>', "
+                f"with <setup> in {sorted(setups)}."
+            )
+    params = dataclasses.replace(params, **common)
+    out = {}
+    for name, setup in setups.items():
+        setup = dataclasses.replace(setup, **per_setup.get(name, {}))
+        if name in per_build:
+            build = {**dict(setup.finger_overrides), **per_build[name]}
+            setup = dataclasses.replace(setup, finger_overrides=build)
+        out[name] = setup
+    return params, out

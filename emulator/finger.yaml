@@ -34,14 +34,15 @@ finger:
   curve_peak_m: 1.0e-3                # m; distance of peak intensity (~ the 1 mm fibre core)
   curve_tail_exponent: 2.0            # dimensionless; back-slope fall-off ~ d^-n (n = 2: inverse square)
   proximity_standoff_m: 2.0e-3        # m; P fibre ends recessed above the tip's lowest point
-  proximity_spot_radius_m: 0.75e-3    # m; radius of the P pair's overlap spot (Gaussian-weighted)
+  proximity_spot_radius_m: 0.75e-3    # m; radius of the P pair's overlap spot at contact (Gaussian-weighted)
+  proximity_numerical_aperture: 0.5   # dimensionless; PMMA plastic optical fibre (step index), datasheet NA 0.50: the spot opens at 30 deg
   proximity_specular_gain: 0.0        # dimensionless; gloss share of P's return (0: diffuse only; the 2020 build: fitted)
   proximity_specular_tilt_deg: 20.0   # deg; surface tilt that steers the specular beam into the receiver (unused at gain 0)
   proximity_specular_width_deg: 8.0   # deg; sd of the specular lobe (unused at gain 0)
 
   # --- compliant textile cover ---
-  textile_sag_fraction: 0.35          # dimensionless; share of an unsupported gap the textile sinks into
-  textile_smoothing_m: 1.5e-3         # m; textile bending length (distance from a rim to full sink)
+  textile_tension_n_per_m: 430.0      # N/m; estimate: a taut cloth; 2.4 N sinks it 1.0 mm mid-groove over a 3 mm groove (the earlier fixed 0.35 x depth)
+  textile_smoothing_m: 1.5e-3         # m; textile bending length (rounds the membrane's kink at a rim)
   textile_stiffness_n_per_m: 3000.0   # N/m; a 1 mm cloth under the tip (scales as 1/thickness)
 
   # --- electronics (Arduino Mega ADK) ---
@@ -67,6 +68,9 @@ setups:
     mains_amplitude_counts: 1.0       # counts; 50 Hz pickup (0 disables)
     mains_frequency_hz: 50.0          # Hz; mains frequency
     mount_yaw_sd_deg: 3.0             # deg; sd of the finger's yaw error about its axis per mounting
+    rest_gap_sd_m: 0.3e-3             # m; estimate: a free cable pulls its fibre end ~0.3 mm in its printed holder per relocation
+    proximity_standoff_sd_m: 0.15e-3  # m; estimate: the tip holds its P fibres tighter than the phalanx its D fibres (0.3 mm would saturate P in ~3 % of mountings)
+    proximity_ambient_counts: 20.0    # counts; estimate: lab lighting leaking past the tip (a few % of P's level)
     drive_stiffness_n_per_m: 0.0      # N/m; 0: the Panda's Cartesian control holds the commanded path
     finger_overrides: {}              # the finger above, unchanged (no real recording of this setup)
 
@@ -89,11 +93,15 @@ setups:
     mains_amplitude_counts: 0.0       # counts; none: the real noise floor (P 0.5 counts) leaves no room for 2 counts of pickup
     mains_frequency_hz: 50.0          # Hz; mains frequency
     mount_yaw_sd_deg: 5.0             # deg; sd of the finger's yaw error per mounting (estimate)
+    rest_gap_sd_m: 0.0                # m; glued cables: the fitted ~1 % level spread (gain_log_sd) leaves no room for more
+    proximity_standoff_sd_m: 0.0      # m; as rest_gap_sd_m
+    proximity_ambient_counts: 0.0     # counts; not separable from the fitted gain and stand-off in the real recordings: none
     drive_stiffness_n_per_m: 1260.0   # N/m; Phantom Omni servo stiffness (x axis >= 1.26 N/mm, its datasheet): stick-slip at the groove
     finger_overrides:                 # the 2020 build of the finger, where it differs from the one above
       fibre_angles_deg: [240.0, 0.0, 120.0]   # deg; fitted: D2 faces across the slide (real out-back offsets D1 / D2 / D3 = 12 / 4 / 10 counts)
       bending_stiffness_nm_per_rad: 3.5       # N m/rad; fitted to the real D1 2-98 % range on flat (19 counts: friction reversal + noise)
       proximity_standoff_m: 5.0e-3            # m; fitted to the real P dip over the crack (49 %): P's fibre ends sit farther back on the back slope
+      proximity_numerical_aperture: 0.0       # fitted: the real bump rise (36 %) and wavy dip need a footprint that does not open with distance (NA 0.1 already fails both): the fibre ends sit 5 mm back in a bore that, not the fibre's NA 0.5, sets the spot
       proximity_specular_gain: 1.0            # fitted to the real P rise on the bump's flanks (36 %) and the wavy print's bright flanks (level 680 vs 520)
       proximity_specular_tilt_deg: 15.0       # deg; fitted with the gain (P brightens on slopes of ~15 deg, not on the level face)
       proximity_specular_width_deg: 5.0       # deg; fitted with the gain

@@ -8,6 +8,8 @@ trajectories built for the test. And the audit must be able to say no.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -144,7 +146,11 @@ def test_a_force_out_of_range_fails(params):
 
 
 def test_constant_channel_and_dead_p_fail(params):
-    rec = hovering(params, "panda", -6e-4)
+    # The nominal stand-off (a mounting near P's peak reads the flat's fine texture as
+    # ~10 x its noise: the threshold is for a typical mounting).
+    fixed = (params[0], {**params[1], "panda": dataclasses.replace(
+        params[1]["panda"], proximity_standoff_sd_m=0.0)})  # fmt: skip
+    rec = hovering(fixed, "panda", -6e-4)
     chans = {**rec.channels, "D2": np.full(rec.n_samples, 300.0)}
     flat_crack = Recording(rec.t_s, chans, {**rec.meta, "label": "crack"}, rec.pose_m)
     with pytest.raises(audit.AuditError, match=r"constant channel\(s\) D2.*P moves over cracks"):

@@ -17,12 +17,17 @@ from scipy.ndimage import gaussian_filter1d
 
 from emulator.finger import (
     CHANNELS,
+    MIN_GAP_M,
     FingerParams,
     FingerSensor,
     SetupParams,
+    apply_overrides,
     fibre_intensity,
     line_trajectory,
     load_params,
+    parse_overrides,
+    proximity_spot_radius,
+    textile_sink,
 )
 from emulator.surfaces import CrackBranchGeometry, crack_surface
 
@@ -265,14 +270,131 @@ def test_textile_reduces_the_crack_in_d(params, setups, setup_name):
     assert d_response(covered) > 5 * setup.noise_sd_counts[0]  # still felt
 
 
-def test_p_event_duration_proportional_to_width(params, setups):
+def test_p_event_duration_grows_with_width(params, setups):
+    # The event lasts the groove's width plus the spot's blur (the spot opens with the
+    # fibres' NA): slope 1 in the width, a positive offset of about the spot's size.
     setup = setups["panda"]
     widths = np.array([2e-3, 4e-3, 7e-3, 10e-3])
     measured = np.array(
         [p_event_s(scan(groove(w), setup, params)) * setup.scan_speed_m_s for w in widths]
     )
-    np.testing.assert_allclose(measured, widths, rtol=0.15)
+    slope, offset = np.polyfit(widths, measured, 1)
+    assert 0.85 < slope < 1.15
+    spot_m = float(proximity_spot_radius(params.proximity_standoff_m, params))
+    assert 0.0 < offset < 2 * spot_m
     assert np.all(np.diff(measured) > 0)
+    # A fixed spot (NA 0) gives the width itself.
+    fixed = dataclasses.replace(params, proximity_numerical_aperture=0.0)
+    narrow = p_event_s(scan(groove(2e-3), setup, fixed)) * setup.scan_speed_m_s
+    assert narrow == pytest.approx(2e-3, rel=0.15)
+
+
+def p_dip(out):
+    """P's dip over the groove: 1 - its lowest level / its median, moving samples."""
+    p = gaussian_filter1d(out["P"].astype(float), 2)[moving(out)]
+    return 1.0 - p.min() / np.median(p)
+
+
+def test_p_dip_deepens_with_width_and_blurs_narrow_grooves(params, setups):
+    setup = quiet(setups["panda"])
+    widths = (0.5e-3, 1e-3, 2e-3, 4e-3, 7e-3)
+    dips = [p_dip(scan(groove(w), setup, params)) for w in widths]
+    assert np.all(np.diff(dips) > 0), dips  # wider groove, deeper dip
+    assert dips[0] < 0.6 * dips[-1]  # a groove narrower than the spot: a partial dip
+    # The spot at the stand-off is wider than a 1 mm groove...
+    assert 2 * proximity_spot_radius(params.proximity_standoff_m, params) > 1e-3
+    # ...so its dip, at half depth, is wider than the groove (blurred).
+    out = scan(groove(1e-3), setup, params)
+    p = gaussian_filter1d(out["P"].astype(float), 2)[moving(out)]
+    half = np.median(p) - (np.median(p) - p.min()) / 2
+    assert np.sum(p < half) / params.sample_rate_hz * setup.scan_speed_m_s > 1e-3
+    # Without the aperture (a fixed 0.75 mm spot) the narrow groove's dip is deeper.
+    fixed = dataclasses.replace(params, proximity_numerical_aperture=0.0)
+    assert p_dip(scan(groove(1e-3), setup, fixed)) > dips[1] + 0.05
+
+
+def test_proximity_spot_opens_with_the_aperture(params):
+    d = np.array([0.0, 1e-3, 3e-3])
+    r0 = proximity_spot_radius(d, dataclasses.replace(params, proximity_numerical_aperture=0.0))
+    np.testing.assert_allclose(r0, params.proximity_spot_radius_m)
+    r = proximity_spot_radius(d, dataclasses.replace(params, proximity_numerical_aperture=0.5))
+    np.testing.assert_allclose(np.diff(r) / np.diff(d), np.tan(np.arcsin(0.5)))
+    with pytest.raises(ValueError, match="proximity_numerical_aperture"):
+        dataclasses.replace(params, proximity_numerical_aperture=1.0)
+
+
+def test_ambient_light_adds_a_level_to_p_only(params, setups):
+    setup = setups["panda"]
+    setup = dataclasses.replace(setup, proximity_standoff_sd_m=0.0)  # P well inside the ADC
+    lit = dataclasses.replace(setup, proximity_ambient_counts=100.0)
+    dark = dataclasses.replace(setup, proximity_ambient_counts=0.0)
+    a, b = scan(flat(), lit, params, rng=3), scan(flat(), dark, params, rng=3)
+    for k in ("D1", "D2", "D3"):
+        np.testing.assert_array_equal(a[k], b[k])
+    assert np.median(a["P"] - b["P"]) == pytest.approx(100.0, abs=3)
+    # with its flicker at twice the mains frequency
+    diff = (a["P"] - b["P"]).astype(float)
+    assert 5 < np.ptp(diff) < 40
+
+
+def test_a_mounting_moves_the_operating_point(params, setups):
+    # The response to pressing, relative to the free level, does not depend on the
+    # coupling gain: with a fixed rest gap it is the same in every mounting, with a
+    # spread of rest gaps it differs, and a gap below the curve's peak reverses it.
+    q = quiet(setups["panda"])
+
+    def press_response(setup, mount, p=params):
+        sensor = FingerSensor(p, setup, rng=mount)
+        t = np.arange(200) / 400.0  # half a second at rest on the flat
+        uv = np.tile(START_UV, (len(t), 1))
+        free = sensor.measure(flat(), t_s=t, tip_uv_m=uv, tip_z_m=np.full(len(t), 1e-3), rng=0)
+        pressed = sensor.measure(flat(), t_s=t, tip_uv_m=uv, tip_z_m=np.full(len(t), -1e-3),
+                                 rng=0)  # fmt: skip
+        dark = sensor.offset_counts
+        return np.array([(np.median(pressed[k]) - dark[i]) / (np.median(free[k]) - dark[i]) - 1
+                         for i, k in enumerate(CHANNELS[:3])])  # fmt: skip
+
+    fixed = dataclasses.replace(q, rest_gap_sd_m=0.0, gain_log_sd=0.3)
+    same = np.array([press_response(fixed, m) for m in range(4)])
+    assert np.ptp(same, axis=0).max() < 0.01  # gains alone: the same relative response
+    assert np.all(same > 0)  # back slope: pressing closes the gap, more light
+    spread = dataclasses.replace(q, rest_gap_sd_m=1e-3)
+    moved = np.array([press_response(spread, m) for m in range(4)])
+    assert np.ptp(moved, axis=0).max() > 0.05
+    gaps = np.array([FingerSensor(params, spread, rng=m).rest_gap_m for m in range(200)])
+    assert gaps.std() == pytest.approx(1e-3, rel=0.15)
+    assert gaps.min() >= MIN_GAP_M
+    # An operating point below the peak (front slope): pressing dims the channel.
+    front = dataclasses.replace(params, rest_gap_m=0.9e-3, curve_peak_m=1.5e-3)
+    assert np.all(press_response(fixed, 0, front) < 0)
+
+
+def test_a_glued_sensor_keeps_its_operating_point(params, setups):
+    rig = setups["rig2020"]
+    gaps = np.array([FingerSensor(params, rig, rng=m).rest_gap_m for m in range(20)])
+    assert np.ptp(gaps) <= 2 * rig.rest_gap_sd_m * 6 + 1e-12
+    assert setups["panda"].rest_gap_sd_m > rig.rest_gap_sd_m
+
+
+def test_textile_sinks_more_under_more_load_and_over_wider_gaps(params, setups):
+    # The membrane formula itself...
+    s = textile_sink(np.array([0.5e-3, 1e-3, 1.5e-3]), 3e-3, 2.4, params)
+    assert np.all(np.diff(s) > 0)  # deepest mid-groove
+    assert textile_sink(1.5e-3, 3e-3, 4.8, params) == pytest.approx(2 * s[-1])
+    assert textile_sink(1e-3, 4e-3, 2.4, params) > textile_sink(1e-3, 2e-3, 2.4, params)
+    # ...and what the pressed tip feels: deeper over the covered groove under more preload.
+    panda = quiet(setups["panda"])
+    light, heavy = (dataclasses.replace(panda, preload_m=x) for x in (0.3e-3, 1.2e-3))
+    surface = groove(4e-3, "occluded_textile")
+    outs = [scan(surface, s_, params) for s_ in (light, heavy)]
+    depth = [np.ptp(o["contact_height_m"][moving(o)]) for o in outs]
+    assert depth[1] > depth[0] * 1.2
+    # and deeper over a wider covered groove (same load)
+    wide = [
+        np.ptp(o["contact_height_m"][moving(o)])
+        for o in (scan(groove(w, "occluded_textile"), panda, params) for w in (2e-3, 6e-3))
+    ]
+    assert wide[1] > wide[0]
 
 
 def test_narrow_cracks_are_faint_in_d(params, setups):
@@ -297,6 +419,8 @@ def test_reversing_the_scan_flips_the_bending(params, setups):
     fwd = (t > DWELL_S + 0.5) & (t < turn - 0.2)
     bwd = t > turn + 0.5
     split = gap[:, 1] - gap[:, 2]  # D2 - D3 gaps: the bending term along the scan
+    rest = FingerSensor(params, setup, rng=0).rest_gap_m  # the mounting's operating points
+    split = split - (rest[1] - rest[2])
     assert abs(split[still]).max() < 1e-9
     assert split[fwd].mean() * split[bwd].mean() < 0
     assert abs(split[fwd].mean()) > 50e-6
@@ -347,7 +471,7 @@ def test_lifted_tip_has_no_contact(params, setups, setup_name):
     lifted = sensor.measure(groove(4e-3), t_s=t, tip_uv_m=uv, tip_z_m=np.full(len(t), 0.02), rng=0)
     assert not lifted["in_contact"].any()
     assert np.all(lifted["normal_force_n"] == 0)
-    np.testing.assert_array_equal(lifted["gap_m"], params.rest_gap_m)
+    np.testing.assert_array_equal(lifted["gap_m"], np.broadcast_to(sensor.rest_gap_m, (len(t), 3)))
     touching = scan(groove(4e-3), setup, params)
     assert np.median(lifted["P"]) < 0.25 * np.median(touching["P"])
     # A descent: contact starts when the commanded height reaches the surface.
@@ -423,3 +547,29 @@ def test_any_trajectory_gives_valid_streams(params, setups, seed, n, z_mm, setup
     assert np.all(np.isfinite(out["tangential_force_n"]))
     assert np.all(out["normal_force_n"] >= 0)
     assert np.all(out["gap_m"] >= 0)
+
+
+def test_overrides_replace_fields_and_name_bad_keys(params, setups):
+    p, s = apply_overrides(params, setups, "finger.tip_radius_m=5e-3; panda.rest_gap_sd_m=0")
+    assert p.tip_radius_m == 5e-3 and s["panda"].rest_gap_sd_m == 0.0
+    assert s["rig2020"] == setups["rig2020"]
+    _, s = apply_overrides(params, setups, {"rig2020.finger.proximity_standoff_m": 4e-3})
+    assert dict(s["rig2020"].finger_overrides)["proximity_standoff_m"] == 4e-3
+    # a common-finger override does not reach a setup whose build sets the field itself
+    _, s2 = apply_overrides(params, setups, "finger.proximity_standoff_m=1e-3")
+    sensor = FingerSensor(params, s2["rig2020"], rng=0)
+    assert (
+        sensor.params.proximity_standoff_m
+        == dict(setups["rig2020"].finger_overrides)["proximity_standoff_m"]
+    )
+    assert parse_overrides("panda.noise_sd_counts=[1, 2, 3, 4]") == {
+        "panda.noise_sd_counts": (1.0, 2.0, 3.0, 4.0)
+    }
+    with pytest.raises(ValueError, match="'panda.nonsense'"):
+        apply_overrides(params, setups, "panda.nonsense=1")
+    with pytest.raises(ValueError, match="key=value"):
+        parse_overrides("finger.tip_radius_m")
+    with pytest.raises(ValueError, match="needs a number"):
+        parse_overrides("finger.tip_radius_m=big")
+    with pytest.raises(ValueError, match="tip_radius_m"):
+        apply_overrides(params, setups, "finger.tip_radius_m=-1")

@@ -461,11 +461,19 @@ def test_half_level_on_the_panda_finger_across_rig_grooves(rig_groove_scans):
         assert rec.meta["physics"]["contact_fraction"] > 0.95, rec.name
         assert np.ptp(rec.channels["P"]) > 100, rec.name
         true = rec.meta["truth"]["width_m"]
+        if true < 2e-3:
+            # Narrower than P's spot at its stand-off (the fibres' aperture opens it to
+            # ~3.8 mm): a blurred dip; the width is either refused or overestimated.
+            est = geo.estimate_width(rec, method="half")
+            assert est.width_m is None or est.width_m > true, (rec.name, est.width_m)
+            continue
         for method in errors:
             est = geo.estimate_width(rec, method=method)
             assert est.width_m is not None, (rec.name, method, est.reason)
             errors[method].append((est.width_m - true) / true)
-        if true >= 2e-3:
-            assert abs(errors["half"][-1]) <= 0.15, (rec.name, errors["half"][-1])
+        # The spot's blur adds about a millimetre: within 15 % from 5 mm on.
+        assert errors["half"][-1] > 0, rec.name
+        if true >= 5e-3:
+            assert errors["half"][-1] <= 0.15, (rec.name, errors["half"][-1])
     half, paper = np.abs(errors["half"]), np.abs(errors["paper"])
     assert half.mean() <= paper.mean(), (half.mean(), paper.mean())
