@@ -7,9 +7,10 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 PROFILE ?= paper
 PYTEST_ARGS ?=
+BATCH_ARGS ?=
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test test-fast report report-quick lint bench lock clean clean-venv
+.PHONY: help venv test test-fast report report-quick sensitivity lint bench lock clean clean-venv
 
 help: ## List the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -37,6 +38,9 @@ report: $(STAMP) ## Set up, then run every notebook (paper profile) into reports
 
 report-quick: $(STAMP) ## The notebook suite in the quick profile (minutes)
 	$(BIN)/python -m cracklib suite --profile quick
+
+sensitivity: $(STAMP) ## Notebook 50's RF verdicts over the emulator's plausible physics (reports/batch-sensitivity/)
+	$(BIN)/python -m cracklib batch notebooks/grids/sensitivity.yaml $(BATCH_ARGS)
 
 lint: $(STAMP) ## ruff: style, imports, numpydoc docstrings (library, tests, notebooks)
 	$(BIN)/ruff check cracklib emulator tests benchmarks notebooks

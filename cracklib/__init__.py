@@ -26,6 +26,9 @@ batch
     (local process pool or a Dask distributed scheduler).
 report
     The paper's findings checked against a run's results files (notebook 90).
+sensitivity
+    Whether the findings the Random Forest rows decide hold over the
+    emulator's plausible physics (the sweep ``make sensitivity``).
 """
 
 __version__ = "0.1.0"

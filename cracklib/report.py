@@ -6,7 +6,9 @@ files the notebooks wrote (``reports/<run>/results/<notebook>.json``, read by
 turns them into
 
 - :func:`findings`: one row per claim of the paper, with the paper's figure,
-  the measured one, the rule that decides ``reproduced`` and the verdict;
+  the measured one, the rule that decides ``reproduced`` and the verdict
+  (and, when the sensitivity sweep ran, ``over_range``: whether that verdict
+  holds over the emulator's plausible physics, :mod:`cracklib.sensitivity`);
 - :func:`summary`: the findings, timings per notebook, profile, seed and
   package versions, for ``reports/<run>/results/summary.json``;
 - :func:`comparison_tables`: every reproduced table beside the paper's numbers.
@@ -102,7 +104,7 @@ def _finding(id_, claim, source, paper, criterion, measured=None, reproduced=Non
 # ---------------------------------------------------------------------------
 # The offline table's findings (notebook 50): shared with that notebook
 # ---------------------------------------------------------------------------
-def offline_findings(cross) -> list[dict]:
+def offline_findings(cross, *, models=_MODELS) -> list[dict]:
     """The four findings of the cross-setup table (train panda, test rig 2020).
 
     Parameters
@@ -112,6 +114,13 @@ def offline_findings(cross) -> list[dict]:
         columns ``model``, ``sensors``, ``f1_mean``, ``f1_std``; rows for
         RF, CNN and M-CNN over the six subsets and RF-time over the subsets
         with P.
+    models : sequence of str
+        The models "every model" means (default RF, CNN and M-CNN: the
+        paper's). With fewer, the findings are judged on those alone
+        (``('RF',)``: :func:`cracklib.sensitivity.rf_verdicts`);
+        ``rf_most_balanced``, a comparison, then needs RF and another model,
+        else its verdict is None. Missing rows of one of them: every verdict
+        None.
 
     Returns
     -------
@@ -128,6 +137,11 @@ def offline_findings(cross) -> list[dict]:
     ...                      "f1_mean": 10.0 if s == "D1,2,3" else float(base)})
     >>> [f["reproduced"] for f in offline_findings(rows)]
     [True, True, True, True]
+    >>> rf_only = [r for r in rows if r["model"] in ("RF", "RF-time")]
+    >>> [f["reproduced"] for f in offline_findings(rf_only)]
+    [None, None, None, None]
+    >>> [f["reproduced"] for f in offline_findings(rf_only, models=("RF",))]
+    [None, True, True, True]
     """
     cross = _frame(cross)
     out = []
@@ -154,9 +168,15 @@ def offline_findings(cross) -> list[dict]:
         "p_fixes_d_only": "each model's lowest D+P F1 > its D1,2,3 F1 + 10",
         "time_features_degrade": "RF-time mean F1 (subsets with P) < RF mean F1 - 5",
     }
+    models = tuple(models)
+    for m in models:
+        if m not in _MODELS:
+            raise ValueError(f"'models' must be among {', '.join(_MODELS)}, got {m!r}.")
+    if not models:
+        raise ValueError("'models' must name at least one model.")
     needed = {"model", "sensors", "f1_mean", "f1_std"}
     have = set(cross["model"]) if "model" in cross else set()
-    if not needed <= set(cross.columns) or not set(_MODELS) <= have:
+    if not needed <= set(cross.columns) or not set(models) <= have:
         return [_finding(k, claim[k], "50_model_training", paper[k], criterion[k]) for k in claim]
     f1 = cross.set_index(["model", "sensors"])["f1_mean"]
     std = cross.set_index(["model", "sensors"])["f1_std"]
@@ -166,11 +186,14 @@ def offline_findings(cross) -> list[dict]:
 
     balance = {
         m: (float(subset(f1, m, WITH_P).mean()), float(subset(std, m, WITH_P).mean()))
-        for m in _MODELS
+        for m in dict.fromkeys(("RF", *models))
+        if m in have
     }
-    rf_best = balance["RF"][0] >= max(b[0] for b in balance.values()) and balance["RF"][1] <= min(
-        b[1] for b in balance.values()
-    )
+    rf_best = None
+    if "RF" in models and len(models) > 1:
+        top_f1 = max(b[0] for b in balance.values())
+        low_std = min(b[1] for b in balance.values())
+        rf_best = balance["RF"][0] >= top_f1 and balance["RF"][1] <= low_std
     out.append(
         _finding(
             "rf_most_balanced",
@@ -182,8 +205,8 @@ def offline_findings(cross) -> list[dict]:
             rf_best,
         )  # fmt: skip
     )
-    d_only = {m: float(f1.get((m, "D1,2,3"), np.nan)) for m in _MODELS}
-    worst = all(d_only[m] <= subset(f1, m, WITH_P).min() for m in _MODELS)
+    d_only = {m: float(f1.get((m, "D1,2,3"), np.nan)) for m in models}
+    worst = all(d_only[m] <= subset(f1, m, WITH_P).min() for m in models)
     out.append(
         _finding(
             "d_only_generalise_worst",
@@ -191,12 +214,12 @@ def offline_findings(cross) -> list[dict]:
             "50_model_training",
             paper["d_only_generalise_worst"],
             criterion["d_only_generalise_worst"],
-            "D1,2,3 F1: " + ", ".join(f"{m} {d_only[m]:.1f}" for m in _MODELS),
+            "D1,2,3 F1: " + ", ".join(f"{m} {d_only[m]:.1f}" for m in models),
             worst,
         )  # fmt: skip
     )
-    dp_min = {m: float(subset(f1, m, D_PLUS_P).min()) for m in _MODELS}
-    fixes = all(dp_min[m] > d_only[m] + 10 for m in _MODELS)
+    dp_min = {m: float(subset(f1, m, D_PLUS_P).min()) for m in models}
+    fixes = all(dp_min[m] > d_only[m] + 10 for m in models)
     out.append(
         _finding(
             "p_fixes_d_only",
@@ -204,11 +227,11 @@ def offline_findings(cross) -> list[dict]:
             "50_model_training",
             paper["p_fixes_d_only"],
             criterion["p_fixes_d_only"],
-            "lowest D+P F1: " + ", ".join(f"{m} {dp_min[m]:.1f}" for m in _MODELS),
+            "lowest D+P F1: " + ", ".join(f"{m} {dp_min[m]:.1f}" for m in models),
             fixes,
         )  # fmt: skip
     )
-    if "RF-time" in have:
+    if "RF-time" in have and "RF" in balance:
         t_mean = float(subset(f1, "RF-time", WITH_P).mean())
         measured = f"RF-time {t_mean:.1f} vs RF {balance['RF'][0]:.1f}"
         degrades = t_mean < balance["RF"][0] - 5
@@ -437,7 +460,7 @@ def _geometry(results, paper):
     return out
 
 
-def findings(results: Mapping, paper: Mapping | None = None) -> list[dict]:
+def findings(results: Mapping, paper: Mapping | None = None, *, sweep=None) -> list[dict]:
     """Every finding of the paper, measured from a run's results.
 
     Parameters
@@ -448,21 +471,32 @@ def findings(results: Mapping, paper: Mapping | None = None) -> list[dict]:
         ``reproduced`` set to None.
     paper : mapping, optional
         The paper's figures; default :func:`cracklib.io.paper_results`.
+    sweep : pandas.DataFrame, optional
+        The sensitivity sweep's summary (:func:`cracklib.sensitivity.summarise_sweep`
+        or :func:`~cracklib.sensitivity.load_sweep`): columns ``finding`` and
+        ``over_range``. None: no sweep ran.
 
     Returns
     -------
     list of dict
         In :data:`FINDING_IDS` order, each with ``id``, ``claim``, ``source``
         (the notebook that measured it), ``paper``, ``measured``,
-        ``criterion`` and ``reproduced`` (True, False or None).
+        ``criterion``, ``reproduced`` (True, False or None) and
+        ``over_range``: whether the verdict holds over the emulator's
+        plausible physics (the sweep's words), None without a sweep or for a
+        finding the sweep does not judge.
 
     Examples
     --------
     >>> res = {"20_path_planning": {"summary": {"planned_s_per_branch_mean": 30.2,
     ...        "planned_s_mean": 70.6, "raster_s": 290.5, "speedup_mean": 5.4}}}
     >>> f = findings(res)[0]
-    >>> f["measured"], f["reproduced"]
-    ('raster 290 s; planned 30.2 s per branch, 71 s per tile (x5.4 faster)', True)
+    >>> f["measured"], f["reproduced"], f["over_range"]
+    ('raster 290 s; planned 30.2 s per branch, 71 s per tile (x5.4 faster)', True, None)
+    >>> import pandas as pd
+    >>> sweep = pd.DataFrame([{"finding": "p_fixes_d_only", "over_range": "depends on x"}])
+    >>> {f["id"]: f["over_range"] for f in findings(res, sweep=sweep)}["p_fixes_d_only"]
+    'depends on x'
     """
     if not isinstance(results, Mapping):
         raise TypeError(f"'results' must be a mapping of notebook -> results, got "
@@ -477,7 +511,26 @@ def findings(results: Mapping, paper: Mapping | None = None) -> list[dict]:
            *_online(results, paper)]  # fmt: skip
     out += _geometry(results, paper)
     assert tuple(f["id"] for f in out) == FINDING_IDS
+    ranges = _over_range(sweep)
+    for f in out:
+        f["over_range"] = ranges.get(f["id"])
     return out
+
+
+def _over_range(sweep) -> dict:
+    """Finding id -> the sweep's ``over_range`` words ({} without a sweep)."""
+    if sweep is None:
+        return {}
+    frame = _frame(sweep)
+    if frame.empty:
+        return {}
+    missing = {"finding", "over_range"} - set(frame.columns)
+    if missing:
+        raise ValueError(f"'sweep' needs the columns finding and over_range; missing "
+                         f"{', '.join(sorted(missing))}.")  # fmt: skip
+    return {
+        str(k): v for k, v in frame.groupby("finding", sort=False)["over_range"].first().items()
+    }
 
 
 def findings_frame(rows):
@@ -493,7 +546,11 @@ def findings_frame(rows):
     frame = pd.DataFrame(rows)
     verdict = {True: "reproduced", False: "not reproduced", None: "not run"}
     frame["verdict"] = [verdict[v] for v in frame["reproduced"]]
-    return frame[["id", "claim", "paper", "measured", "verdict", "criterion", "source"]]
+    columns = ["id", "claim", "paper", "measured", "verdict", "criterion", "source"]
+    if "over_range" in frame:  # the sensitivity sweep's words, beside the verdict
+        frame["over_range"] = frame["over_range"].where(frame["over_range"].notna(), None)
+        columns.insert(5, "over_range")
+    return frame[columns]
 
 
 def timings(suite_record: Mapping | None) -> dict:
@@ -513,7 +570,7 @@ def timings(suite_record: Mapping | None) -> dict:
     return {"notebooks": per, "total": round(sum(per.values()), 2)}
 
 
-def summary(run: Mapping, *, profile: str, seed: int) -> dict:
+def summary(run: Mapping, *, profile: str, seed: int, sweep=None) -> dict:
     """The contents of ``results/summary.json`` for a run.
 
     Parameters
@@ -524,18 +581,22 @@ def summary(run: Mapping, *, profile: str, seed: int) -> dict:
         The suite profile the report was made for.
     seed : int
         The run's seed.
+    sweep : pandas.DataFrame, optional
+        The sensitivity sweep's summary (:func:`cracklib.sensitivity.load_sweep`),
+        which fills the findings' ``over_range``; None: no sweep.
 
     Returns
     -------
     dict
         ``findings``, ``n_reproduced``, ``n_findings``, ``timings``,
-        ``profile``, ``seed``, ``versions``, ``parameters`` (per notebook) and
-        ``notebooks`` (those with results).
+        ``profile``, ``seed``, ``versions``, ``parameters`` (per notebook),
+        ``notebooks`` (those with results) and ``sensitivity`` (the sweep's
+        rows, or None).
     """
     from cracklib.suite import package_versions
 
     record = run.get("suite") or {}
-    rows = findings(run["results"])
+    rows = findings(run["results"], sweep=sweep)
     return {
         "findings": rows,
         "n_findings": len(rows),
@@ -548,6 +609,7 @@ def summary(run: Mapping, *, profile: str, seed: int) -> dict:
         "versions": record.get("versions") or package_versions(),
         "parameters": {n["name"]: n.get("parameters", {}) for n in record.get("notebooks", [])},
         "notebooks": sorted(run["results"]),
+        "sensitivity": None if sweep is None else _frame(sweep).to_dict("records"),
     }
 
 

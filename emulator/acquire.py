@@ -497,13 +497,43 @@ def _panda_scan_geometry(surface, rng, *, positive: bool):
     raise RuntimeError(f"no scan fits on surface {surface.surface_id!r}")
 
 
-def _noisy_setups(noise_scale: float):
-    """The finger's constants, with every setup's white noise scaled by ``noise_scale``."""
+def _setups(noise_scale: float = 1.0, physics=None):
+    """The finger's constants: ``physics`` overrides applied, then the white noise scaled.
+
+    Parameters
+    ----------
+    noise_scale : float
+        Multiplies every setup's ``noise_sd_counts`` (after the overrides).
+    physics : mapping, str or None
+        Overrides of :func:`emulator.finger.apply_overrides` (``None`` or
+        empty: the documented constants).
+
+    Returns
+    -------
+    params : FingerParams
+    setups : dict of str to SetupParams
+
+    Raises
+    ------
+    ValueError
+        An unknown key or a bad value, named by :func:`~emulator.finger.apply_overrides`.
+
+    Examples
+    --------
+    >>> from emulator.finger import load_params
+    >>> params, setups = _setups(2.0, "rig2020.weight_n=3.0")
+    >>> doubled = tuple(2 * x for x in load_params()[1]["panda"].noise_sd_counts)
+    >>> setups["rig2020"].weight_n, setups["panda"].noise_sd_counts == doubled
+    (3.0, True)
+    """
     import dataclasses
 
-    from emulator.finger import load_params
+    from emulator.finger import apply_overrides, load_params
 
     params, setups = load_params()
+    overrides = _physics(physics)
+    if overrides:
+        params, setups = apply_overrides(params, setups, overrides)
     if noise_scale != 1.0:
         setups = {
             k: dataclasses.replace(
@@ -514,7 +544,30 @@ def _noisy_setups(noise_scale: float):
     return params, setups
 
 
-def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0):
+def _noisy_setups(noise_scale: float, physics=None):
+    """:func:`_setups` under its former name (:mod:`emulator.rig` calls it)."""
+    return _setups(noise_scale, physics)
+
+
+def _physics(physics) -> dict:
+    """``physics`` as a dict of overrides (:func:`emulator.finger.parse_overrides`); None: {}."""
+    from collections.abc import Mapping
+
+    from emulator.finger import parse_overrides
+
+    if physics is None:
+        return {}
+    if isinstance(physics, Mapping):
+        physics = dict(physics)
+    elif not isinstance(physics, str):
+        raise TypeError(
+            f"'physics' must be a mapping, a 'key=value; ...' string or None, "
+            f"got {type(physics).__name__}."
+        )
+    return parse_overrides(physics)
+
+
+def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0, physics=None):
     from tqdm import tqdm
 
     from emulator.finger import FingerSensor
@@ -522,7 +575,7 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0):
     from emulator.tiles import build_tile, tile_definition, tile_ids
     from emulator.world import World
 
-    params, setups = _noisy_setups(noise_scale)
+    params, setups = _setups(noise_scale, physics)
     ids = tile_ids("panda")
     pos = [t for t in ids if tile_definition(t)["kind"] == "crack"]
     neg = [t for t in ids if tile_definition(t)["kind"] in ("flat", "bumpy")]
@@ -567,13 +620,13 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0):
     return recs
 
 
-def _rig2020_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0):
+def _rig2020_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0, physics=None):
     from tqdm import tqdm
 
     from emulator.finger import FingerSensor
     from emulator.tiles import build_tile, tile_definition, tile_ids
 
-    params, setups = _noisy_setups(noise_scale)
+    params, setups = _setups(noise_scale, physics)
     ids = tile_ids("rig2020")
     pos = [t for t in ids if tile_definition(t)["kind"] == "crack"]
     neg = [t for t in ids if tile_definition(t)["kind"] != "crack"]
@@ -690,7 +743,8 @@ def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS
 
 
 def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float = 4000.0,
-                 noise_scale: float = 1.0, progress: bool = False) -> list:  # fmt: skip
+                 noise_scale: float = 1.0, physics=None,
+                 progress: bool = False) -> list:  # fmt: skip
     """Generate a labelled data set of one setup (no caching; see :func:`load_or_make_dataset`).
 
     Parameters
@@ -712,6 +766,15 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
         Multiplies the white noise of every channel (``noise_sd_counts`` in
         ``emulator/finger.yaml``; 1 is the documented sensor, 0 none). The
         knob of a noise-level grid (``python -m cracklib batch``).
+    physics : mapping, str or None
+        Overrides of the finger's constants (``emulator/finger.yaml``), read by
+        :func:`emulator.finger.parse_overrides` and applied by
+        :func:`emulator.finger.apply_overrides` before ``noise_scale``: keys
+        ``'finger.<field>'``, ``'<setup>.<field>'``,
+        ``'<setup>.finger.<field>'``, e.g.
+        ``'panda.rest_gap_sd_m=1e-3; finger.tip_radius_m=5e-3'``. None or
+        empty: the documented sensor. The knob of the sensitivity sweep
+        (``notebooks/grids/sensitivity.yaml``).
     progress : bool
         Show a progress bar.
 
@@ -720,15 +783,30 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
     list of Recording
         Labels in ``meta['label']`` (``'crack'`` / ``'no_crack'``), ground truth
         in ``meta['truth']``.
+
+    Raises
+    ------
+    ValueError
+        A bad argument, or an unknown key or bad value in ``physics`` (named).
+
+    Examples
+    --------
+    >>> a = make_dataset("rig2020", n_per_class=1, seed=0, px_per_m=2000)
+    >>> b = make_dataset("rig2020", n_per_class=1, seed=0, px_per_m=2000,
+    ...                  physics="rig2020.weight_n=3.0")
+    >>> [r.label for r in a], bool((a[0].channels["P"] != b[0].channels["P"]).any())
+    (['crack', 'no_crack'], True)
     """
     check_option("setup", setup, DATASET_SETUPS)
     if isinstance(n_per_class, bool) or not isinstance(n_per_class, int) or n_per_class < 1:
         raise ValueError(f"'n_per_class' must be an int >= 1, got {n_per_class!r}.")
     check_positive("px_per_m", px_per_m)
     check_positive("noise_scale", noise_scale, allow_zero=True)
+    physics = _physics(physics)
+    _setups(float(noise_scale), physics)  # a bad key fails here, before any work
     rng = check_rng(seed)
     build = _panda_dataset if setup == "panda" else _rig2020_dataset
-    return build(n_per_class, rng, px_per_m, progress, float(noise_scale))
+    return build(n_per_class, rng, px_per_m, progress, float(noise_scale), physics)
 
 
 def dataset_folder(setup: str, params: dict):
@@ -740,12 +818,30 @@ def dataset_folder(setup: str, params: dict):
 
 def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
                          px_per_m: float = 4000.0, noise_scale: float = 1.0,
-                         progress: bool = False) -> list:  # fmt: skip
+                         physics=None, progress: bool = False) -> list:  # fmt: skip
     """A data set from ``data/raw/`` if one with the same parameters exists, else made and saved.
 
     The cache key covers the parameters, the finger's YAML and the tile
     definitions, so changing the physics regenerates the data. Writing is
     atomic (:func:`cracklib.io.write_dataset`).
+
+    Parameters
+    ----------
+    setup, n_per_class, px_per_m, noise_scale, physics, progress
+        As :func:`make_dataset`. ``noise_scale`` and ``physics`` enter the
+        cache key only when they differ from the documented sensor (1 and
+        none), so its data sets keep their key.
+    seed : int
+        Random source (an int: it is part of the key).
+
+    Returns
+    -------
+    list of Recording
+
+    Raises
+    ------
+    ValueError
+        As :func:`make_dataset` (a bad ``physics`` key before the cache is read).
     """
     from cracklib import io, paths
 
@@ -759,6 +855,10 @@ def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
     }  # fmt: skip
     if noise_scale != 1.0:  # the documented sensor keeps its cache key
         params["noise_scale"] = float(noise_scale)
+    physics = _physics(physics)
+    _setups(float(noise_scale), physics)  # a bad key fails here, not after a cache miss
+    if physics:
+        params["physics"] = dict(sorted(physics.items()))
     folder = dataset_folder(setup, params)
     try:
         if io.read_manifest(folder)["key"] == io.dataset_key(params):
@@ -766,7 +866,7 @@ def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
     except FileNotFoundError:
         pass
     recs = make_dataset(setup, n_per_class=n_per_class, seed=seed, px_per_m=px_per_m,
-                        noise_scale=noise_scale, progress=progress)  # fmt: skip
+                        noise_scale=noise_scale, physics=physics, progress=progress)  # fmt: skip
     io.write_dataset(folder, recs, params=params)
     return recs
 
