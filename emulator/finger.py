@@ -13,8 +13,9 @@ streams, from physics only (``shared/FINGER.md``):
    spherical element, evaluated only at the map nodes the trajectory visits and
    interpolated bilinearly). A groove of width w lets it sink at most
    ``R - sqrt(R^2 - (w/2)^2)``, so narrow cracks are faint. A textile cover
-   (``cover_m > 0``) drapes over the groove: its top sinks into the gap by a
-   fraction of its depth, smoothly from the rims over its bending length.
+   (``cover_m > 0``) is a membrane under tension over the groove, sunk by the
+   tip's load (:func:`textile_sink`): deeper under more load and over a wider
+   gap, never below the floor.
 2. *Forces.* Pressed contact (the Panda): normal force = axial stiffness x
    interpenetration of the commanded tip height below ``c``. Weight contact
    (the 2020 rig): a constant load while the tip follows ``c``. The contact
@@ -27,9 +28,13 @@ streams, from physics only (``shared/FINGER.md``):
    the distal phalanx's bending mode (a damped oscillator).
 3. *Channels.* Gap of pair i: ``d_i = d0 - delta - r theta cos(phi - phi_i)``
    with ``delta = F_axial / k_axial`` and ``r theta cos(...)`` linear in the
-   finger-frame tangential force. P's distance is the stand-off plus the height
-   of the tip above the surface under its spot; P also scales with the albedo
-   there, so paint moves P but not D. Intensity follows the fibre-pair curve
+   finger-frame tangential force. Each mounting draws every pair's rest gap
+   ``d0`` and P's stand-off (its operating points on the curve below). P's
+   distance is the stand-off plus the height of the tip above the surface
+   under its spot, a spot that opens with the fibres' numerical aperture
+   (:func:`proximity_spot_radius`); P also scales with the albedo there, so
+   paint moves P but not D, and takes the lab's ambient light as an offset.
+   Intensity follows the fibre-pair curve
    ``2 x^n / (1 + x^2n)``, ``x = d / d_peak`` (zero at contact, 1 at the peak,
    ``~ d^-n`` beyond), times the mounting's coupling gain, with LED drift,
    offset, mains pickup, white noise, quantisation and clipping to the ADC.
