@@ -544,11 +544,6 @@ def _setups(noise_scale: float = 1.0, physics=None):
     return params, setups
 
 
-def _noisy_setups(noise_scale: float, physics=None):
-    """:func:`_setups` under its former name (:mod:`emulator.rig` calls it)."""
-    return _setups(noise_scale, physics)
-
-
 def _physics(physics) -> dict:
     """``physics`` as a dict of overrides (:func:`emulator.finger.parse_overrides`); None: {}."""
     from collections.abc import Mapping
@@ -567,7 +562,7 @@ def _physics(physics) -> dict:
     return parse_overrides(physics)
 
 
-def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0, physics=None):
+def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
     from tqdm import tqdm
 
     from emulator.finger import FingerSensor
@@ -575,7 +570,6 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0, physic
     from emulator.tiles import build_tile, tile_definition, tile_ids
     from emulator.world import World
 
-    params, setups = _setups(noise_scale, physics)
     ids = tile_ids("panda")
     pos = [t for t in ids if tile_definition(t)["kind"] == "crack"]
     neg = [t for t in ids if tile_definition(t)["kind"] in ("flat", "bumpy")]
@@ -620,13 +614,12 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0, physic
     return recs
 
 
-def _rig2020_dataset(n_per_class, rng, px_per_m, progress, noise_scale=1.0, physics=None):
+def _rig2020_dataset(n_per_class, rng, px_per_m, progress, params, setups):
     from tqdm import tqdm
 
     from emulator.finger import FingerSensor
     from emulator.tiles import build_tile, tile_definition, tile_ids
 
-    params, setups = _setups(noise_scale, physics)
     ids = tile_ids("rig2020")
     pos = [t for t in ids if tile_definition(t)["kind"] == "crack"]
     neg = [t for t in ids if tile_definition(t)["kind"] != "crack"]
@@ -802,11 +795,10 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
         raise ValueError(f"'n_per_class' must be an int >= 1, got {n_per_class!r}.")
     check_positive("px_per_m", px_per_m)
     check_positive("noise_scale", noise_scale, allow_zero=True)
-    physics = _physics(physics)
-    _setups(float(noise_scale), physics)  # a bad key fails here, before any work
+    params, setups = _setups(float(noise_scale), physics)  # a bad key fails before any work
     rng = check_rng(seed)
     build = _panda_dataset if setup == "panda" else _rig2020_dataset
-    return build(n_per_class, rng, px_per_m, progress, float(noise_scale), physics)
+    return build(n_per_class, rng, px_per_m, progress, params, setups)
 
 
 def dataset_folder(setup: str, params: dict):

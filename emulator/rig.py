@@ -273,12 +273,12 @@ def explore_surface(
     from cracklib.geometry import orientation_rad, polyline_length
     from cracklib.online import explore_scene
     from cracklib.recording import Recording
-    from emulator.acquire import _noisy_setups
+    from emulator.acquire import _setups
     from emulator.finger import FingerSensor
     from emulator.world import World
 
     rng = check_rng(rng)
-    params, setups = _noisy_setups(float(noise_scale))
+    params, setups = _setups(float(noise_scale))
     labelled = []
     with World(surface, tile_pose=tile_pose) as world:
         rig = EmulatedRig(world, FingerSensor(params, setups["panda"], rng=rng), rng=rng)
