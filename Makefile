@@ -8,9 +8,12 @@ STAMP  := $(VENV)/.installed
 PROFILE ?= paper
 PYTEST_ARGS ?=
 BATCH_ARGS ?=
+# the DeepCrack / CRACK500 training crops (not in the repository; see README)
+REAL_CRACKS_TRAIN ?= ../shared/real_cracks_train
+SEGMENTER ?= cracklib/weights/segmenter.pt
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test test-fast report report-quick sensitivity lint bench lock clean clean-venv
+.PHONY: help venv test test-fast report report-quick sensitivity segmenter lint bench lock clean clean-venv
 
 help: ## List the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -41,6 +44,12 @@ report-quick: $(STAMP) ## The notebook suite in the quick profile (minutes)
 
 sensitivity: $(STAMP) ## Notebook 50's RF verdicts over the emulator's plausible physics (reports/batch-sensitivity/)
 	$(BIN)/python -m cracklib batch notebooks/grids/sensitivity.yaml $(BATCH_ARGS)
+
+segmenter: $(STAMP) ## Train vision's learned segmenter into $(SEGMENTER) (skipped when up to date)
+	$(BIN)/python -m cracklib train-segmenter --out $(SEGMENTER) \
+		--data CrackForest=data/samples/real_cracks \
+		--data DeepCrack=$(REAL_CRACKS_TRAIN)/DeepCrack \
+		--data Crack500=$(REAL_CRACKS_TRAIN)/Crack500
 
 lint: $(STAMP) ## ruff: style, imports, numpydoc docstrings (library, tests, notebooks)
 	$(BIN)/ruff check cracklib emulator tests benchmarks notebooks

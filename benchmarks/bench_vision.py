@@ -1,11 +1,21 @@
-"""Benchmark of cracklib.vision: time per image on one core, and skeleton F1.
+"""Benchmark of cracklib.vision: skeleton F1 on held-out photographs, and ms per image.
 
-Run ``python benchmarks/bench_vision.py``. Prints, for both front ends, the
-median milliseconds of ``vision.analyse`` (segmentation, skeleton, pruning,
-graph) on a 100 x 200 crop (the paper's crop size) and on a full 480 x 320
-photograph, then the skeleton precision / recall / F1 (5 px) on the 12
-development photographs. The issue's target for 'robust': F1 >= 0.80 at
-<= 50 ms per 480 x 320 image on one core. Never asserts on time.
+Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
+
+1. skeleton precision / recall / F1 of the three front ends on the
+   photographs the learned segmenter's weights never saw (its held-out split,
+   by source photograph): CrackForest 480 x 320 photographs at 5 px, the
+   DeepCrack and CRACK500 crops at 3 px (the tolerances of the issue's goal:
+   F1 >= 0.85 and >= 0.65);
+2. the scale check: the held-out images resampled by 2x and 0.5x, scored with
+   ``scale`` left at 1 and with ``scale`` set to 1 / factor (the tolerance
+   scales with the image);
+3. the median milliseconds of ``vision.analyse`` per 480 x 320 photograph and
+   per 100 x 200 crop on one core (target for 'learned': <= 50 ms).
+
+The DeepCrack / CRACK500 crops are read from ``cracklib.paths.REAL_CRACKS_TRAIN``
+(``$CRACKLIB_REAL_CRACKS_TRAIN``); without them only CrackForest is scored.
+Never asserts.
 """
 
 from __future__ import annotations
@@ -19,11 +29,15 @@ import time  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
+import torch  # noqa: E402
 
-from cracklib import evaluate, io, vision  # noqa: E402
+from cracklib import evaluate, paths, segmenter, vision  # noqa: E402
 
 cv2.setNumThreads(1)
+torch.set_num_threads(1)
 N_REPEATS = 5
+#: Matching tolerance per source, px (the issue's goal: 5 px on 480 x 320 photographs, 3 on crops).
+TOL_PX = {"CrackForest": 5.0}
 
 
 def median_ms(fn, repeats=N_REPEATS) -> float:
@@ -36,26 +50,78 @@ def median_ms(fn, repeats=N_REPEATS) -> float:
     return 1000.0 * float(np.median(times))
 
 
+def score(rows, tol, *, methods=vision.METHODS, factor=1.0, scale=1.0):
+    images = {}
+    for r in rows:
+        g, m = r["grey"], r["mask"]
+        if factor != 1.0:
+            size = (
+                max(int(round(g.shape[1] * factor)), 8),
+                max(int(round(g.shape[0] * factor)), 8),
+            )
+            g = cv2.resize(
+                g, size, interpolation=cv2.INTER_AREA if factor < 1 else cv2.INTER_LINEAR
+            )
+            m = cv2.resize(m.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
+        images[r["name"]] = (g, m)
+    res = evaluate.score_vision(images, methods=methods, tol_px=tol * factor, scale=scale)
+    out = {}
+    for method in methods:
+        sel = [x for x in res if x["method"] == method]
+        out[method] = tuple(
+            float(np.mean([x[k] for x in sel])) for k in ("precision", "recall", "f1")
+        )
+    return out
+
+
 def main() -> None:
-    images = {i: io.load_real_crack(i) for i in io.real_crack_ids()}
-    print(f"vision.analyse, median of {N_REPEATS} runs, one core (ms per image)")
+    meta = segmenter.read_meta()
+    cfg = meta["config"]
+    print(f"learned segmenter: {segmenter.weights_path().name}, trained on photographs "
+          f"{meta['train_photos']} ({cfg['steps']} steps, seed {cfg['seed']})")  # fmt: skip
+    held = {}
+    for folder, source in segmenter.development_sets():
+        rows = segmenter.held_out(segmenter.load_folder(folder, source=source))
+        held[source] = (rows, TOL_PX.get(source, 3.0))
+    if len(held) == 1:
+        print(
+            f"  (no DeepCrack / CRACK500 crops under {paths.REAL_CRACKS_TRAIN}: CrackForest only)"
+        )
+
+    print("\n1. held-out photographs (never trained on): skeleton precision / recall / F1")
+    print(
+        f"{'source':<12s} {'images':>6s} {'photos':>6s} {'tol':>4s}  "
+        + "  ".join(f"{m:>17s}" for m in vision.METHODS)
+    )
+    for source, (rows, tol) in held.items():
+        s = score(rows, tol)
+        cells = "  ".join(f"{s[m][0]:.2f}/{s[m][1]:.2f}/{s[m][2]:.3f}" for m in vision.METHODS)
+        n_photos = len({r["photo"] for r in rows})
+        print(f"{source:<12s} {len(rows):6d} {n_photos:6d} {tol:4.0f}  {cells}")
+
+    print(
+        "\n2. scale: held-out images resampled by a factor; learned F1, scale=1 -> scale=1/factor"
+    )
+    for source, (rows, tol) in held.items():
+        line = []
+        for factor in (0.5, 2.0):
+            plain = score(rows, tol, methods=("learned",), factor=factor)["learned"][2]
+            told = score(rows, tol, methods=("learned",), factor=factor, scale=1 / factor)[
+                "learned"
+            ][2]
+            line.append(f"x{factor:g}: {plain:.3f} -> {told:.3f}")
+        print(f"{source:<12s} " + "   ".join(line))
+
+    print(f"\n3. vision.analyse, median of {N_REPEATS} runs, one core (ms per image)")
     print(f"{'method':<8s} {'100x200 crop':>14s} {'480x320 image':>14s}")
+    images = [r["grey"] for r in segmenter.load_folder(paths.REAL_CRACKS, source="CrackForest")]
     for method in vision.METHODS:
         crop_ms, full_ms = [], []
-        for image, _ in images.values():
+        for image in images:
             crop = image[110:210, 140:340]
             crop_ms.append(median_ms(lambda c=crop, m=method: vision.analyse(c, method=m)))
             full_ms.append(median_ms(lambda im=image, m=method: vision.analyse(im, method=m)))
         print(f"{method:<8s} {np.median(crop_ms):14.1f} {np.median(full_ms):14.1f}")
-
-    print("\nskeleton precision / recall / F1 within 5 px, 12 development photographs")
-    rows = evaluate.score_vision(images, n_repeats=1)
-    print(f"{'method':<8s} {'precision':>10s} {'recall':>8s} {'F1':>6s}  per-image F1")
-    for method in vision.METHODS:
-        sel = [r for r in rows if r["method"] == method]
-        p, r, f = (np.mean([x[k] for x in sel]) for k in ("precision", "recall", "f1"))
-        per = " ".join(f"{x['f1']:.2f}" for x in sel)
-        print(f"{method:<8s} {p:10.3f} {r:8.3f} {f:6.3f}  {per}")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,9 @@ Modules
 -------
 vision
     Crack image -> mask -> pruned skeleton -> :class:`~cracklib.vision.CrackGraph`.
+segmenter
+    The learned front end of ``vision`` (``method="learned"``): network,
+    training by source photograph (``python -m cracklib train-segmenter``).
 planning
     Crack graph -> scan nodes -> least-cost exploration plan; raster baseline.
 recording

@@ -1,8 +1,10 @@
-"""Command line: ``python -m cracklib suite`` and ``python -m cracklib batch``.
+"""Command line: ``python -m cracklib suite|batch|train-segmenter``.
 
 ``python -m cracklib suite --profile quick|paper`` runs every notebook;
 ``python -m cracklib batch grid.yaml [--workers N | --scheduler ADDRESS]``
-runs one notebook (or the suite) over a parameter grid.
+runs one notebook (or the suite) over a parameter grid;
+``python -m cracklib train-segmenter --data SOURCE=FOLDER ... --out FILE``
+trains the learned crack segmenter (``vision.analyse(method="learned")``).
 """
 
 from __future__ import annotations
@@ -57,9 +59,30 @@ def main(argv: list[str] | None = None) -> int:
     )  # fmt: skip
     b.add_argument("--force", action="store_true", help="re-run points already done")
     b.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    t = sub.add_parser(
+        "train-segmenter",
+        help="train the learned crack segmenter on image/mask folders (cracklib.segmenter)",
+    )
+    t.add_argument(
+        "--data", action="append", required=True, metavar="[SOURCE=]FOLDER",
+        help="a folder with image/ and mask/ subfolders (repeat; SOURCE names the data set)",
+    )  # fmt: skip
+    t.add_argument("--out", required=True, help="weights file to write (.pt)")
+    t.add_argument(
+        "--steps", type=int, default=None, help="training steps (default: TrainConfig.steps)"
+    )
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument(
+        "--test-fraction", type=float, default=0.25,
+        help="share of each source's photographs held out, never trained on (0: train on all)",
+    )  # fmt: skip
+    t.add_argument("--force", action="store_true", help="retrain even if OUT matches")
+    t.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
     if args.command == "batch":
         return _batch(args)
+    if args.command == "train-segmenter":
+        return _train_segmenter(args)
 
     from cracklib.suite import NotebookFailed, run_suite
 
@@ -87,6 +110,31 @@ def main(argv: list[str] | None = None) -> int:
     html = result.run_dir / "report.html"
     if "90_report" in result.timings_s and html.is_file():
         print(f"report: {html}")
+    return 0
+
+
+def _train_segmenter(args) -> int:
+    from dataclasses import replace
+
+    from cracklib import segmenter
+
+    folders = []
+    for item in args.data:
+        source, sep, folder = item.rpartition("=")
+        folders.append((folder, source if sep else None))
+    config = segmenter.TrainConfig(seed=args.seed)
+    if args.steps is not None:
+        config = replace(config, steps=args.steps)
+    try:
+        path, trained = segmenter.train_from_folders(
+            folders, args.out, config=config, test_fraction=args.test_fraction,
+            force=args.force, progress=not args.no_progress,
+        )  # fmt: skip
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(("trained" if trained else "up to date (same data and settings; --force retrains)"),
+          "->", path)  # fmt: skip
     return 0
 
 

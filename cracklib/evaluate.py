@@ -37,6 +37,7 @@ def score_vision(
     methods: Iterable[str] = ("paper", "robust"),
     n_repeats: int = 1,
     tol_px: float = 5.0,
+    scale: float = 1.0,
     progress: bool = False,
 ) -> list[dict]:
     """Skeleton F1 and time per image of each vision front end.
@@ -45,12 +46,14 @@ def score_vision(
     ----------
     images : mapping of str to (image, true_mask)
         Image id -> ((M, N, 3) or (M, N) image, (M, N) bool ground-truth mask).
-    methods : iterable of {'paper', 'robust'}
+    methods : iterable of {'paper', 'robust', 'learned'}
         Front ends to score.
     n_repeats : int
         Timing repeats per image; the median is reported.
     tol_px : float
         Matching tolerance of :func:`skeleton_prf`, pixels.
+    scale : float
+        ``scale`` of the ``'learned'`` front end (the others ignore it).
     progress : bool
         Show a progress bar.
 
@@ -83,7 +86,7 @@ def score_vision(
         times = []
         for _ in range(n_repeats):
             t0 = time.perf_counter()
-            graph = analyse(image, method=method)
+            graph = analyse(image, method=method, scale=scale if method == "learned" else 1.0)
             times.append(time.perf_counter() - t0)
         p, r, f = skeleton_prf(graph.skeleton, truth, tol_px=tol_px)
         rows.append(

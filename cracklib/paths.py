@@ -11,6 +11,7 @@ Examples
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -21,5 +22,15 @@ RAW = DATA / "raw"
 PROCESSED = DATA / "processed"
 REPORTS = ROOT / "reports"
 REAL_CRACKS = SAMPLES / "real_cracks"
+#: The DeepCrack / CRACK500 training crops (``DeepCrack/``, ``Crack500/``, each
+#: with ``image/`` and ``mask/``). Not in the repository (their licences
+#: restrict redistribution): ``$CRACKLIB_REAL_CRACKS_TRAIN``, else
+#: ``shared/real_cracks_train`` beside the project.
+REAL_CRACKS_TRAIN = Path(
+    os.environ.get("CRACKLIB_REAL_CRACKS_TRAIN", ROOT.parent / "shared" / "real_cracks_train")
+)
 
-__all__ = ["ROOT", "NOTEBOOKS", "DATA", "SAMPLES", "RAW", "PROCESSED", "REPORTS", "REAL_CRACKS"]
+__all__ = [
+    "ROOT", "NOTEBOOKS", "DATA", "SAMPLES", "RAW", "PROCESSED", "REPORTS", "REAL_CRACKS",
+    "REAL_CRACKS_TRAIN",
+]  # fmt: skip

@@ -116,13 +116,19 @@ _ROBUST_PANELS = (
     ("response", "(b) ridge response"),
     ("mask", "(e) mask"),
 )
+_LEARNED_PANELS = (
+    ("grey", "(a) greyscale"),
+    ("probability", "(b) P(crack)"),
+    ("mask", "(e) mask"),
+)
 
 
 def plot_processing_stages(graph: CrackGraph, *, axes=None, title: str | None = None):
     """The paper's figure of processing stages for one image.
 
     Panels: the front end's stages (original, binary, Canny, contours, mask
-    for ``'paper'``; grey, ridge response, mask for ``'robust'``), then the
+    for ``'paper'``; grey, ridge response or P(crack), mask for ``'robust'`` and
+    ``'learned'``), then the
     pruned skeleton, the graph with midpoints, and the midpoint graph.
 
     Parameters
@@ -130,7 +136,7 @@ def plot_processing_stages(graph: CrackGraph, *, axes=None, title: str | None = 
     graph : CrackGraph
         From :func:`cracklib.vision.analyse` (carries its stages).
     axes : sequence of matplotlib.axes.Axes, optional
-        One per panel (8 for 'paper', 6 for 'robust'); a new row when omitted.
+        One per panel (8 for 'paper', 6 for the others); a new row when omitted.
     title : str, optional
         Figure row label.
 
@@ -138,7 +144,7 @@ def plot_processing_stages(graph: CrackGraph, *, axes=None, title: str | None = 
     -------
     list of matplotlib.axes.Axes
     """
-    panels = _PAPER_PANELS if graph.method == "paper" else _ROBUST_PANELS
+    panels = {"paper": _PAPER_PANELS, "learned": _LEARNED_PANELS}.get(graph.method, _ROBUST_PANELS)
     n = len(panels) + 3
     if axes is None:
         import matplotlib.pyplot as plt

@@ -8,6 +8,7 @@ quick:
   10_image_processing:
     n_real_images: 3
     n_timing_repeats: 1
+    n_held_out_crops: 30
   20_path_planning:
     n_tiles_per_kind: 1
   30_emulated_acquisition:

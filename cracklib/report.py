@@ -642,6 +642,12 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
     r10 = results.get("10_image_processing")
     if r10:
         out["vision"] = _frame(r10["real_images"]["mean"]).rename(columns={"ms": "ms per image"})
+        if r10.get("held_out"):
+            import pandas as pd
+
+            held = pd.DataFrame(r10["held_out"]["f1"]).T
+            held.index.name = "held-out source"
+            out["vision_held_out"] = held
     r20 = results.get("20_path_planning")
     if r20:
         t = _frame(r20["tiles"])

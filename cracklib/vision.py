@@ -12,7 +12,12 @@ Two segmentation front ends share one skeleton-and-graph back end:
     A ridge front end for real road-crack photographs (illumination
     flattening, multi-scale dark-ridge response, hysteresis, elongated
     components; see :mod:`cracklib._robust`), then the same back end with a
-    fast graph-based spur pruning.
+    fast graph-based spur pruning. Constants fitted to one camera.
+``method="learned"``
+    A small segmentation network trained from scratch on real photographs
+    of three data sets (:mod:`cracklib.segmenter`), then the same back end
+    as ``"robust"``. The one for photographs of other pavements and
+    cameras; ``scale`` tells it the image's scale.
 
 The graph back end (:func:`graph_from_mask`) is public so that a
 collaborator's own masks go through the same geometry.
@@ -42,7 +47,7 @@ __all__ = [
     "to_grey",
 ]
 
-METHODS = ("paper", "robust")
+METHODS = ("paper", "robust", "learned")
 
 #: Padding added around the image by the paper's method, in pixels.
 PAD_PX = 10
@@ -103,15 +108,22 @@ def _to_grey(image: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # Front ends
 # ---------------------------------------------------------------------------
-def segment_stages(image: np.ndarray, *, method: str = "paper") -> dict[str, np.ndarray]:
+def segment_stages(
+    image: np.ndarray, *, method: str = "paper", scale: float = 1.0
+) -> dict[str, np.ndarray]:
     """Run a segmentation front end and return every intermediate image.
 
     Parameters
     ----------
     image : (M, N) or (M, N, 3) ndarray
         Crack image (RGB or grey; uint8 or float in 0-1).
-    method : {'paper', 'robust'}
+    method : {'paper', 'robust', 'learned'}
         Front end (see the module docstring).
+    scale : float
+        Only for ``'learned'``: resampling factor before the network, 1 for
+        cracks 2-6 px wide (a 480 x 320 road photograph), 0.5 when they are
+        twice as wide in pixels, 2 when half as wide (see
+        :func:`cracklib.segmenter.predict_proba`).
 
     Returns
     -------
@@ -119,7 +131,8 @@ def segment_stages(image: np.ndarray, *, method: str = "paper") -> dict[str, np.
         Ordered stages, ending with ``'mask'`` ((M, N) bool). For ``'paper'``:
         ``padded``, ``grey``, ``blur``, ``binary``, ``dilated``, ``canny``,
         ``canny_dilated``, ``contours``, ``mask``; all but ``mask`` keep the
-        padding. For ``'robust'``: ``grey``, ``response``, ``mask``.
+        padding. For ``'robust'``: ``grey``, ``response``, ``mask``; for
+        ``'learned'``: ``grey``, ``probability``, ``mask``.
 
     Examples
     --------
@@ -131,20 +144,40 @@ def segment_stages(image: np.ndarray, *, method: str = "paper") -> dict[str, np.
     """
     image = check_image("image", image)
     check_option("method", method, METHODS)
+    scale = _check_scale(scale, method)
     if method == "paper":
         return _paper_stages(image)
+    if method == "learned":
+        from cracklib import segmenter
+
+        return segmenter.segment(image, scale=scale)
     return _robust_stages(image)
 
 
-def segment(image: np.ndarray, *, method: str = "paper") -> np.ndarray:
+def _check_scale(scale, method: str) -> float:
+    scale = check_positive("scale", scale)
+    if scale != 1.0 and method != "learned":
+        raise ValueError(
+            f"'scale' is a parameter of method='learned' only, got scale={scale!r} "
+            f"with method={method!r}."
+        )
+    return scale
+
+
+def segment(image: np.ndarray, *, method: str = "paper", scale: float = 1.0) -> np.ndarray:
     """Segment the crack pixels of an image.
 
     Parameters
     ----------
     image : (M, N) or (M, N, 3) ndarray
         Crack image (RGB or grey; uint8 or float in 0-1).
-    method : {'paper', 'robust'}
+    method : {'paper', 'robust', 'learned'}
         Front end (see the module docstring).
+    scale : float
+        Only for ``'learned'``: resampling factor before the network, 1 for
+        cracks 2-6 px wide (a 480 x 320 road photograph), 0.5 when they are
+        twice as wide in pixels, 2 when half as wide (see
+        :func:`cracklib.segmenter.predict_proba`).
 
     Returns
     -------
@@ -161,7 +194,7 @@ def segment(image: np.ndarray, *, method: str = "paper") -> np.ndarray:
     >>> bool(segment(np.full((40, 60), 128, np.uint8)).any())
     False
     """
-    return segment_stages(image, method=method)["mask"]
+    return segment_stages(image, method=method, scale=scale)["mask"]
 
 
 def _paper_stages(image: np.ndarray) -> dict[str, np.ndarray]:
@@ -218,18 +251,25 @@ def _robust_stages(image: np.ndarray) -> dict[str, np.ndarray]:
 # ---------------------------------------------------------------------------
 # Back end: skeleton and graph
 # ---------------------------------------------------------------------------
-def analyse(image: np.ndarray, *, method: str = "paper", prune_px: float = PRUNE_PX) -> CrackGraph:
+def analyse(
+    image: np.ndarray, *, method: str = "paper", prune_px: float = PRUNE_PX, scale: float = 1.0
+) -> CrackGraph:
     """Turn a crack image into its skeleton graph.
 
     Parameters
     ----------
     image : (M, N) or (M, N, 3) ndarray
         Crack image or crop (RGB or grey; uint8 or float in 0-1).
-    method : {'paper', 'robust'}
+    method : {'paper', 'robust', 'learned'}
         Segmentation front end (see the module docstring).
     prune_px : float
         Spurs (branches ending in an end point) this long or shorter are
         pruned from the skeleton, in pixels.
+    scale : float
+        Only for ``'learned'``: resampling factor before the network, 1 for
+        cracks 2-6 px wide (a 480 x 320 road photograph), 0.5 when they are
+        twice as wide in pixels, 2 when half as wide (see
+        :func:`cracklib.segmenter.predict_proba`).
 
     Returns
     -------
@@ -261,7 +301,8 @@ def analyse(image: np.ndarray, *, method: str = "paper", prune_px: float = PRUNE
     image = check_image("image", image)
     check_option("method", method, METHODS)
     prune_px = check_positive("prune_px", prune_px, allow_zero=True)
-    stages = segment_stages(image, method=method)
+    scale = _check_scale(scale, method)
+    stages = segment_stages(image, method=method, scale=scale)
     graph = _graph_from_mask(
         stages["mask"], prune_px=prune_px, pruner="plantcv" if method == "paper" else "graph"
     )
@@ -314,7 +355,7 @@ def graph_from_mask(
 def _graph_from_mask(
     mask: np.ndarray, *, prune_px: float, pruner: str, end_caps: bool = True
 ) -> CrackGraph:
-    from scipy import ndimage as ndi
+    from cracklib._skeleton_metrics import edt
 
     mask = np.ascontiguousarray(mask, dtype=bool)
     skeleton = _skeletonize(mask)
@@ -322,7 +363,7 @@ def _graph_from_mask(
     if pruner == "plantcv" and prune_px > 0 and skeleton.any():
         skeleton = _prune_plantcv(skeleton, prune_px)
         graph_prune = 0.0
-    dist = ndi.distance_transform_edt(mask) if skeleton.any() else np.zeros(mask.shape)
+    dist = edt(mask) if skeleton.any() else np.zeros(mask.shape)
     nodes, edges = _clean_graph(*_skeleton_graph(skeleton), prune_px=graph_prune)
     # sknw adds each vertex's centre to its edges, which need not be a skeleton pixel.
     skeleton = _render(nodes, edges, mask.shape) & skeleton
@@ -566,7 +607,6 @@ def _add_end_caps(pts: np.ndarray, dist: np.ndarray, *, cap_start: bool, cap_end
     is fitted on the stretch just before it and the bent stretch is replaced
     by a straight run along that direction to the mask's edge.
     """
-    inside = dist > 0
 
     def cap(p: np.ndarray) -> np.ndarray:
         tip = p[0]
@@ -592,10 +632,10 @@ def _add_end_caps(pts: np.ndarray, dist: np.ndarray, *, cap_start: bool, cap_end
         ok = (
             (ij[:, 0] >= 0)
             & (ij[:, 1] >= 0)
-            & (ij[:, 0] < inside.shape[1])
-            & (ij[:, 1] < inside.shape[0])
+            & (ij[:, 0] < dist.shape[1])
+            & (ij[:, 1] < dist.shape[0])
         )
-        ok[ok] = inside[ij[ok, 1], ij[ok, 0]]
+        ok[ok] = dist[ij[ok, 1], ij[ok, 0]] > 0
         n_in = int(np.argmin(ok)) if not ok.all() else len(ok)
         if n_in == 0:
             return p

@@ -9,9 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapes import arm_mask, bar_mask
 
-from cracklib.vision import analyse, graph_from_mask, segment, segment_stages, to_grey
-
-METHODS = ("paper", "robust")
+# every front end, the learned one included
+from cracklib.vision import METHODS, analyse, graph_from_mask, segment, segment_stages, to_grey
 
 
 def angle_diff_deg(a, b):

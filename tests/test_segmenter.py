@@ -1,0 +1,201 @@
+"""The learned segmenter: data split, training, inference, shipped weights on real photographs."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from cracklib import io, paths, segmenter, vision
+from cracklib._skeleton_metrics import skeleton_prf
+
+
+def _bar(shape=(96, 160), width=4, level=60, background=180):
+    img = np.full(shape, background, np.uint8)
+    r = shape[0] // 2
+    img[r - width // 2 : r - width // 2 + width, 10:-10] = level
+    mask = img < (level + background) / 2
+    return img, mask
+
+
+def _rows(n_photos=4, per_photo=2, source="synthetic", seed=0):
+    rng = np.random.default_rng(seed)
+    rows = []
+    for p in range(n_photos):
+        for k in range(per_photo):
+            img, mask = _bar((128, 128), width=int(rng.integers(2, 6)))
+            img = np.clip(img + rng.normal(0, 8, img.shape), 0, 255).astype(np.uint8)
+            rows.append({"name": f"p{p}-{k}", "source": source, "photo": f"p{p}",
+                         "grey": img, "mask": mask})  # fmt: skip
+    return rows
+
+
+def test_split_never_shares_a_photograph_and_is_stable():
+    rows = _rows(10, 3, "a") + _rows(8, 2, "b")
+    train, test = segmenter.split_by_photo(rows)
+    key = lambda r: (r["source"], r["photo"])  # noqa: E731
+    assert {key(r) for r in train}.isdisjoint({key(r) for r in test})
+    assert len({key(r) for r in test if r["source"] == "a"}) == round(0.25 * 10)
+    assert len({key(r) for r in test if r["source"] == "b"}) == round(0.25 * 8)
+    again = segmenter.split_by_photo(list(reversed(rows)))[1]
+    assert {key(r) for r in again} == {key(r) for r in test}
+    with pytest.raises(ValueError, match="test_fraction"):
+        segmenter.split_by_photo(rows, test_fraction=1.0)
+
+
+def test_load_folder_names_what_is_missing(tmp_path):
+    with pytest.raises(FileNotFoundError, match="'image/' and 'mask/'"):
+        segmenter.load_folder(tmp_path)
+    (tmp_path / "image").mkdir()
+    (tmp_path / "mask").mkdir()
+    img, mask = _bar()
+    cv2.imwrite(str(tmp_path / "image" / "a-1.png"), img)
+    with pytest.raises(FileNotFoundError, match="a-1.png has no mask"):
+        segmenter.load_folder(tmp_path)
+    cv2.imwrite(str(tmp_path / "mask" / "a-1.png"), mask[:-1].astype(np.uint8) * 255)
+    with pytest.raises(ValueError, match="mask shape"):
+        segmenter.load_folder(tmp_path)
+    cv2.imwrite(str(tmp_path / "mask" / "a-1.png"), mask.astype(np.uint8) * 255)
+    (row,) = segmenter.load_folder(tmp_path, source="mine")
+    assert (row["source"], row["photo"]) == ("mine", "a")
+    assert np.array_equal(row["mask"], mask)
+
+
+def test_normalise_removes_brightness_contrast_and_shading():
+    img, _ = _bar((120, 200))
+    ramp = np.linspace(-40, 40, 200)[None, :]
+    other = np.clip(0.6 * img + 30 + ramp, 0, 255).astype(np.uint8)
+    a, b = segmenter.normalise(img), segmenter.normalise(other)
+    centre = (slice(40, 80), slice(40, 160))
+    assert np.corrcoef(a[centre].ravel(), b[centre].ravel())[0, 1] > 0.98
+    assert abs(float(np.median(b))) < 0.5
+    blank = segmenter.normalise(np.full((50, 50), 128, np.uint8))
+    assert np.all(blank == 0)
+
+
+def test_training_is_seeded_and_learns(tmp_path):
+    rows = _rows(4, 2)
+    cfg = segmenter.TrainConfig(steps=30, batch=4, patch_px=64, threads=1)
+    a = segmenter.train(rows, cfg)
+    b = segmenter.train(rows, cfg)
+    for k in a["state"]:
+        assert np.array_equal(a["state"][k].numpy(), b["state"][k].numpy()), k
+    out = segmenter.save_weights(a, tmp_path / "w.pt")
+    meta = segmenter.read_meta(out)
+    assert meta["config"]["steps"] == 30 and meta["train_images"] == {"synthetic": 8}
+    with pytest.raises(ValueError, match="empty"):
+        segmenter.train([], cfg)
+
+
+def test_train_from_folders_caches_and_holds_photos_out(tmp_path):
+    folder = tmp_path / "set"
+    (folder / "image").mkdir(parents=True)
+    (folder / "mask").mkdir()
+    for row in _rows(4, 2):
+        cv2.imwrite(str(folder / "image" / f"{row['name']}.png"), row["grey"])
+        cv2.imwrite(
+            str(folder / "mask" / f"{row['name']}.png"), row["mask"].astype(np.uint8) * 255
+        )
+    cfg = segmenter.TrainConfig(steps=5, batch=2, patch_px=48, threads=1)
+    out = tmp_path / "w.pt"
+    path, trained = segmenter.train_from_folders([folder], out, config=cfg, progress=False)
+    assert trained and path == out
+    meta = segmenter.read_meta(out)
+    assert meta["held_out_photos"] == [f"set/{p}" for p in
+                                       sorted({r["photo"] for r in segmenter.held_out(
+                                           segmenter.load_folder(folder), out)})]  # fmt: skip
+    assert len(meta["held_out_photos"]) == 1 and meta["train_photos"] == {"set": 3}
+    mtime = out.stat().st_mtime_ns
+    assert segmenter.train_from_folders([folder], out, config=cfg, progress=False) == (out, False)
+    assert out.stat().st_mtime_ns == mtime
+    _, trained = segmenter.train_from_folders(
+        [folder],
+        out,
+        config=segmenter.TrainConfig(steps=6, batch=2, patch_px=48, threads=1),
+        progress=False,
+    )
+    assert trained
+    assert not list(tmp_path.glob("*.tmp*"))
+
+
+def test_folded_network_matches_the_trained_one(tmp_path):
+    import torch
+
+    blob = segmenter.train(
+        _rows(2, 1), segmenter.TrainConfig(steps=3, batch=2, patch_px=48, threads=1)
+    )
+    path = segmenter.save_weights(blob, tmp_path / "w.pt")
+    net = segmenter.make_net(tuple(blob["widths"]))
+    net.load_state_dict(blob["state"])
+    net.eval()
+    folded, _ = segmenter.load_weights(path)
+    x = torch.randn(1, 1, 64, 96)
+    with torch.no_grad():
+        np.testing.assert_allclose(folded(x).numpy(), net(x).numpy(), rtol=1e-4, atol=1e-4)
+
+
+def test_bad_weights_file_is_named(tmp_path):
+    bad = tmp_path / "bad.pt"
+    import torch
+
+    torch.save({"format": "something else"}, bad)
+    with pytest.raises(ValueError, match="not a cracklib segmenter"):
+        segmenter.load_weights(bad)
+    with pytest.raises(FileNotFoundError, match="train-segmenter"):
+        segmenter.load_weights(tmp_path / "missing.pt")
+
+
+# --- the shipped weights --------------------------------------------------------
+def test_shipped_weights_are_small_and_never_saw_their_held_out_photographs():
+    assert segmenter.DEFAULT_WEIGHTS.stat().st_size <= 5 * 2**20
+    meta = segmenter.read_meta()
+    rows = segmenter.load_folder(paths.REAL_CRACKS, source="CrackForest")
+    _, test = segmenter.split_by_photo(rows, test_fraction=meta["test_fraction"])
+    held = segmenter.held_out(rows)
+    assert {r["name"] for r in held} == {r["name"] for r in test}
+    assert 0 < len(held) < len(rows)
+    assert meta["train_photos"]["CrackForest"] == len(rows) - len(held)
+
+
+def test_learned_front_end_on_held_out_real_photographs():
+    """The photographs the shipped weights never saw: real-output figures, not a fit."""
+    held = segmenter.held_out(segmenter.load_folder(paths.REAL_CRACKS, source="CrackForest"))
+    f1 = []
+    for r in held:
+        image, truth = io.load_real_crack(r["name"])
+        g = vision.analyse(image, method="learned")
+        assert g.method == "learned" and g.n_branches >= 1
+        f1.append(skeleton_prf(g.skeleton, truth, tol_px=5.0)[2])
+    assert np.mean(f1) >= 0.80, f1
+
+
+def test_learned_front_end_finds_a_bar_and_nothing_on_blank():
+    img, _ = _bar((96, 200), width=4)
+    g = vision.analyse(img, method="learned")
+    assert g.n_branches == 1
+    b = g.branches[0]
+    assert abs(np.degrees(b.orientation_rad)) < 5 and 150 < b.length_px < 200
+    rng = np.random.default_rng(1)
+    blank = np.clip(150 + rng.normal(0, 6, (120, 160)), 0, 255).astype(np.uint8)
+    assert vision.analyse(blank, method="learned").n_branches == 0
+
+
+def test_scale_tells_the_segmenter_how_wide_cracks_are():
+    img, _ = _bar((96, 200), width=4)
+    big = cv2.resize(img, None, fx=3, fy=3, interpolation=cv2.INTER_LINEAR)
+    told = vision.analyse(big, method="learned", scale=1 / 3)
+    assert told.n_branches == 1
+    assert told.mask.shape == big.shape
+    with pytest.raises(ValueError, match="'scale' is a parameter of method='learned'"):
+        vision.analyse(img, method="robust", scale=0.5)
+    with pytest.raises(ValueError, match="scale"):
+        vision.analyse(img, method="learned", scale=0)
+
+
+def test_train_segmenter_command_reports_bad_folders(tmp_path, capsys):
+    from cracklib.__main__ import main
+
+    assert (
+        main(["train-segmenter", "--data", f"x={tmp_path}", "--out", str(tmp_path / "w.pt")]) == 2
+    )
+    assert "'image/' and 'mask/'" in capsys.readouterr().err
