@@ -529,15 +529,26 @@ def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
         loss curve (mean per 100 steps).
     """
     import torch
+
+    if not rows:
+        raise ValueError("'rows' is empty: no images to train on.")
+    threads = torch.get_num_threads()
+    if config.threads:
+        torch.set_num_threads(config.threads)
+    try:
+        return _train(rows, config, progress=progress)
+    finally:
+        torch.set_num_threads(threads)
+        _CRACK_PIXELS.clear()
+
+
+def _train(rows, config: TrainConfig, *, progress: bool):
+    import torch
     from torch.nn import functional as F
     from tqdm import tqdm
 
     from cracklib.models import flush_denormals
 
-    if not rows:
-        raise ValueError("'rows' is empty: no images to train on.")
-    if config.threads:
-        torch.set_num_threads(config.threads)
     rng = np.random.default_rng(config.seed)
     sources = sorted({r["source"] for r in rows})
     by_source = [[r for r in rows if r["source"] == s] for s in sources]

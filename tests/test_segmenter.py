@@ -75,8 +75,12 @@ def test_normalise_removes_brightness_contrast_and_shading():
 
 def test_training_is_seeded_and_learns(tmp_path):
     rows = _rows(4, 2)
+    import torch
+
     cfg = segmenter.TrainConfig(steps=30, batch=4, patch_px=64, threads=1)
+    threads = torch.get_num_threads()
     a = segmenter.train(rows, cfg)
+    assert torch.get_num_threads() == threads  # the process's setting is given back
     b = segmenter.train(rows, cfg)
     for k in a["state"]:
         assert np.array_equal(a["state"][k].numpy(), b["state"][k].numpy()), k
