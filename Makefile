@@ -1,7 +1,8 @@
 # Crack-exploration suite. `make help` lists the targets.
 # Everything runs inside .venv, built from environment.lock (hashed, --no-deps).
 
-PYTHON ?= python3.11
+# a CPython 3.11 for the venv; empty: tools/find-python311.sh finds (or installs) one
+PYTHON ?=
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
@@ -13,16 +14,18 @@ REAL_CRACKS_TRAIN ?= ../shared/real_cracks_train
 SEGMENTER ?= cracklib/weights/segmenter.pt
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test test-fast report report-quick sensitivity segmenter lint bench lock clean clean-venv
+.PHONY: help venv test test-fast report report-quick sensitivity segmenter lab lint bench lock clean clean-venv
 
 help: ## List the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | \
 		awk 'BEGIN {FS = ":.*## "}; {printf "  \033[36m%-14s\033[0m %s\n", $$1, $$2}'
 
 $(STAMP): environment.lock pyproject.toml
-	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
-		{ echo "Python 3.11 is required (pybullet 3.2.7 has wheels only up to CPython 3.11); set PYTHON=/path/to/python3.11"; exit 1; }
-	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	@test -x $(BIN)/python || { \
+		py="$(PYTHON)"; [ -n "$$py" ] || py=$$(sh tools/find-python311.sh) || exit 1; \
+		"$$py" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
+		{ echo "$$py is not CPython 3.11 (pybullet 3.2.7 has wheels only up to 3.11); set PYTHON=/path/to/python3.11"; exit 1; }; \
+		echo "$$py -m venv $(VENV)"; "$$py" -m venv $(VENV); }
 	$(BIN)/python -m pip install --quiet --require-hashes --no-deps -r environment.lock
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	$(BIN)/python -m pip check || true
@@ -50,6 +53,9 @@ segmenter: $(STAMP) ## Train vision's learned segmenter into $(SEGMENTER) (skipp
 		--data CrackForest=data/samples/real_cracks \
 		--data DeepCrack=$(REAL_CRACKS_TRAIN)/DeepCrack \
 		--data Crack500=$(REAL_CRACKS_TRAIN)/Crack500
+
+lab: $(STAMP) ## JupyterLab on the notebooks (adds --allow-root when run as root, e.g. in a container)
+	$(BIN)/jupyter lab --notebook-dir=notebooks $$( [ "$$(id -u)" = 0 ] && echo --allow-root ) $(LAB_ARGS)
 
 lint: $(STAMP) ## ruff: style, imports, numpydoc docstrings (library, tests, notebooks)
 	$(BIN)/ruff check cracklib emulator tests benchmarks notebooks

@@ -93,11 +93,20 @@ def main() -> None:
         f"{'source':<12s} {'images':>6s} {'photos':>6s} {'tol':>4s}  "
         + "  ".join(f"{m:>17s}" for m in vision.METHODS)
     )
+    crops = {}
     for source, (rows, tol) in held.items():
         s = score(rows, tol)
         cells = "  ".join(f"{s[m][0]:.2f}/{s[m][1]:.2f}/{s[m][2]:.3f}" for m in vision.METHODS)
         n_photos = len({r["photo"] for r in rows})
         print(f"{source:<12s} {len(rows):6d} {n_photos:6d} {tol:4.0f}  {cells}")
+        if source != "CrackForest":
+            crops[source] = (len(rows), s)
+    if crops:
+        n = sum(k for k, _ in crops.values())
+        pooled = {m: sum(k * s[m][2] for k, s in crops.values()) / n for m in vision.METHODS}
+        print(f"{'crops pooled':<12s} {n:6d} {'':6s} {'3':>4s}  "
+              + "  ".join(f"{'F1 ' + format(pooled[m], '.3f'):>17s}" for m in vision.METHODS)
+              + "   (mean over the crops of both data sets; goal >= 0.65)")  # fmt: skip
 
     print(
         "\n2. scale: held-out images resampled by a factor; learned F1, scale=1 -> scale=1/factor"

@@ -104,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
     except NotebookFailed as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
+    except (FileNotFoundError, ValueError) as exc:  # a bad --only, -p or --run-name
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     for name, seconds in result.timings_s.items():
         print(f"{name:<32s} {seconds:8.1f} s")
     print(f"{'total':<32s} {result.total_s:8.1f} s  -> {result.run_dir}")

@@ -101,7 +101,43 @@ def check_image(name: str, image, *, min_size: int = 2) -> np.ndarray:
         )
     if np.issubdtype(image.dtype, np.floating) and not np.all(np.isfinite(image)):
         raise ValueError(f"{name!r} contains NaN or infinite values.")
+    _check_image_range(name, image)
     return image
+
+
+#: Float images may overshoot 0-1 by this much (rounding in a resize or a blur).
+_FLOAT_SLACK = 1e-3
+
+
+def image_white(dtype) -> float:
+    """The value of full white for an image of ``dtype``: 255, 65535 (uint16) or 1.0 (float).
+
+    >>> image_white(np.uint8), image_white(np.uint16), image_white(np.float32)
+    (255.0, 65535.0, 1.0)
+    """
+    dtype = np.dtype(dtype)
+    if np.issubdtype(dtype, np.floating):
+        return 1.0
+    return 65535.0 if dtype == np.uint16 else 255.0
+
+
+def _check_image_range(name: str, image: np.ndarray) -> None:
+    """Refuse values outside the dtype's convention rather than clip them silently."""
+    lo, hi = float(image.min()), float(image.max())
+    conventions = "uint8 and other integers 0-255, uint16 0-65535, float 0-1"
+    if np.issubdtype(image.dtype, np.floating):
+        if lo < -_FLOAT_SLACK or hi > 1.0 + _FLOAT_SLACK:
+            hint = " (0-255 values? divide by 255 or pass uint8)" if 1 < hi <= 255 else ""
+            raise ValueError(
+                f"{name!r} is a {image.dtype} image with values {lo:g} to {hi:g}; a float "
+                f"image must be 0-1{hint}. Conventions: {conventions}."
+            )
+    elif image.dtype != np.uint16 and (lo < 0 or hi > 255):
+        hint = " (a 16-bit image? pass it as uint16)" if 0 <= lo and hi <= 65535 else ""
+        raise ValueError(
+            f"{name!r} is a {image.dtype} image with values {lo:g} to {hi:g}; an integer "
+            f"image must be 0-255{hint}. Conventions: {conventions}."
+        )
 
 
 def check_mask(name: str, mask, *, min_size: int = 1) -> np.ndarray:
@@ -139,7 +175,16 @@ def check_points(name: str, points, *, dim: int = 2, allow_empty: bool = True) -
     ...
     ValueError: 'points' must have shape (N, 2), got (1, 3).
     """
-    arr = np.asarray(points, dtype=float)
+    try:
+        raw = np.asarray(points)
+    except ValueError:  # numpy refuses ragged nesting
+        raise ValueError(
+            f"{name!r} must be an (N, {dim}) array of numbers; its rows differ in length."
+        ) from None
+    if raw.size and raw.dtype.kind not in "iuf":
+        raise TypeError(f"{name!r} must hold numbers (an (N, {dim}) array), got "
+                        f"{'booleans' if raw.dtype.kind == 'b' else raw.dtype}.")  # fmt: skip
+    arr = raw.astype(float)
     if arr.ndim == 1 and arr.size == 0:
         arr = arr.reshape(0, dim)
     if arr.ndim != 2 or arr.shape[1] != dim:

@@ -24,8 +24,11 @@ into its own folder ``reports/batch-<name>/<point>/``, then writes
 Points run on a local process pool (``workers``) or, with ``scheduler``, on
 an existing Dask distributed cluster (its workers must see this project at
 the same path). A point that fails is recorded and the others go on; a point
-already done with the same parameters is skipped when the batch runs again,
-so a batch killed half-way resumes where it stopped.
+already done with the same identity is reused when the batch runs again, so a
+batch killed half-way resumes where it stopped. A point's identity
+(``<point>/point.json``) is its notebook (name and content), the profile, every
+parameter each notebook receives (the profile's, the fixed ones and the
+point's) and the project version: change any of them and the point re-runs.
 """
 
 from __future__ import annotations
@@ -56,8 +59,10 @@ class BatchResult:
     folder : Path
         ``reports/batch-<name>``.
     points : list of dict
-        Per point: ``id``, ``parameters``, ``status`` (``'ok'``,
-        ``'failed'``, ``'skipped'`` when already done), ``seconds``, ``error``.
+        Per point: ``id``, ``parameters``, ``status`` (``'ok'`` or
+        ``'failed'``), ``seconds``, ``error`` and ``reused`` (True when the
+        point was already done with the same identity and did not run again;
+        its status and seconds are those of the run that made it).
     table : pandas.DataFrame
         The combined table (also ``table.csv``).
     """
@@ -197,12 +202,45 @@ def _point_id(k: int, params: Mapping) -> str:
     return f"p{k:03d}_{safe}"[:80]
 
 
+#: A point's identity and record, written when it has run to the end.
+POINT_FILE = "point.json"
+
+
+def _identity(task: dict) -> dict:
+    """What makes a point the same point: notebook(s), profile, parameters, version."""
+    import hashlib
+
+    from cracklib import __version__
+    from cracklib.suite import list_notebooks, notebook_parameters
+
+    nbs = [p for p in list_notebooks(task["notebooks_dir"])
+           if task["notebook"] == SUITE or p.stem == task["notebook"]]  # fmt: skip
+    overrides = {**task["fixed"], **task["parameters"]}
+    return {
+        "notebook": task["notebook"],
+        "profile": task["profile"],
+        "version": __version__,
+        "notebooks": {
+            p.stem: {
+                "sha256": hashlib.sha256(p.read_bytes()).hexdigest(),
+                "parameters": notebook_parameters(task["profile"], p.stem, overrides=overrides),
+            }
+            for p in nbs
+        },
+    }
+
+
+def _canonical(obj) -> str:
+    return json.dumps(obj, sort_keys=True, default=str)
+
+
 def _run_point(task: dict) -> dict:
     """Execute one point (in a worker process): returns its record."""
     from cracklib.suite import NotebookFailed, run_suite
 
     t0 = time.perf_counter()
     out = {"id": task["id"], "parameters": task["parameters"], "status": "ok", "error": None}
+    (Path(task["folder"]) / task["id"] / POINT_FILE).unlink(missing_ok=True)
     try:
         run_suite(
             task["profile"],
@@ -219,27 +257,31 @@ def _run_point(task: dict) -> dict:
     except Exception as exc:  # noqa: BLE001 - one bad point must not stop the batch
         out.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     out["seconds"] = round(time.perf_counter() - t0, 2)
+    if out["status"] == "ok":
+        doc = {"identity": task["identity"], "seconds": out["seconds"]}
+        text = json.dumps(doc, indent=2, sort_keys=True, default=str) + "\n"
+        atomic_write_text(Path(task["folder"]) / task["id"] / POINT_FILE, text)
     return out
 
 
-def _done(folder: Path, task: dict) -> bool:
-    """Whether this point already ran to the end with the same parameters."""
+def _done(folder: Path, task: dict) -> dict | None:
+    """The earlier record of this point if it ran to the end with the same identity."""
+    point = folder / task["id"] / POINT_FILE
     record = folder / task["id"] / "suite.json"
-    if not record.is_file():
-        return False
+    if not (point.is_file() and record.is_file()):
+        return None
     try:
+        doc = json.loads(point.read_text(encoding="utf-8"))
         entries = json.loads(record.read_text(encoding="utf-8"))["notebooks"]
-    except (json.JSONDecodeError, KeyError):
-        return False
-    want = {**task["fixed"], **task["parameters"]}
-    names = {e["name"] for e in entries}
-    if task["notebook"] != SUITE and task["notebook"] not in names:
-        return False
-    return all(
-        e["status"] == "ok"
-        and all(e.get("parameters", {}).get(k, v) == v for k, v in want.items())
-        for e in entries
-    )
+    except (json.JSONDecodeError, KeyError, TypeError):
+        return None
+    if not isinstance(doc, Mapping) or _canonical(doc.get("identity")) != _canonical(
+        task["identity"]
+    ):
+        return None
+    if not entries or not all(e.get("status") == "ok" for e in entries):
+        return None
+    return {"status": "ok", "seconds": doc.get("seconds"), "error": None, "reused": True}
 
 
 def run_batch(
@@ -294,12 +336,16 @@ def run_batch(
          "notebooks_dir": str(notebooks_dir)}
         for k, p in enumerate(expand_grid(spec["grid"]))
     ]  # fmt: skip
+    for t in tasks:
+        t["identity"] = _identity(t)
     records = {t["id"]: {"id": t["id"], "parameters": t["parameters"], "status": "pending",
-                         "seconds": None, "error": None} for t in tasks}  # fmt: skip
+                         "seconds": None, "error": None, "reused": False}
+               for t in tasks}  # fmt: skip
     todo = []
     for t in tasks:
-        if not force and _done(folder, t):
-            records[t["id"]]["status"] = "skipped"
+        earlier = None if force else _done(folder, t)
+        if earlier is not None:
+            records[t["id"]].update(earlier)
         else:
             todo.append(t)
 
@@ -362,7 +408,8 @@ def _write_tables(folder: Path, spec: dict, points: list[dict]):
     rows, long = [], {}
     for p in points:
         row = {"point": p["id"], **p["parameters"], "status": p["status"],
-               "seconds": p["seconds"], "error": p["error"]}  # fmt: skip
+               "reused": p.get("reused", False), "seconds": p["seconds"],
+               "error": p["error"]}  # fmt: skip
         run_dir = folder / p["id"]
         results = read_run(run_dir)["results"] if (run_dir / "results").is_dir() else {}
         for nb, res in results.items():

@@ -43,7 +43,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from cracklib._validation import check_image, check_option, check_positive
+from cracklib._validation import check_image, check_option, check_positive, image_white
 
 __all__ = [
     "ARCHITECTURES",
@@ -471,7 +471,7 @@ def _prepare(image: np.ndarray, size_px: int) -> tuple[np.ndarray, float]:
         image = np.repeat(image[:, :, None], 3, axis=2)
     img = image.astype(np.float32)
     if np.issubdtype(image.dtype, np.integer):
-        img /= 255.0
+        img /= image_white(image.dtype)
     h, w = img.shape[:2]
     scale = size_px / max(h, w)
     size = (max(1, int(round(w * scale))), max(1, int(round(h * scale))))

@@ -77,7 +77,7 @@ def score_vision(
     if isinstance(n_repeats, bool) or not isinstance(n_repeats, int) or n_repeats < 1:
         raise ValueError(f"'n_repeats' must be an int >= 1, got {n_repeats!r}.")
     tol_px = check_positive("tol_px", tol_px, allow_zero=True)
-    from tqdm import tqdm
+    from cracklib._progress import progress_bar as tqdm
 
     rows = []
     jobs = [(i, m) for i in images for m in methods]
@@ -147,9 +147,12 @@ def classification_metrics(y_true, proba, *, threshold: float = 0.5) -> dict:
     -------
     dict
         ``accuracy``, ``precision``, ``recall``, ``f1`` as percentages
-        (0-100, as the paper's tables). Degenerate cases are defined, without
-        warnings: precision is 0 with no predicted crack, recall is 0 with no
-        true crack, F1 is 0 when precision + recall is 0.
+        (0-100, as the paper's tables), without warnings in degenerate cases.
+        Where the samples hold no true crack (a group of painted cracks),
+        recall is undefined (NaN); so are precision and F1 when nothing is
+        predicted a crack either (no false alarm: accuracy 100). Precision is
+        0 when cracks exist and none is predicted (nothing found); F1 is
+        ``2 TP / (2 TP + FP + FN)``, 0 when no true positive.
 
     References
     ----------
@@ -163,6 +166,8 @@ def classification_metrics(y_true, proba, *, threshold: float = 0.5) -> dict:
     [50.0, 50.0, 50.0, 50.0]
     >>> classification_metrics([1, 0], [0.1, 0.2])["precision"]  # nothing predicted
     0.0
+    >>> classification_metrics([0, 0], [0.1, 0.2])  # no crack, no false alarm
+    {'accuracy': 100.0, 'precision': nan, 'recall': nan, 'f1': nan}
     """
     y = _binary("y_true", y_true)
     if y.size == 0:
@@ -176,9 +181,14 @@ def _metrics(y: np.ndarray, pred: np.ndarray) -> dict:
     tp = int(np.sum(pred & (y == 1)))
     fp = int(np.sum(pred & (y == 0)))
     fn = int(np.sum(~pred & (y == 1)))
-    precision = tp / (tp + fp) if tp + fp else 0.0
-    recall = tp / (tp + fn) if tp + fn else 0.0
-    f1 = 2 * precision * recall / (precision + recall) if precision + recall else 0.0
+    undefined = float("nan")
+    no_crack = tp + fn == 0
+    precision = tp / (tp + fp) if tp + fp else (undefined if no_crack else 0.0)
+    recall = undefined if no_crack else tp / (tp + fn)
+    if tp + fp + fn == 0:
+        f1 = undefined
+    else:
+        f1 = 2 * precision * recall / (precision + recall) if tp else 0.0
     accuracy = float(np.mean(pred == (y == 1)))
     return {
         "accuracy": 100.0 * accuracy,

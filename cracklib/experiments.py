@@ -82,9 +82,8 @@ def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=F
     -------
     SetupData
     """
-    from tqdm import tqdm
-
     from cracklib import features, models
+    from cracklib._progress import progress_bar as tqdm
     from cracklib.signals import preprocess_many
 
     processed = preprocess_many(recordings)
@@ -217,8 +216,8 @@ def offline_experiment(
         of ``tests``, ``operating`` ``'0.5'`` or ``'recall-first'``.
     """
     import pandas as pd
-    from tqdm import tqdm
 
+    from cracklib._progress import progress_bar as tqdm
     from cracklib.evaluate import classification_metrics, recall_first_threshold, split_indices
     from cracklib.features import SENSOR_SUBSETS
 

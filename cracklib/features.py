@@ -1287,7 +1287,8 @@ def wavelet_sweep(
     import pywt
     from sklearn.metrics import f1_score, make_scorer
     from sklearn.model_selection import StratifiedKFold, cross_validate
-    from tqdm import tqdm
+
+    from cracklib._progress import progress_bar as tqdm
 
     kind = check_option("kind", kind, ("discrete", "continuous"))
     names = wavelet_list(kind, families=families, max_wavelets_per_family=max_wavelets_per_family)

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import tempfile
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -28,6 +29,9 @@ __all__ = [
     "read_image",
     "read_mask",
     "read_results",
+    "read_timings",
+    "min_duration_s",
+    "RecordingWarning",
     "read_run",
     "real_crack_ids",
     "save_model",
@@ -96,8 +100,15 @@ def _to_jsonable(obj):
     raise TypeError(f"cannot store a {type(obj).__name__} in a results file")
 
 
-def write_results(run_dir: str | os.PathLike, notebook: str, results: Mapping) -> Path:
+def write_results(
+    run_dir: str | os.PathLike, notebook: str, results: Mapping, *, timings: Mapping | None = None
+) -> Path:
     """Write one notebook's results to ``<run_dir>/results/<notebook>.json``.
+
+    Results are what the seed determines: the same seed and parameters give
+    the same file, byte for byte. Wall-clock figures (seconds, ms per image)
+    go to ``timings``, written to ``<run_dir>/timings/<notebook>.json``: the
+    run's timing record, beside the runner's ``suite.json``.
 
     Parameters
     ----------
@@ -108,24 +119,32 @@ def write_results(run_dir: str | os.PathLike, notebook: str, results: Mapping) -
     results : mapping
         Plain numbers, strings, lists and small tables (numpy arrays and
         scalars and pandas DataFrames are converted; NaN and inf become null).
+    timings : mapping, optional
+        The notebook's wall-clock measurements, in the same forms.
 
     Returns
     -------
     Path
-        The file written.
+        The results file written.
 
     Examples
     --------
     >>> import tempfile
-    >>> p = write_results(tempfile.mkdtemp(), "10_demo", {"f1": np.float64(0.5)})
-    >>> read_results(p.parent.parent, "10_demo")
-    {'f1': 0.5}
+    >>> d = tempfile.mkdtemp()
+    >>> p = write_results(d, "10_demo", {"f1": np.float64(0.5)}, timings={"fit_s": 1.25})
+    >>> read_results(d, "10_demo"), read_timings(d, "10_demo")
+    ({'f1': 0.5}, {'fit_s': 1.25})
     """
     if not isinstance(results, Mapping):
         raise TypeError(f"'results' must be a mapping, got {type(results).__name__}.")
+    if timings is not None and not isinstance(timings, Mapping):
+        raise TypeError(f"'timings' must be a mapping or None, got {type(timings).__name__}.")
     if not notebook or "/" in notebook or notebook.endswith(".ipynb"):
         raise ValueError(f"'notebook' must be a bare notebook name, got {notebook!r}.")
     text = json.dumps(_to_jsonable(results), indent=2, sort_keys=True, allow_nan=False)
+    if timings is not None:
+        t_text = json.dumps(_to_jsonable(timings), indent=2, sort_keys=True, allow_nan=False)
+        atomic_write_text(Path(run_dir) / "timings" / f"{notebook}.json", t_text + "\n")
     return atomic_write_text(Path(run_dir) / "results" / f"{notebook}.json", text + "\n")
 
 
@@ -135,6 +154,12 @@ def read_results(run_dir: str | os.PathLike, notebook: str) -> dict:
     if not path.is_file():
         raise FileNotFoundError(f"no results file for notebook {notebook!r}: {path}")
     return json.loads(path.read_text(encoding="utf-8"))
+
+
+def read_timings(run_dir: str | os.PathLike, notebook: str) -> dict:
+    """Read the wall-clock figures :func:`write_results` wrote (empty if none)."""
+    path = Path(run_dir) / "timings" / f"{notebook}.json"
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
 
 
 def read_run(run_dir: str | os.PathLike) -> dict:
@@ -149,8 +174,10 @@ def read_run(run_dir: str | os.PathLike) -> dict:
     -------
     dict
         ``results``: notebook name -> its results (``results/*.json``, not
-        ``summary.json``); ``suite``: ``suite.json`` (empty when the notebooks
-        ran one by one, outside the runner); ``run_dir``: the resolved folder.
+        ``summary.json``); ``timings``: notebook name -> its wall-clock
+        figures (``timings/*.json``); ``suite``: ``suite.json`` (empty when
+        the notebooks ran one by one, outside the runner); ``run_dir``: the
+        resolved folder.
 
     Examples
     --------
@@ -172,9 +199,11 @@ def read_run(run_dir: str | os.PathLike) -> dict:
             results[path.stem] = json.loads(path.read_text(encoding="utf-8"))
         except json.JSONDecodeError as exc:
             raise ValueError(f"results file {path} is not valid JSON: {exc}") from None
+    timings = {p.stem: json.loads(p.read_text(encoding="utf-8"))
+               for p in sorted((folder / "timings").glob("*.json"))}  # fmt: skip
     record = folder / "suite.json"
     suite = json.loads(record.read_text(encoding="utf-8")) if record.is_file() else {}
-    return {"results": results, "suite": suite, "run_dir": folder.resolve()}
+    return {"results": results, "timings": timings, "suite": suite, "run_dir": folder.resolve()}
 
 
 def read_image(path: str | os.PathLike) -> np.ndarray:
@@ -525,8 +554,14 @@ def _load_metadata(folder: Path) -> dict:
     return doc
 
 
-def _check_frame(frame, where: str, channels, rate_hz: float, rate_tolerance: float, scale: float):
-    """Validate one CSV's columns and rows; the errors name the file and the line."""
+def _check_frame(
+    frame, where: str, channels, rate_hz: float, rate_tolerance: float, scale: float, notes: list
+):
+    """Validate one CSV's columns and rows; the errors name the file and the line.
+
+    What is suspicious but not wrong (a gap, a clipped channel) is appended
+    to ``notes`` as ``(kind, text)``.
+    """
     import pandas as pd
 
     columns = [str(c).strip() for c in frame.columns]
@@ -567,14 +602,144 @@ def _check_frame(frame, where: str, channels, rate_hz: float, rate_tolerance: fl
             f"{where}, line {i + 2} (data row {i + 1}): time {float(t[i])!r} does not come after "
             f"{float(t[i - 1])!r} on the line before; the t column must increase strictly."
         )
-    measured = 1.0 / (float(np.median(step)) * scale)
+    step_s = step * scale
+    gap = step_s > GAP_STEPS / rate_hz + _resolution_s(t * scale)
+    if gap.all():
+        gap[:] = False  # every step is long: a wrong rate, reported below
+    measured = float(np.count_nonzero(~gap) / np.sum(step_s[~gap]))
     if abs(measured - rate_hz) > rate_tolerance * rate_hz:
         raise ValueError(
-            f"{where}: the t column runs at {measured:.1f} Hz (median step), but "
+            f"{where}: the t column runs at {measured:.1f} Hz (mean step between gaps), but "
             f"{METADATA_FILE} states sample_rate_hz {rate_hz:g} (tolerance "
             f"{100 * rate_tolerance:g} %). Is the time unit right (time_unit: s or ms)?"
         )
+    if gap.any():
+        i = int(np.argmax(np.where(gap, step_s, 0.0)))
+        total = float(np.sum(step_s[gap]))
+        notes.append(("gap", f"{where}: {int(gap.sum())} gap(s), {total:.3g} s in all; the "
+                             f"longest, {step_s[i]:.3g} s, ends at line {i + 3}"))  # fmt: skip
+    min_s = min_duration_s()
+    if (t[-1] - t[0]) * scale < min_s:
+        raise ValueError(
+            f"{where}: {len(frame)} data rows span {(t[-1] - t[0]) * scale:.3g} s; the feature "
+            f"pipeline (signals.preprocess with its defaults) needs at least {min_s:.4g} s."
+        )
+    for c in channels:
+        note = _clipped(frame[c].to_numpy(), c)
+        if note:
+            notes.append(("clip", f"{where}: {note}"))
     return frame
+
+
+#: A step of the t column longer than this many sample periods is a gap (a dropout).
+GAP_STEPS = 3.0
+
+
+class RecordingWarning(UserWarning):
+    """Something in a recording that is suspicious but not wrong (a gap, a clipped channel)."""
+
+
+def _resolution_s(t_s: np.ndarray) -> float:
+    """The time stamps' resolution: 1 s, 1 ms or 1 us if they are all multiples of it, else 0."""
+    for res in (1.0, 1e-3, 1e-6):
+        q = t_s / res
+        if np.all(np.abs(q - np.round(q)) <= 1e-6 * np.maximum(1.0, np.abs(q)) + 1e-9):
+            return res
+    return 0.0
+
+
+def min_duration_s() -> float:
+    """The shortest recording :func:`cracklib.signals.preprocess` filters with its defaults, s.
+
+    Its output grid (800 Hz) must be longer than the zero-phase filter's
+    ``padlen`` (15 samples for the 30 Hz, 4th-order Butterworth).
+
+    >>> f"{min_duration_s() * 1e3:.2f} ms"
+    '18.75 ms'
+    """
+    import inspect
+
+    from cracklib import signals
+
+    d = inspect.signature(signals.preprocess).parameters
+    rate = d["target_rate_hz"].default
+    sos = signals.butter_sos(cutoff_hz=d["cutoff_hz"].default, sample_rate_hz=rate,
+                             order=d["order"].default)  # fmt: skip
+    return signals._padlen(sos) / rate
+
+
+#: A channel at its extreme value for this many samples in a row, and for at
+#: least :data:`CLIP_FRACTION` of the file, looks clipped (a saturated ADC).
+CLIP_RUN = 10
+CLIP_FRACTION = 0.02
+
+
+def _clipped(x: np.ndarray, channel: str) -> str | None:
+    """Why ``x`` looks clipped (long runs at its extreme value), or None."""
+    lo, hi = float(np.min(x)), float(np.max(x))
+    if lo == hi:
+        return None
+    for value, side in ((hi, "maximum"), (lo, "minimum")):
+        at = x == value
+        if at.sum() < max(CLIP_RUN, CLIP_FRACTION * len(x)):
+            continue
+        edges = np.diff(np.concatenate([[0], at.astype(np.int8), [0]]))
+        run = int(np.max(np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)))
+        if run >= CLIP_RUN:
+            n = int(at.sum())
+            return f"{channel} at its {side} {value:g} for {n} samples ({run} in a row)"
+    return None
+
+
+_NOTES = {
+    "gap": ("gaps in the t column (steps over {gap:g} sample periods); preprocessing "
+            "interpolates linearly across a gap, so a dropout reads as a smooth signal there"),
+    "truncated": ("no line end after their last line: a file cut off while written? Its "
+                  "last row may be incomplete (a digit short) and is read as it stands"),
+    "clip": ("a channel at its extreme value for {run}+ samples in a row: clipped (a "
+             "saturated ADC)? A clipped stretch carries no signal"),
+}  # fmt: skip
+
+
+def _warn_notes(notes: list, n_files: int) -> None:
+    for kind, template in _NOTES.items():
+        texts = [t for k, t in notes if k == kind]
+        if texts:
+            more = f"; and {len(texts) - 3} more" if len(texts) > 3 else ""
+            warnings.warn(
+                f"{len(texts)} of {n_files} recordings have "
+                f"{template.format(gap=GAP_STEPS, run=CLIP_RUN)}: " + "; ".join(texts[:3]) + more,
+                RecordingWarning,
+                stacklevel=3,
+            )
+
+
+def _read_csv(path: Path, notes: list):
+    """One recording file as a frame of strings; a file that cannot be read is named."""
+    import gzip
+    from io import StringIO
+
+    import pandas as pd
+
+    try:
+        raw = path.read_bytes()
+        if path.name.endswith(".gz"):
+            raw = gzip.decompress(raw)
+    except (EOFError, OSError) as exc:
+        raise ValueError(f"{path}: not a readable CSV ({exc})") from None
+    try:
+        text = raw.decode("utf-8-sig")  # a byte-order mark is not part of the first column
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not a readable CSV: not UTF-8 text ({exc}); save it as "
+                         f"UTF-8 (or ASCII) comma-separated values.") from None  # fmt: skip
+    if not text.strip():
+        raise ValueError(f"{path}: the file is empty; a recording needs a header line and rows.")
+    if not text.endswith(("\n", "\r")):
+        notes.append(("truncated", f"{path}"))
+    try:
+        return pd.read_csv(StringIO(text), dtype=str, keep_default_na=False)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise ValueError(f"{path}: not a readable CSV ({exc})") from None
 
 
 def load_recordings(
@@ -615,7 +780,8 @@ def load_recordings(
         Channel columns every file must have.
     rate_tolerance : float
         Allowed relative difference between the rate of the ``t`` column
-        (median step) and ``sample_rate_hz``.
+        and ``sample_rate_hz``. The rate is the mean step between gaps, so
+        integer-millisecond stamps (2, 3, 2, 3 ms at 400 Hz) read right.
     progress : bool
         Show a progress bar over the files.
 
@@ -633,18 +799,30 @@ def load_recordings(
     ValueError
         Naming the file (and the line) for: a missing column, a value that is
         empty, NaN or not a number, a time column that does not increase, a
-        rate that is not the stated one, an unknown label, a repeated file.
+        rate that is not the stated one, a recording too short for the
+        feature pipeline (:func:`min_duration_s`), an unknown label or
+        ``units``, a repeated file.
+
+    Warns
+    -----
+    RecordingWarning
+        Once per kind, naming the files: gaps in the time column (a step over
+        :data:`GAP_STEPS` sample periods: a dropout, which preprocessing
+        would interpolate across) and channels that sit at their extreme
+        value for :data:`CLIP_RUN` samples in a row (a saturated ADC).
 
     Examples
     --------
-    >>> recs = load_recordings(paths.SAMPLES / "recordings")
+    >>> with warnings.catch_warnings(record=True) as said:
+    ...     warnings.simplefilter("always")
+    ...     recs = load_recordings(paths.SAMPLES / "recordings")
+    >>> [str(w.message).split(":")[0] for w in said]  # one emulated scan's D2 at the rail
+    ['1 of 40 recordings have a channel at its extreme value for 10+ samples in a row']
     >>> len(recs), recs[0].sample_rate_hz, sorted({r.meta["setup"] for r in recs})
     (40, 400.0, ['panda', 'rig2020'])
     """
-    import pandas as pd
-    from tqdm import tqdm
-
-    from cracklib.recording import LABELS, Recording
+    from cracklib._progress import progress_bar as tqdm
+    from cracklib.recording import LABELS, UNITS, Recording
 
     folder = Path(folder)
     if not folder.is_dir():
@@ -656,7 +834,7 @@ def load_recordings(
     defaults = {k: v for k, v in doc.items()
                 if k not in ("format", "recordings", "explorations", "time_unit")}  # fmt: skip
     explorations = doc.get("explorations") or {}
-    out, seen = [], set()
+    out, seen, notes = [], set(), []
     for k, entry in enumerate(tqdm(doc["recordings"], desc="recordings", disable=not progress)):
         where_meta = f"{meta_path}, recordings[{k}]"
         if not isinstance(entry, Mapping) or not isinstance(entry.get("file"), str):
@@ -676,6 +854,10 @@ def load_recordings(
         meta["sample_rate_hz"] = rate
         meta.setdefault("acquisition_id", name.removesuffix(".gz").removesuffix(".csv"))
         meta["source_file"] = name
+        units = meta.get("units")
+        if units is not None and units not in UNITS:
+            raise ValueError(f"{where_meta}: 'units' must be one of {', '.join(UNITS)} "
+                             f"(or absent), got {units!r}.")  # fmt: skip
         label = meta.get("label")
         if label is not None and label not in LABELS:
             raise ValueError(f"{where_meta}: 'label' must be one of {', '.join(LABELS)} "
@@ -683,11 +865,8 @@ def load_recordings(
         ex = meta.get("exploration")
         if ex is not None and ex in explorations:
             meta["true_branches"] = int(explorations[ex]["true_branches"])
-        try:
-            frame = pd.read_csv(path, dtype=str, keep_default_na=False)
-        except (pd.errors.ParserError, UnicodeDecodeError, EOFError, OSError) as exc:
-            raise ValueError(f"{path}: not a readable CSV ({exc})") from None
-        frame = _check_frame(frame, str(path), channels, rate, rate_tolerance, scale)
+        frame = _read_csv(path, notes)
+        frame = _check_frame(frame, str(path), channels, rate, rate_tolerance, scale, notes)
         if scale != 1.0:
             frame["t"] = frame["t"] * scale
         keep = ["t", *channels] + [c for c in ("x", "y", "z") if c in frame.columns]
@@ -696,6 +875,7 @@ def load_recordings(
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})
         raise ValueError(f"{meta_path}: repeated acquisition ids {dup[:5]}")
+    _warn_notes(notes, len(out))
     return out
 
 

@@ -928,7 +928,8 @@ def _fit_cnn(images, y, feats, val, params, device, progress):
 
 def _fit_cnn_loop(images, y, feats, val, params, device, progress):
     import torch
-    from tqdm import tqdm
+
+    from cracklib._progress import progress_bar as tqdm
 
     mean = std = None
     if feats is not None:

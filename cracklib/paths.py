@@ -32,5 +32,21 @@ REAL_CRACKS_TRAIN = Path(
 
 __all__ = [
     "ROOT", "NOTEBOOKS", "DATA", "SAMPLES", "RAW", "PROCESSED", "REPORTS", "REAL_CRACKS",
-    "REAL_CRACKS_TRAIN",
+    "REAL_CRACKS_TRAIN", "relative",
 ]  # fmt: skip
+
+
+def relative(path) -> str:
+    """``path`` relative to the project root when inside it (as a results file stores it).
+
+    A results file holds no machine's folder layout, so that two checkouts give
+    the same file.
+
+    >>> relative(PROCESSED / "datasets"), relative("/elsewhere/x")
+    ('data/processed/datasets', '/elsewhere/x')
+    """
+    path = Path(path)
+    try:
+        return path.resolve().relative_to(ROOT).as_posix()
+    except ValueError:
+        return str(path)

@@ -84,6 +84,8 @@ EXACT_MAX_N = 16
 AUTO_EXACT_MAX_N = 12
 #: Largest number of points the brute-force search accepts (n! paths).
 BRUTE_FORCE_MAX_N = 9
+#: Largest coordinate magnitude :func:`plan_path` accepts (its squared distances stay finite).
+MAX_COORDINATE = 1e150
 #: Methods of :func:`plan_path`.
 PATH_METHODS = ("auto", "exact", "heuristic", "brute_force")
 #: Patterns of :func:`raster_plan`.
@@ -377,6 +379,11 @@ def plan_path(points, *, method: str = "auto", rng=None) -> PathPlan:
     PathPlan(order=(), cost=0.0, method='exact')
     """
     pts = check_points("points", points)
+    if len(pts) and np.max(np.abs(pts)) > MAX_COORDINATE:
+        raise ValueError(
+            f"'points' holds coordinates up to {np.max(np.abs(pts)):g}; plan_path accepts "
+            f"|x| <= {MAX_COORDINATE:g} (beyond it squared distances overflow float64)."
+        )
     _check_distinct("points", pts)
     check_option("method", method, PATH_METHODS)
     gen = check_rng(rng)

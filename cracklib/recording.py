@@ -15,10 +15,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["CHANNELS", "LABELS", "Recording", "by_setup"]
+__all__ = ["CHANNELS", "LABELS", "UNITS", "Recording", "by_setup", "pick_examples"]
 
 CHANNELS = ("D1", "D2", "D3", "P")
 LABELS = ("crack", "no_crack")
+#: Units of the channel values a recording may state in its ``units`` metadata.
+UNITS = ("adc_counts", "volts")
 _POSE = ("x", "y", "z")
 
 
@@ -110,14 +112,18 @@ class Recording:
 
     @property
     def sample_rate_hz(self) -> float:
-        """The stated sample rate, or the median rate of the time column."""
+        """The stated sample rate, or the mean rate over the time column's span.
+
+        The span, not the median step: a logger with integer-millisecond
+        stamps at 400 Hz steps 2, 3, 2, 3 ms, whose median reads 500 Hz.
+        """
         if "sample_rate_hz" in self.meta:
             return float(self.meta["sample_rate_hz"])
         if len(self.t_s) < 2:
             raise ValueError(
                 f"recording {self._id()}: cannot infer a sample rate from one sample."
             )
-        return float(1.0 / np.median(np.diff(self.t_s)))
+        return float((len(self.t_s) - 1) / (self.t_s[-1] - self.t_s[0]))
 
     @property
     def label(self) -> str | None:
@@ -212,4 +218,61 @@ def by_setup(recordings, *, required=(), source: str = "the recordings") -> dict
                 f"{', '.join(out) or 'none'}. Set the notebook's train_setup / test_setup "
                 f"to one of them."
             )
+    return out
+
+
+def pick_examples(recordings, kinds=("flat", "bumpy", "crack"), *, min_crack_width_m=0.003):
+    """The first recording of each surface kind, for a figure.
+
+    The kind is the ground truth's ``truth['kind']``, else ``'crack'`` for a
+    crack label and ``'flat'`` otherwise. For ``'crack'`` the first crack
+    wider than ``min_crack_width_m`` is taken (a wide crack shows the
+    signature best); where none is that wide (a collaborator's narrow cracks,
+    or no width known) the widest crack is taken. Kinds with no recording
+    are left out.
+
+    Parameters
+    ----------
+    recordings : sequence of Recording
+    kinds : sequence of str
+    min_crack_width_m : float
+
+    Returns
+    -------
+    dict of str to int
+        Kind -> index into ``recordings``, in the order of ``kinds``.
+
+    Examples
+    --------
+    >>> t = np.arange(10) / 400
+    >>> ch = {c: np.zeros(10) for c in CHANNELS}
+    >>> recs = [Recording(t, ch, {"acquisition_id": f"a{k}", "label": lab, "truth": tr})
+    ...         for k, (lab, tr) in enumerate([("no_crack", {"kind": "flat"}),
+    ...                                        ("crack", {"width_m": 0.0021}),
+    ...                                        ("crack", {"width_m": 0.0025})])]
+    >>> pick_examples(recs)
+    {'flat': 0, 'crack': 2}
+    """
+
+    def kind_of(r):
+        truth = r.meta.get("truth") or {}
+        return truth.get("kind", "crack" if r.label == "crack" else "flat")
+
+    def width(r):
+        w = (r.meta.get("truth") or {}).get("width_m")
+        return float(w) if isinstance(w, int | float) and not isinstance(w, bool) else np.nan
+
+    out = {}
+    for kind in kinds:
+        idx = [i for i, r in enumerate(recordings) if kind_of(r) == kind]
+        if not idx:
+            continue
+        if kind == "crack":
+            widths = np.array([width(recordings[i]) for i in idx])
+            wide = [i for i, w in zip(idx, widths, strict=True) if w > min_crack_width_m]
+            if wide:
+                idx = wide
+            elif np.isfinite(widths).any():
+                idx = [idx[int(np.nanargmax(widths))]]
+        out[kind] = idx[0]
     return out

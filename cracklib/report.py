@@ -9,7 +9,7 @@ turns them into
   the measured one, the rule that decides ``reproduced`` and the verdict
   (and, when the sensitivity sweep ran, ``over_range``: whether that verdict
   holds over the emulator's plausible physics, :mod:`cracklib.sensitivity`);
-- :func:`summary`: the findings, timings per notebook, profile, seed and
+- :func:`summary`: the findings, profile, seed and
   package versions, for ``reports/<run>/results/summary.json``;
 - :func:`comparison_tables`: every reproduced table beside the paper's numbers.
 
@@ -35,7 +35,9 @@ Examples
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
+from pathlib import Path
 
 import numpy as np
 
@@ -47,11 +49,14 @@ __all__ = [
     "findings",
     "findings_frame",
     "offline_findings",
+    "parameters_table",
     "sim_to_real_finding",
     "summary",
     "timings",
 ]
 
+#: How a table shows a score that is undefined (recall over scans with no crack).
+UNDEFINED = "undefined: no crack"
 SCORE_TOLERANCE = 5.0  # percentage points below the paper's F1 / recall still reproduce it
 ERROR_TOLERANCE = 5.0  # percentage points above the paper's MRE still reproduce it
 WITH_P = ("P", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
@@ -553,6 +558,47 @@ def findings_frame(rows):
     return frame[columns]
 
 
+def parameters_table(parameters: Mapping):
+    """The run's parameters as a long table: one row per notebook and parameter.
+
+    Values are shown as typed (``0``, not ``0.0``); paths inside the project
+    are shown relative to it and other absolute paths by their last two
+    parts, so the table carries no machine's folder layout.
+
+    Parameters
+    ----------
+    parameters : mapping
+        Notebook name -> {parameter: value} (``summary(...)["parameters"]``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``notebook``, ``parameter``, ``value`` (text).
+
+    Examples
+    --------
+    >>> parameters_table({"10_a": {"seed": 0, "scale": 1.5, "run_dir": "/x/y"},
+    ...                   "40_b": {"data_source": "/home/me/scans/lab"}}).values.tolist()
+    [['10_a', 'scale', '1.5'], ['10_a', 'seed', '0'], ['40_b', 'data_source', '.../scans/lab']]
+    """
+    import pandas as pd
+
+    from cracklib import paths
+
+    def show(v):
+        if isinstance(v, str) and v.startswith("/"):
+            path = Path(v)
+            if path.is_relative_to(paths.ROOT):
+                return str(path.relative_to(paths.ROOT)) or "."
+            return ".../" + "/".join(path.parts[-2:])
+        return json.dumps(v) if not isinstance(v, str) else v
+
+    rows = [{"notebook": nb, "parameter": k, "value": show(v)}
+            for nb, params in parameters.items() for k, v in sorted(params.items())
+            if k != "run_dir"]  # fmt: skip
+    return pd.DataFrame(rows, columns=["notebook", "parameter", "value"])
+
+
 def timings(suite_record: Mapping | None) -> dict:
     """Seconds per notebook (those that finished) and their total, from ``suite.json``.
 
@@ -588,10 +634,12 @@ def summary(run: Mapping, *, profile: str, seed: int, sweep=None) -> dict:
     Returns
     -------
     dict
-        ``findings``, ``n_reproduced``, ``n_findings``, ``timings``,
-        ``profile``, ``seed``, ``versions``, ``parameters`` (per notebook),
-        ``notebooks`` (those with results) and ``sensitivity`` (the sweep's
-        rows, or None).
+        ``findings``, ``n_reproduced``, ``n_findings``, ``profile``,
+        ``seed``, ``versions``, ``parameters`` (per notebook, without the
+        run folder), ``notebooks`` (those with results) and ``sensitivity``
+        (the sweep's rows, or None). Results only, so the same run twice
+        gives the same summary: the timings are :func:`timings` of the
+        runner's record.
     """
     from cracklib.suite import package_versions
 
@@ -602,12 +650,13 @@ def summary(run: Mapping, *, profile: str, seed: int, sweep=None) -> dict:
         "n_findings": len(rows),
         "n_reproduced": sum(bool(f["reproduced"]) for f in rows),
         "n_not_run": sum(f["reproduced"] is None for f in rows),
-        "timings": timings(record),
         "profile": profile,
         "seed": seed,
-        "run": record.get("run"),
         "versions": record.get("versions") or package_versions(),
-        "parameters": {n["name"]: n.get("parameters", {}) for n in record.get("notebooks", [])},
+        "parameters": {
+            n["name"]: {k: v for k, v in n.get("parameters", {}).items() if k != "run_dir"}
+            for n in record.get("notebooks", [])
+        },
         "notebooks": sorted(run["results"]),
         "sensitivity": None if sweep is None else _frame(sweep).to_dict("records"),
     }
@@ -673,10 +722,10 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
     if r60:
         out["online"] = _frame(r60["comparison"]).astype({"paper": str, "here": str})
         s = _frame(r60["scores"])
-        out["online_scores"] = s.pivot_table(
-            index=["model", "sensors"], columns="modality", values=["f1", "recall", "accuracy"],
-            sort=False,
-        ).round(1)  # fmt: skip
+        scores = (s.groupby(["model", "sensors", "modality"], sort=False)[
+            ["accuracy", "f1", "recall"]].mean().unstack("modality").round(1))  # fmt: skip
+        # Recall (and F1 without a false alarm) is undefined on a modality with no crack.
+        out["online_scores"] = scores.astype(object).where(scores.notna(), UNDEFINED)
         out["detector"] = pd.DataFrame([r60["detector_ap50"]])
     r70 = results.get("70_geometry_mre")
     if r70:

@@ -96,7 +96,7 @@ SCALE_RANGE = (0.5, 2.0)
 #: Decision threshold on P(crack).
 THRESHOLD = 0.5
 #: Encoder widths at 1/4, 1/8 and 1/16 resolution.
-WIDTHS = (24, 48, 64)
+WIDTHS = (16, 32, 48)
 
 
 # ---------------------------------------------------------------------------
@@ -545,8 +545,8 @@ def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
 def _train(rows, config: TrainConfig, *, progress: bool):
     import torch
     from torch.nn import functional as F
-    from tqdm import tqdm
 
+    from cracklib._progress import progress_bar as tqdm
     from cracklib.models import flush_denormals
 
     rng = np.random.default_rng(config.seed)

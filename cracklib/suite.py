@@ -12,17 +12,20 @@ its executed copy is rendered without code to ``reports/<run>/report.html``.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import json
 import os
 import platform
 import re
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
 from cracklib import paths
+from cracklib._progress import ENV as PROGRESS_ENV
 from cracklib._validation import check_option
 from cracklib.io import atomic_write_text
 
@@ -202,6 +205,8 @@ def run_suite(
                 f"{', '.join(unknown)}. Allowed values are {', '.join(sorted(names))}."
             )
         notebooks = [p for p in notebooks if p.stem in set(only)]
+    declared_by = {nb.stem: _declared_names(nb) for nb in notebooks}
+    _check_overrides(overrides or {}, declared_by)
     reports_dir = Path(reports_dir)
     if run_name is None:
         stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%d-%H%M%S")
@@ -231,12 +236,40 @@ def run_suite(
     from tqdm import tqdm
 
     bar = tqdm(notebooks, desc=f"suite ({profile})", unit="notebook", disable=not progress)
+    # The notebooks' own progress bars stay out of the executed copies and the report.
+    with _environment({PROGRESS_ENV: "0"}):
+        _run_notebooks(bar, record, order, result, profile, overrides, declared_by, run_dir,
+                       notebooks_dir, kernel_name, progress)  # fmt: skip
+    record["total_seconds"] = round(
+        sum(n["seconds"] or 0 for n in _merged(record, order) if n["status"] == "ok"), 2
+    )
+    _write_record(run_dir, record, order)
+    return result
+
+
+@contextlib.contextmanager
+def _environment(values: Mapping[str, str]):
+    """Set environment variables for the block (the kernels it starts inherit them)."""
+    before = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _run_notebooks(bar, record, order, result, profile, overrides, declared_by, run_dir,
+                   notebooks_dir, kernel_name, progress):  # fmt: skip
     for nb in bar:
         bar.set_postfix_str(nb.stem)
         entry = {"name": nb.stem, "status": "running", "seconds": None}
         record["notebooks"].append(entry)
         _write_record(run_dir, record, order)
-        declared = _declared_names(nb)
+        declared = declared_by[nb.stem]
         specific = load_profiles()[profile].get(nb.stem) or {}
         unknown = sorted(set(specific) - declared)
         if unknown:
@@ -267,11 +300,24 @@ def run_suite(
             entry["html"] = render_html(output, run_dir / "report.html").name
         result.timings_s[nb.stem] = seconds
         _write_record(run_dir, record, order)
-    record["total_seconds"] = round(
-        sum(n["seconds"] or 0 for n in _merged(record, order) if n["status"] == "ok"), 2
+
+
+def _check_overrides(overrides: Mapping, declared_by: Mapping[str, set]) -> None:
+    """Refuse a parameter that no notebook of the run declares (a typo runs silently)."""
+    import difflib
+
+    every = set().union(*declared_by.values()) if declared_by else set()
+    unknown = sorted(set(overrides) - every)
+    if not unknown:
+        return
+    hints = []
+    for name in unknown:
+        close = difflib.get_close_matches(name, sorted(every), n=1)
+        hints.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+    raise ValueError(
+        f"Invalid parameter {', '.join(hints)}: no notebook of this run "
+        f"({', '.join(declared_by)}) declares it. Their parameters: {', '.join(sorted(every))}."
     )
-    _write_record(run_dir, record, order)
-    return result
 
 
 def _declared_names(nb: Path) -> set[str]:

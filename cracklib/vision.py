@@ -70,6 +70,8 @@ def _as_uint8(image: np.ndarray) -> np.ndarray:
         return image
     if np.issubdtype(image.dtype, np.floating):
         return (np.clip(image, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+    if image.dtype == np.uint16:  # 0-65535 -> 0-255, rounded
+        return ((image.astype(np.uint32) + 128) // 257).astype(np.uint8)
     return np.clip(image, 0, 255).astype(np.uint8)
 
 
@@ -79,7 +81,8 @@ def to_grey(image: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     image : (M, N) or (M, N, 3) ndarray
-        uint8 (0-255), other integers (clipped to 0-255) or float (0-1).
+        uint8 (0-255), uint16 (0-65535), other integers (0-255) or float
+        (0-1); values outside the dtype's range are refused, not clipped.
         Colour images are RGB.
 
     Returns
@@ -353,17 +356,26 @@ def graph_from_mask(
 
 
 def _graph_from_mask(
-    mask: np.ndarray, *, prune_px: float, pruner: str, end_caps: bool = True
+    mask: np.ndarray, *, prune_px: float, pruner: str, end_caps: bool = True, crop: bool = True
 ) -> CrackGraph:
     from cracklib._skeleton_metrics import edt
 
     mask = np.ascontiguousarray(mask, dtype=bool)
-    skeleton = _skeletonize(mask)
+    # Skeleton and distance map on the mask's bounding box (plus a 2-px margin of
+    # background), put back in place: both are exact there (thinning is local; the
+    # nearest background pixel of a mask pixel is never beyond the margin), and a crack
+    # covers a third of a photograph's box or less, so this saves most of their time.
+    box = _bounding_box(mask, margin=2) if crop else (slice(None), slice(None))
+    skeleton = np.zeros_like(mask)
+    if box is not None:
+        skeleton[box] = _skeletonize(mask[box])
     graph_prune = prune_px
     if pruner == "plantcv" and prune_px > 0 and skeleton.any():
         skeleton = _prune_plantcv(skeleton, prune_px)
         graph_prune = 0.0
-    dist = edt(mask) if skeleton.any() else np.zeros(mask.shape)
+    dist = np.zeros(mask.shape)
+    if skeleton.any():
+        dist[box] = edt(mask[box])
     nodes, edges = _clean_graph(*_skeleton_graph(skeleton), prune_px=graph_prune)
     # sknw adds each vertex's centre to its edges, which need not be a skeleton pixel.
     skeleton = _render(nodes, edges, mask.shape) & skeleton
@@ -376,6 +388,17 @@ def _graph_from_mask(
         node_degree=degree,
         method="mask",
     )
+
+
+def _bounding_box(mask: np.ndarray, *, margin: int):
+    """Slices of the box around the True pixels, ``margin`` wider (clipped), or None."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if len(rows) == 0:
+        return None
+    cols = np.flatnonzero(mask.any(axis=0))
+    h, w = mask.shape
+    return (slice(max(rows[0] - margin, 0), min(rows[-1] + margin + 1, h)),
+            slice(max(cols[0] - margin, 0), min(cols[-1] + margin + 1, w)))  # fmt: skip
 
 
 def _skeletonize(mask: np.ndarray) -> np.ndarray:

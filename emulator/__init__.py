@@ -23,3 +23,34 @@ finger
 acquire
     Run plans and scans; build the labelled data sets of both setups.
 """
+
+import os as _os
+import sys as _sys
+
+
+def _import_pybullet_quietly() -> None:
+    """Import pybullet with its C-level banner ("pybullet build time: ...") kept out.
+
+    The banner goes to file descriptor 1, so an executed notebook shows it as output
+    of whichever cell first touches the emulator; it says nothing a reader needs.
+    """
+    if "pybullet" in _sys.modules:
+        return
+    try:
+        _sys.stdout.flush()
+        saved = _os.dup(1)
+    except (AttributeError, OSError, ValueError):  # no real stdout: nothing to keep clean
+        import pybullet  # noqa: F401
+
+        return
+    null = _os.open(_os.devnull, _os.O_WRONLY)
+    try:
+        _os.dup2(null, 1)
+        import pybullet  # noqa: F401
+    finally:
+        _os.dup2(saved, 1)
+        _os.close(saved)
+        _os.close(null)
+
+
+_import_pybullet_quietly()

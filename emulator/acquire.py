@@ -265,8 +265,7 @@ def execute_plan(world, sensor, plan, *, rng=None, meta=None, unreachable: str =
     robot_time_s : float
         Simulated robot time, s (travel included).
     """
-    from tqdm import tqdm
-
+    from cracklib._progress import progress_bar as tqdm
     from emulator.panda import Trajectory, UnreachableError
 
     check_option("unreachable", unreachable, UNREACHABLE_POLICIES)
@@ -563,8 +562,7 @@ def _physics(physics) -> dict:
 
 
 def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
-    from tqdm import tqdm
-
+    from cracklib._progress import progress_bar as tqdm
     from emulator.finger import FingerSensor
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile, tile_definition, tile_ids
@@ -615,8 +613,7 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
 
 
 def _rig2020_dataset(n_per_class, rng, px_per_m, progress, params, setups):
-    from tqdm import tqdm
-
+    from cracklib._progress import progress_bar as tqdm
     from emulator.finger import FingerSensor
     from emulator.tiles import build_tile, tile_definition, tile_ids
 

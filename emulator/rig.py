@@ -570,7 +570,8 @@ def run_explorations(runs, *, detector, classify, rng, noise_scale: float = 1.0,
     (:func:`plain_render_truth`, once per tile), as ``truth_paper`` per scan.
     """
     import pandas as pd
-    from tqdm import tqdm
+
+    from cracklib._progress import progress_bar as tqdm
 
     rng = check_rng(rng)
     online, rows, plain = [], [], {}

@@ -88,8 +88,12 @@ def test_local_pool_tables_resume_and_failure(tiny):
     # Run again: every point is done, nothing re-runs, the table is rebuilt whole.
     again = batch.run_batch(grid(), workers=2, reports_dir=reports, notebooks_dir=nbs,
                             progress=False)  # fmt: skip
-    assert [p["status"] for p in again.points] == ["skipped"] * 4
-    assert list(pd.read_csv(again.folder / "table.csv")["10_first_step.score"]) == [0, 0, 1, 2]
+    assert [p["status"] for p in again.points] == ["ok"] * 4
+    assert all(p["reused"] for p in again.points) and not any(p["reused"] for p in res.points)
+    assert [p["seconds"] for p in again.points] == [p["seconds"] for p in res.points]
+    table = pd.read_csv(again.folder / "table.csv")
+    assert list(table["10_first_step.score"]) == [0, 0, 1, 2]
+    assert list(table["status"]) == ["ok"] * 4 and table["seconds"].notna().all()
     # A failing point is recorded; the others still run.
     bad = batch.run_batch(grid(name="bad", grid={"scale": [1.0, -1.0]}), workers=1,
                           reports_dir=reports, notebooks_dir=nbs, progress=False)  # fmt: skip
@@ -98,8 +102,36 @@ def test_local_pool_tables_resume_and_failure(tiny):
     record = json.loads((bad.folder / "batch.json").read_text())
     assert record["points"][1]["status"] == "failed"
     # A failed point is not "done": the next run tries it again.
-    assert not batch._done(bad.folder, {**bad.points[1], "fixed": {},
-                                        "notebook": "10_first_step"})  # fmt: skip
+    task = {**bad.points[1], "fixed": {}, "notebook": "10_first_step", "profile": "quick",
+            "notebooks_dir": nbs}  # fmt: skip
+    assert batch._done(bad.folder, {**task, "identity": batch._identity(task)}) is None
+
+
+def test_a_changed_point_runs_again(tiny):
+    """A point's identity: profile, every parameter, the notebook's content, the version."""
+    nbs, reports = tiny
+
+    def run(**kw):
+        res = batch.run_batch(grid(grid={"seed": [0]}, **kw), workers=1, reports_dir=reports,
+                              notebooks_dir=nbs, progress=False)  # fmt: skip
+        return res.points[0]["reused"]
+
+    assert not run() and run()
+    assert not run(profile="paper") and run(profile="paper")  # the profile changed
+    assert not run(parameters={"scale": 3.0}) and run(parameters={"scale": 3.0})
+    nb = nbs / "10_first_step.ipynb"
+    nb.write_text(nb.read_text().replace("negative scale", "scale below zero"))
+    assert not run(parameters={"scale": 3.0})  # the notebook changed
+    import cracklib
+
+    old = cracklib.__version__
+    try:
+        cracklib.__version__ = old + ".dev1"
+        assert not run(parameters={"scale": 3.0})  # another version of the project
+    finally:
+        cracklib.__version__ = old
+    record = json.loads((reports / "batch-g" / "batch.json").read_text())
+    assert record["grid"]["profile"] == "quick" and record["points"][0]["status"] == "ok"
 
 
 @pytest.mark.slow

@@ -69,3 +69,43 @@ def test_importing_cracklib_is_cheap():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def _finder(tmp_path, tools: dict[str, str]):
+    """Run tools/find-python311.sh with only ``tools`` (name -> sh script) on PATH."""
+    import os
+    import shutil
+    import subprocess
+
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    os.symlink(shutil.which("cat"), bin_dir / "cat")
+    for name, body in tools.items():
+        (bin_dir / name).write_text("#!/bin/sh\n" + body + "\n")
+        (bin_dir / name).chmod(0o755)
+    return subprocess.run(
+        ["/bin/sh", str(paths.ROOT / "tools" / "find-python311.sh")],
+        env={"PATH": str(bin_dir), "HOME": str(tmp_path)},
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+
+
+def test_without_python_311_make_says_what_to_install(tmp_path):
+    """A current Ubuntu: python3 is 3.12, no uv, no pyenv."""
+    out = _finder(tmp_path, {"python3": "exit 1"})  # the version check fails: not 3.11
+    assert out.returncode == 1 and out.stdout == ""
+    assert "No Python 3.11 found" in out.stderr
+    for hint in ("uv python install 3.11", "apt install python3.11 python3.11-venv",
+                 "pyenv install 3.11", "PYTHON=/path/to/python3.11"):  # fmt: skip
+        assert hint in out.stderr
+
+
+def test_with_uv_make_installs_python_311(tmp_path):
+    py = tmp_path / "py311"
+    uv = (f'if [ "$2" = install ]; then : > {tmp_path}/installed; exit 0; fi\n'
+          f'[ -f {tmp_path}/installed ] && echo {py}')  # fmt: skip
+    py.write_text("#!/bin/sh\nexit 0\n")  # a 3.11: the version check passes
+    py.chmod(0o755)
+    out = _finder(tmp_path, {"python3": "exit 1", "uv": uv})
+    assert out.returncode == 0 and out.stdout.strip() == str(py)
+    assert "installing one with uv" in out.stderr and (tmp_path / "installed").is_file()

@@ -296,6 +296,29 @@ def test_plan_path_bad_input(points, kwargs, match):
         plan_path(points, **kwargs)
 
 
+@pytest.mark.parametrize("method", ["exact", "heuristic"])
+@pytest.mark.parametrize(
+    ("points", "error", "match"),
+    [
+        ([[1e160, 0], [0, 1e160], [1, 1]], ValueError, r"coordinates up to 1e\+160; plan_path "
+         r"accepts \|x\| <= 1e\+150"),
+        ([["0", "1"], ["2", "3"]], TypeError, r"'points' must hold numbers .* got <U1"),
+        ([[0, 1], [2]], ValueError, r"'points' must be an \(N, 2\) array of numbers; its rows "
+         r"differ in length"),
+        ([[True, False], [False, True]], TypeError, "got booleans"),
+    ],
+)  # fmt: skip
+def test_plan_path_refuses_what_it_cannot_plan(points, error, match, method):
+    """Before: order (0, 0) for 1e160 (exact), a hang past 60 s (heuristic), raw numpy errors."""
+    with pytest.raises(error, match=match):
+        plan_path(points, method=method, rng=0)
+
+
+def test_plan_path_near_the_coordinate_limit():
+    plan = plan_path([[0, 0], [1e149, 0], [0, 1e149]])
+    assert sorted(plan.order) == [0, 1, 2] and plan.cost == pytest.approx(2e149)
+
+
 def test_plan_path_bad_rng():
     with pytest.raises(TypeError, match="'rng' must be None, an int seed"):
         plan_path([[0, 0], [1, 1]], rng="seed")

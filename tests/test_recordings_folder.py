@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gzip
+import warnings
 
 import numpy as np
 import pytest
@@ -66,7 +67,7 @@ def test_gzip_and_ms_and_defaults(tmp_path):
     assert (tmp_path / "scan-0.csv.gz").is_file()
     assert len(io.load_recordings(tmp_path)) == 2
     # A hand-made folder: milliseconds, folder-wide defaults, no pose.
-    rows = "t,D1,D2,D3,P\n" + "".join(f"{2.5 * i},1,2,3,{4 + i}\n" for i in range(10))
+    rows = "t,D1,D2,D3,P\n" + "".join(f"{2.5 * i},1,2,3,{4 + i}\n" for i in range(20))
     (tmp_path / "mine.csv").write_text(rows)
     (tmp_path / "metadata.yaml").write_text(
         "sample_rate_hz: 400\ntime_unit: ms\nsetup: lab\nrecordings:\n  - file: mine.csv\n"
@@ -78,7 +79,9 @@ def test_gzip_and_ms_and_defaults(tmp_path):
 
 
 def test_the_sample_folder_loads():
-    recs = io.load_recordings(paths.SAMPLES / "recordings")
+    # One emulated panda scan has its D2 at the 10-bit ADC's rail (1023) for 464 samples: said.
+    with pytest.warns(io.RecordingWarning, match=r"1 of 40 .* clipped .*D2 at its maximum 1023"):
+        recs = io.load_recordings(paths.SAMPLES / "recordings")
     assert {r.meta["setup"] for r in recs} == {"panda", "rig2020"}
     assert {r.label for r in recs} == {"crack", "no_crack"}
     assert all(r.check() is r for r in recs)
@@ -154,3 +157,71 @@ def test_write_recordings_errors(tmp_path):
     b2 = Recording(b.t_s * 2, b.channels, b.meta)
     with pytest.raises(ValueError, match="share one sample rate"):
         io.write_recordings(tmp_path, [a, b2])
+
+
+def write_one(folder, t, meta="", values=None):
+    """A one-file folder: time column ``t`` (as written), channels ``values`` (N, 4)."""
+    folder.mkdir(exist_ok=True)
+    values = np.tile([500, 510, 520, 530], (len(t), 1)) if values is None else values
+    rows = "".join(f"{ti},{','.join(str(v) for v in row)}\n"
+                   for ti, row in zip(t, values, strict=True))  # fmt: skip
+    (folder / "a.csv").write_text("t,D1,D2,D3,P\n" + rows)
+    (folder / "metadata.yaml").write_text(
+        f"sample_rate_hz: 400\n{meta}recordings:\n  - file: a.csv\n"
+    )
+    return folder
+
+
+def test_integer_millisecond_stamps(tmp_path):
+    """A logger writing integer ms at 400 Hz steps 2, 3, 2, 3 ms: its median says 500 Hz."""
+    t = np.floor(np.arange(400) * 2.5).astype(int)
+    assert np.median(np.diff(t)) != 2.5
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        (rec,) = io.load_recordings(write_one(tmp_path / "f", t, "time_unit: ms\n"))
+    assert rec.sample_rate_hz == 400.0
+    bare = Recording(rec.t_s, rec.channels, {"acquisition_id": "x"})  # no stated rate
+    assert bare.sample_rate_hz == pytest.approx(400.0, rel=1e-3)
+    # The same stamps at 500 Hz stated: refused, naming the measured rate.
+    (tmp_path / "f" / "metadata.yaml").write_text(
+        "sample_rate_hz: 500\ntime_unit: ms\nrecordings:\n  - file: a.csv\n"
+    )
+    with pytest.raises(ValueError, match=r"a.csv: the t column runs at 400.\d Hz"):
+        io.load_recordings(tmp_path / "f")
+
+
+def test_a_dropout_is_said(tmp_path):
+    t = np.arange(1200) / 400
+    t = np.concatenate([t[:400], t[800:]])  # 1 s without samples in the middle
+    with pytest.warns(io.RecordingWarning, match=r"1 of 1 recordings have gaps .* 1 gap\(s\), "
+                      r"1 s in all; the longest, 1 s, ends at line 402"):  # fmt: skip
+        (rec,) = io.load_recordings(write_one(tmp_path / "f", t))
+    assert rec.n_samples == 800  # loaded as it is, not filled in
+
+
+def test_jitter_is_not_a_gap(tmp_path):
+    """The emulator's (and an Arduino's) sample times jitter by up to 0.45 periods."""
+    rng = np.random.default_rng(1)
+    t = (np.arange(400) + rng.uniform(-0.45, 0.45, 400)) / 400
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        io.load_recordings(write_one(tmp_path / "f", np.round(t, 6)))
+
+
+def test_a_clipped_channel_is_said(tmp_path):
+    values = np.tile([500, 510, 520, 530], (200, 1))
+    values[:, 0] += np.arange(200) % 7
+    values[50:80, 0] = 1023
+    with pytest.warns(io.RecordingWarning, match=r"clipped .*a.csv: D1 at its maximum 1023 for "
+                      r"30 samples \(30 in a row\)"):  # fmt: skip
+        io.load_recordings(write_one(tmp_path / "f", np.arange(200) / 400, values=values))
+
+
+def test_too_short_and_unknown_units(tmp_path):
+    with pytest.raises(ValueError, match=r"a.csv: 3 data rows span 0.005 s; the feature "
+                       r"pipeline .* needs at least 0.01875 s"):  # fmt: skip
+        io.load_recordings(write_one(tmp_path / "f", np.arange(3) / 400))
+    with pytest.raises(ValueError, match=r"recordings\[0\]: 'units' must be one of adc_counts, "
+                       r"volts \(or absent\), got 'millivolts'"):  # fmt: skip
+        io.load_recordings(write_one(tmp_path / "g", np.arange(40) / 400, "units: millivolts\n"))
+    assert io.load_recordings(write_one(tmp_path / "h", np.arange(40) / 400, "units: volts\n"))

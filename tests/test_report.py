@@ -159,9 +159,10 @@ def test_summary_and_read_run(tmp_path):
     assert sorted(run["results"]) == sorted(full_results())
     s = report.summary(run, profile="quick", seed=0)
     assert s["n_reproduced"] == s["n_findings"] == len(report.FINDING_IDS)
-    assert s["timings"] == {"notebooks": {"20_path_planning": 3.5}, "total": 3.5}
+    assert report.timings(run["suite"]) == {"notebooks": {"20_path_planning": 3.5}, "total": 3.5}
+    assert "timings" not in s and "run" not in s  # results only: the same run twice, one summary
     assert s["parameters"]["20_path_planning"] == {"seed": 0}
-    assert s["run"] == "r1" and "numpy" in s["versions"]
+    assert "numpy" in s["versions"]
     io.write_results(tmp_path, "summary", s)  # JSON-safe
     frame = report.findings_frame(s["findings"])
     assert set(frame["verdict"]) == {"reproduced"}

@@ -178,7 +178,8 @@ def test_learned_front_end_finds_a_bar_and_nothing_on_blank():
     g = vision.analyse(img, method="learned")
     assert g.n_branches == 1
     b = g.branches[0]
-    assert abs(np.degrees(b.orientation_rad)) < 5 and 150 < b.length_px < 200
+    angle = np.degrees(b.orientation_rad)  # axial, in [0, 180): 179.6 is horizontal too
+    assert min(angle, 180 - angle) < 5 and 150 < b.length_px < 200
     rng = np.random.default_rng(1)
     blank = np.clip(150 + rng.normal(0, 6, (120, 160)), 0, 255).astype(np.uint8)
     assert vision.analyse(blank, method="learned").n_branches == 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import nbformat
 import pytest
@@ -91,6 +92,25 @@ def test_bad_arguments(tiny_suite):
         list_notebooks(nbs / "nowhere")
 
 
+def test_a_misspelled_parameter_is_refused(tiny_suite, monkeypatch, capsys):
+    """Before: ``-p data_sorce=/x`` ran the emulator analysis, exit 0, the name nowhere."""
+    nbs, reports = tiny_suite
+    with pytest.raises(ValueError, match=r"Invalid parameter 'sed' \(did you mean 'seed'\?\): "
+                       r"no notebook of this run \(10_first_step\) declares it"):  # fmt: skip
+        run_suite("quick", only=["10_first_step"], overrides={"sed": 3}, notebooks_dir=nbs,
+                  reports_dir=reports)  # fmt: skip
+    assert not reports.exists()  # refused before anything ran or was written
+    import cracklib.suite as s
+
+    real = s.run_suite
+    monkeypatch.setattr(s, "run_suite", lambda p, **kw: real(
+        p, notebooks_dir=nbs, reports_dir=reports, **kw))  # fmt: skip
+    assert main(["suite", "--profile", "quick", "-p", "data_sorce=/x"]) == 2
+    assert "Invalid parameter 'data_sorce'" in capsys.readouterr().err
+    assert main(["suite", "--only", "99_nothing"]) == 2  # a clear line, not a traceback
+    assert "no notebook named 99_nothing" in capsys.readouterr().err
+
+
 def test_profiles_cover_every_notebook():
     for profile in ("quick", "paper"):
         for nb in list_notebooks():
@@ -119,11 +139,31 @@ def test_whole_suite_quick_profile(tmp_path):
     assert summary["profile"] == "quick" and summary["seed"] == 0
     assert [f["id"] for f in summary["findings"]] == list(report.FINDING_IDS)
     assert all(f["measured"] is not None for f in summary["findings"])
-    assert set(summary["timings"]["notebooks"]) == set(names) - {"90_report"}
+    seconds = report.timings(io.read_run(result.run_dir)["suite"])["notebooks"]
+    assert set(seconds) == set(names) - {"90_report"}
     assert summary["versions"]["torch"] != "not installed"
     html = (result.run_dir / "report.html").read_text()
     assert "planned exploration is much faster" in html
     assert "io.read_run(" not in html  # no code cells
+    # The executed notebooks carry no progress lines and no library banners.
+    for name in names:
+        executed = nbformat.read(result.run_dir / f"{name}.ipynb", as_version=4)
+        for cell in executed.cells:
+            for out in cell.get("outputs", []):
+                text = out.get("text", "") if out.get("output_type") == "stream" else ""
+                assert "it/s]" not in text and "%|" not in text, f"{name}: a progress bar"
+                assert "pybullet build time" not in text, f"{name}: pybullet's banner"
+    # As a reader sees it: a real browser, 1280 px wide.
+    import browser
+
+    if browser.chromium() is None:
+        pytest.skip("no Chromium here to render report.html (Debian: apt install chromium)")
+    page = browser.layout(result.run_dir / "report.html", tmp_path / "browser")
+    assert page["scroll"] <= page["page"], f"report.html scrolls sideways: {page}"
+    assert page["widest_table"] <= page["page"] and page["tables"] > 5
+    assert page["stderr"] == 0, f"red stderr boxes in the report: {page}"
+    assert page["screenshot"].stat().st_size > 10_000
+    assert "seed 0.0" not in html and str(paths.ROOT) not in html  # typed values, no machine paths
 
 
 def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
@@ -187,6 +227,42 @@ def test_analysis_notebooks_on_a_folder_of_recordings(tmp_path):
     assert goals["length"][best] is None  # no measured lengths in the sample folder
     mre = io.read_results(result.run_dir, "70_geometry_mre")["mre_percent"]
     assert all(row["width (paper)"] == row["width (paper)"] for row in mre)  # not NaN
+
+
+@pytest.mark.slow
+def test_notebook_40_on_narrow_cracks_only(tmp_path):
+    """Before: every crack 2.1 mm wide (the README's example) stopped cell 4 with KeyError."""
+    import shutil
+
+    import yaml
+
+    folder = tmp_path / "narrow"
+    shutil.copytree(paths.SAMPLES / "recordings", folder)
+    doc = yaml.safe_load((folder / "metadata.yaml").read_text())
+    for entry in doc["recordings"]:
+        if entry.get("label") == "crack":
+            entry["truth"] = {"width_m": 0.0021}
+        else:
+            entry.pop("truth", None)
+    (folder / "metadata.yaml").write_text(yaml.safe_dump(doc))
+    result = run_suite("quick", run_name="narrow", only=["40_feature_extraction"],
+                       reports_dir=tmp_path / "rep", overrides={"data_source": str(folder)},
+                       progress=False)  # fmt: skip
+    r40 = io.read_results(result.run_dir, "40_feature_extraction")
+    assert r40["n_acquisitions"] == {"panda": 20, "rig2020": 20}
+
+
+@pytest.mark.slow
+def test_same_seed_same_results_files(tmp_path):
+    """A notebook run twice gives byte-identical results; its wall-clock figures go apart."""
+    name = "20_path_planning"
+    runs = [run_suite("quick", run_name=f"r{k}", only=[name], reports_dir=tmp_path,
+                      progress=False, link_latest=False).run_dir for k in range(2)]  # fmt: skip
+    a, b = ((r / "results" / f"{name}.json").read_bytes() for r in runs)
+    assert a == b
+    timings = [io.read_timings(r, name) for r in runs]
+    assert timings[0]["solvers_ms"] and timings[0] != timings[1]  # measured each time
+    assert not re.search(r'\bms\b|_ms"', a.decode())  # no wall-clock figure left in the results
 
 
 def test_cli_resolves_a_relative_data_source(tmp_path, monkeypatch):

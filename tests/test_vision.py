@@ -234,11 +234,30 @@ def test_random_images_never_crash(mask, method, seed):
         (np.zeros((4, 4), bool), TypeError, "dtype"),
         (np.array([["a", "b"], ["c", "d"]]), TypeError, "dtype"),
         ([[1, 2], [3, 4]], TypeError, "ndarray"),
+        (np.full((4, 4), 200.0), ValueError, r"float64 image with values 200 to 200; a float "
+         r"image must be 0-1 \(0-255 values\? divide by 255"),
+        (np.full((4, 4), -0.5), ValueError, "float image must be 0-1"),
+        (np.full((4, 4), 8000, np.int32), ValueError, r"values 8000 to 8000; an integer image "
+         r"must be 0-255 \(a 16-bit image\? pass it as uint16\)"),
+        (np.full((4, 4), -3, np.int16), ValueError, "integer image must be 0-255"),
     ],
-)
+)  # fmt: skip
 def test_bad_images(image, error, match, method):
     with pytest.raises(error, match=match):
         analyse(image, method=method)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_16_bit_image_is_read_as_16_bit(method):
+    """A uint16 bar of 8000 on 50000 is the uint8 bar of 31 on 195, not a white page."""
+    img = np.full((60, 120), 50000, np.uint16)
+    img[28:33, 10:110] = 8000
+    g16 = analyse(img, method=method)
+    g8 = analyse(np.full((60, 120), 195, np.uint8) - (img < 10000).astype(np.uint8) * 164,
+                 method=method)  # fmt: skip
+    assert g16.n_branches == g8.n_branches == 1
+    np.testing.assert_array_equal(g16.skeleton, g8.skeleton)
+    np.testing.assert_array_equal(to_grey(img), to_grey(img.astype(float) / 65535))
 
 
 def test_bad_options():
