@@ -34,4 +34,4 @@ sensitivity
     emulator's plausible physics (the sweep ``make sensitivity``).
 """
 
-__version__ = "0.1.0"
+__version__ = "0.13.0"

@@ -378,12 +378,15 @@ def predict_proba(image: np.ndarray, *, scale: float = 1.0, weights=None) -> np.
 
 
 def _infer(image, scale, weights):
-    """P(crack) and the dark-evidence map (normalised grey < -``DARK_Z``), both (M, N)."""
+    """P(crack), the dark-evidence map (normalised grey < -``DARK_Z``), the grey image.
+
+    ``image`` is checked already (:func:`cracklib._validation.check_image`).
+    """
     import torch
 
-    from cracklib.vision import to_grey
+    from cracklib.vision import _to_grey
 
-    grey = to_grey(image)
+    grey = _to_grey(image)
     h, w = grey.shape
     if scale != 1.0:
         sh, sw = max(int(round(h * scale)), 8), max(int(round(w * scale)), 8)
@@ -403,7 +406,7 @@ def _infer(image, scale, weights):
     if scale != 1.0:
         logits = cv2.resize(logits, (w, h), interpolation=cv2.INTER_LINEAR)
         dark = cv2.resize(dark, (w, h), interpolation=cv2.INTER_NEAREST)
-    return (1.0 / (1.0 + np.exp(-logits))).astype(np.float32), dark
+    return (1.0 / (1.0 + np.exp(-logits))).astype(np.float32), dark, grey
 
 
 def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str, np.ndarray]:
@@ -421,11 +424,14 @@ def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str,
     >>> bool(segment(img)["mask"].any())
     False
     """
-    from cracklib.vision import to_grey
-
     image = check_image("image", image)
     scale = check_positive("scale", scale)
-    prob, dark = _infer(image, scale, weights)
+    return _segment(image, scale, weights)
+
+
+def _segment(image: np.ndarray, scale: float, weights) -> dict[str, np.ndarray]:
+    """:func:`segment` on checked arguments."""
+    prob, dark, grey = _infer(image, scale, weights)
     mask = prob > THRESHOLD
     if np.count_nonzero(dark) < MIN_LENGTH_PX / scale:
         mask[:] = False
@@ -435,7 +441,7 @@ def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str,
         keep = np.zeros(n, bool)
         keep[1:] = diag >= MIN_LENGTH_PX / scale
         mask = keep[labels]
-    return {"grey": to_grey(image), "probability": prob, "mask": mask}
+    return {"grey": grey, "probability": prob, "mask": mask}
 
 
 #: Components of the thresholded probability shorter than this (bounding-box

@@ -147,13 +147,17 @@ def segment_stages(
     """
     image = check_image("image", image)
     check_option("method", method, METHODS)
-    scale = _check_scale(scale, method)
+    return _segment_stages(image, method, _check_scale(scale, method))
+
+
+def _segment_stages(image: np.ndarray, method: str, scale: float) -> dict[str, np.ndarray]:
+    """:func:`segment_stages` on checked arguments."""
     if method == "paper":
         return _paper_stages(image)
     if method == "learned":
         from cracklib import segmenter
 
-        return segmenter.segment(image, scale=scale)
+        return segmenter._segment(image, scale, None)
     return _robust_stages(image)
 
 
@@ -305,7 +309,7 @@ def analyse(
     check_option("method", method, METHODS)
     prune_px = check_positive("prune_px", prune_px, allow_zero=True)
     scale = _check_scale(scale, method)
-    stages = segment_stages(image, method=method, scale=scale)
+    stages = _segment_stages(image, method, scale)
     graph = _graph_from_mask(
         stages["mask"], prune_px=prune_px, pruner="plantcv" if method == "paper" else "graph"
     )
@@ -593,8 +597,9 @@ def _simplify(points: np.ndarray, epsilon_px: float = 1.0) -> np.ndarray:
 
 
 def _point_at(poly: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
-    s = float(np.clip(s, 0.0, cum[-1]))
-    i = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(poly) - 2))
+    # min/max on scalars: what np.clip gives, without its per-call overhead
+    s = min(max(float(s), 0.0), float(cum[-1]))
+    i = min(max(int(np.searchsorted(cum, s, side="right")) - 1, 0), len(poly) - 2)
     seg = cum[i + 1] - cum[i]
     t = 0.0 if seg <= 0 else (s - cum[i]) / seg
     return poly[i] + t * (poly[i + 1] - poly[i])
@@ -693,7 +698,7 @@ def _make_branch(points: np.ndarray, start: int, end: int, width_px: float) -> B
     tangent = tangent / np.hypot(*tangent)
     normal = np.array([-tangent[1], tangent[0]])
     orientation = float(np.mod(np.arctan2(chord[1], chord[0]), np.pi))
-    if np.isclose(orientation, np.pi):
+    if abs(orientation - np.pi) <= 1e-8 + 1e-5 * np.pi:  # np.isclose's test, as a scalar
         orientation = 0.0
     return Branch(
         points_px=points,

@@ -31,26 +31,30 @@ import sys as _sys
 def _import_pybullet_quietly() -> None:
     """Import pybullet with its C-level banner ("pybullet build time: ...") kept out.
 
-    The banner goes to file descriptor 1, so an executed notebook shows it as output
-    of whichever cell first touches the emulator; it says nothing a reader needs.
+    The banner goes to file descriptor 2, so an executed notebook shows it as a red
+    stderr box in whichever cell first touches the emulator; it says nothing a
+    reader needs. Both descriptors are pointed at the null device for the import.
     """
     if "pybullet" in _sys.modules:
         return
     try:
-        _sys.stdout.flush()
-        saved = _os.dup(1)
-    except (AttributeError, OSError, ValueError):  # no real stdout: nothing to keep clean
+        for stream in (_sys.stdout, _sys.stderr):
+            stream.flush()
+        saved = [_os.dup(1), _os.dup(2)]
+    except (AttributeError, OSError, ValueError):  # no real descriptors: nothing to keep clean
         import pybullet  # noqa: F401
 
         return
     null = _os.open(_os.devnull, _os.O_WRONLY)
     try:
         _os.dup2(null, 1)
+        _os.dup2(null, 2)
         import pybullet  # noqa: F401
     finally:
-        _os.dup2(saved, 1)
-        _os.close(saved)
-        _os.close(null)
+        _os.dup2(saved[0], 1)
+        _os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            _os.close(fd)
 
 
 _import_pybullet_quietly()

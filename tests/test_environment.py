@@ -13,7 +13,7 @@ from cracklib import paths
 REQUIRED = [
     "jupyterlab", "papermill", "opencv-python-headless", "plantcv", "sknw", "networkx",
     "pywavelets", "scikit-learn", "scipy", "scikit-image", "matplotlib", "pandas",
-    "pyarrow", "tqdm", "torch", "torchvision", "pybullet", "pytest", "hypothesis",
+    "pyarrow", "tqdm", "ipywidgets", "torch", "torchvision", "pybullet", "pytest", "hypothesis",
 ]  # fmt: skip
 
 
@@ -109,3 +109,14 @@ def test_with_uv_make_installs_python_311(tmp_path):
     out = _finder(tmp_path, {"python3": "exit 1", "uv": uv})
     assert out.returncode == 0 and out.stdout.strip() == str(py)
     assert "installing one with uv" in out.stderr and (tmp_path / "installed").is_file()
+
+
+def test_one_project_version():
+    """The version in a batch point's identity: package, pyproject and changelog agree."""
+    import tomllib
+
+    import cracklib
+
+    project = tomllib.loads((paths.ROOT / "pyproject.toml").read_text())["project"]["version"]
+    newest = re.search(r"^## (\S+)", (paths.ROOT / "CHANGELOG.md").read_text(), re.M)[1]
+    assert cracklib.__version__ == project == newest

@@ -140,7 +140,7 @@ def test_whole_suite_quick_profile(tmp_path):
     assert [f["id"] for f in summary["findings"]] == list(report.FINDING_IDS)
     assert all(f["measured"] is not None for f in summary["findings"])
     seconds = report.timings(io.read_run(result.run_dir)["suite"])["notebooks"]
-    assert set(seconds) == set(names) - {"90_report"}
+    assert set(seconds) == set(names)
     assert summary["versions"]["torch"] != "not installed"
     html = (result.run_dir / "report.html").read_text()
     assert "planned exploration is much faster" in html
