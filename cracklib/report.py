@@ -695,6 +695,8 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
             import pandas as pd
 
             held = pd.DataFrame(r10["held_out"]["f1"]).T
+            if r10["held_out"].get("crops_pooled_f1"):  # the crop sets' goal is on the pooled mean
+                held.loc["crops pooled"] = pd.Series(r10["held_out"]["crops_pooled_f1"])
             held.index.name = "held-out source"
             out["vision_held_out"] = held
     r20 = results.get("20_path_planning")
