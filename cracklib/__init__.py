@@ -15,8 +15,28 @@ planning
     Crack graph -> scan nodes -> least-cost exploration plan; raster baseline.
 recording
     :class:`~cracklib.recording.Recording`: one tactile scan and its metadata.
+signals
+    Resampling, zero-phase low-pass and derivative of the tactile channels.
+features
+    FFT, DWT, CWT and spectrogram features and CNN images; the wavelet sweep.
+models
+    Random Forest, CNN and multimodal CNN: training and prediction.
+experiments
+    The offline experiments: three models x six sensor subsets, within and
+    across setups (and on the 2020 rig's real recordings).
+detect
+    Crack boxes in camera images: a small Faster R-CNN trained from scratch
+    on renders; AP50; crops.
+online
+    The online exploration loop: detection, vision, plan, scans, classification.
+geometry
+    Width, length, orientation and branch count from the scans; their MRE.
+matching
+    Measured crack branches matched one to one to the true branches.
 evaluate
-    Scores (skeleton precision / recall / F1, ...).
+    Scores (skeleton precision / recall / F1, classification metrics, splits).
+plotting
+    The figures the notebooks show.
 io
     Results files and images: the only module (with the suite runner) that
     touches files.

@@ -3,7 +3,7 @@
 Classification: :func:`classification_metrics` (percent, crack = positive),
 :func:`recall_first_threshold` (the decision threshold, from validation data),
 :func:`split_indices` (stratified 60/20/20), :func:`mean_std` (over seeds).
-Later stages add mean relative errors here.
+The geometry's mean relative errors are in :mod:`cracklib.geometry`.
 """
 
 from __future__ import annotations

@@ -394,7 +394,10 @@ def _fold(spec: np.ndarray, q: int) -> np.ndarray:
 
 
 def _cwt_bank(wavelet: str, freqs_hz: np.ndarray, rate_hz: float, precision: int = 12):
-    """Kernels exactly as :func:`pywt.cwt` (1.8) builds them, for reuse."""
+    """Kernels exactly as :func:`pywt.cwt` builds them, for reuse.
+
+    As the locked PyWavelets does (test_features checks the CWT against it).
+    """
     import pywt
 
     w = pywt.ContinuousWavelet(wavelet)

@@ -173,7 +173,8 @@ def run_suite(
     only : list of str, optional
         Notebook names (without ``.ipynb``) to run, in suite order.
     overrides : dict, optional
-        Parameters given to every notebook that declares them.
+        Parameters given to every notebook that declares them; a name that
+        no notebook of the run declares is refused (a typo would run silently).
     notebooks_dir, reports_dir : path-like
         Where the notebooks are and where runs go.
     kernel_name : str
@@ -192,6 +193,10 @@ def run_suite(
     ------
     NotebookFailed
         At the first failing notebook, naming it and its cell.
+    ValueError
+        Before anything runs: an unknown profile, notebook in ``only``,
+        parameter in ``overrides`` (with the nearest declared name) or a
+        ``run_name`` that is not a plain folder name.
     """
     check_option("profile", profile, PROFILES)
     notebooks = list_notebooks(notebooks_dir)
