@@ -38,8 +38,14 @@ evaluate
 plotting
     The figures the notebooks show.
 io
-    Results files and images: the only module (with the suite runner) that
-    touches files.
+    Results files and images: with ``cache`` and the suite runner, the only
+    modules that touch files.
+cache
+    The caches the pipeline wraps around pure functions: feature tables,
+    trained models, the detector (key, atomic writes, clear errors).
+datasets
+    Emulated data sets and online explorations, run by the pipeline on the
+    emulator and cached.
 paths
     Every project path, computed from the package's location.
 suite

@@ -54,7 +54,6 @@ __all__ = [
     "box_iou",
     "crops",
     "evaluate_ap50",
-    "load_or_train_detector",
     "train_detector",
 ]
 
@@ -784,7 +783,7 @@ def _augment(x, boxes, gen):
 
 
 # ---------------------------------------------------------------------------
-# Evaluation and cache
+# Evaluation
 # ---------------------------------------------------------------------------
 def evaluate_ap50(detector: CrackDetector, scenes: Sequence, *, score_threshold: float = 0.5):
     """AP at IoU 0.5 of a detector on held-out scenes, with precision and recall.
@@ -820,87 +819,3 @@ def evaluate_ap50(detector: CrackDetector, scenes: Sequence, *, score_threshold:
     res["ap50"] = res.pop("ap")
     res["ms_per_image"] = 1000.0 * elapsed / max(len(images), 1)
     return res
-
-
-def load_or_train_detector(
-    scenes,
-    *,
-    dataset_params: Mapping,
-    epochs: int = 20,
-    seed: int = 0,
-    image_size: int = 320,
-    architecture: str = "tiny",
-    batch_size: int = 4,
-    learning_rate: float = 2e-3,
-    folder=None,
-    n_threads: int | None = None,
-    progress=None,
-) -> CrackDetector:
-    """Load the detector trained with these parameters, or train and save it.
-
-    The model is stored by :func:`cracklib.io.save_model` as
-    ``<folder>/detector-<key>.pt``, where ``key`` hashes the data set's
-    parameters, the training options and the architecture; a later call with
-    the same parameters reloads it instead of training again.
-
-    Parameters
-    ----------
-    scenes : sequence of Scene or callable
-        The training scenes, or a function of no argument that makes them
-        (called only when training is needed).
-    dataset_params : mapping
-        What makes the scenes (e.g. ``{"generator": "emulator.scenes", "n": 300,
-        "seed": 0}``): JSON-able values, part of the cache key.
-    epochs, seed, image_size, architecture, batch_size, learning_rate, n_threads, progress
-        As for :func:`train_detector` (``n_threads`` and ``progress`` are not
-        part of the key).
-    folder : path-like, optional
-        Cache folder (default ``data/processed/models``).
-
-    Returns
-    -------
-    CrackDetector
-        ``meta`` also holds ``key``, ``path`` and ``loaded`` (True when read
-        from the cache).
-    """
-    from pathlib import Path
-
-    from cracklib import io, paths
-
-    if not isinstance(dataset_params, Mapping):
-        raise TypeError(
-            f"'dataset_params' must be a mapping, got {type(dataset_params).__name__}."
-        )
-    config = DetectorConfig(architecture=architecture, image_size_px=image_size)
-    params = {
-        "recipe": _RECIPE,
-        "dataset": dict(dataset_params),
-        "epochs": _check_int("epochs", epochs, low=1),
-        "seed": _check_int("seed", seed, low=0),
-        "batch_size": _check_int("batch_size", batch_size, low=1),
-        "learning_rate": check_positive("learning_rate", learning_rate),
-        "config": config.to_dict(),
-    }
-    key = io.dataset_key(params)
-    folder = paths.PROCESSED / "models" if folder is None else Path(folder)
-    path = folder / f"detector-{key}.pt"
-    if path.is_file():
-        state, stored = io.load_model(path)
-        if io.dataset_key(stored.get("params", {})) == key:
-            meta = {**stored.get("meta", {}), "key": key, "path": str(path), "loaded": True}
-            return CrackDetector.from_state_dict(state, config, meta=meta)
-    made = scenes() if callable(scenes) else scenes
-    detector = train_detector(
-        made,
-        epochs=epochs,
-        seed=seed,
-        image_size=image_size,
-        architecture=architecture,
-        batch_size=batch_size,
-        learning_rate=learning_rate,
-        n_threads=n_threads,
-        progress=progress,
-    )
-    io.save_model(path, detector.state_dict(), params={"params": params, "meta": detector.meta})
-    detector.meta.update(key=key, path=str(path), loaded=False)
-    return detector

@@ -4,7 +4,7 @@ The paper's table "tb:offline_true": train on the Panda data, test on the
 2020 rig's. Here every training also yields the within-setup figures (the
 held-out 20 % of the Panda data), and the time-domain baseline runs beside
 the frequency features. Models are cached by their parameters and the data's
-fingerprint (:func:`cracklib.models.cached_fit`), so a second run retrains
+fingerprint (:func:`cracklib.cache.cached_fit`), so a second run retrains
 nothing.
 """
 
@@ -119,6 +119,7 @@ def _xy(table, sensors, rows):
 
 def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, cache):
     from cracklib import models
+    from cracklib.cache import cached_fit, model_params
 
     name = {"RF": "rf", "CNN": "cnn", "M-CNN": "mcnn", "RF-time": "rftime"}[model]
     name += "_" + "".join(ch for ch in sensors if ch.isalnum())
@@ -126,7 +127,7 @@ def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, 
     if model in ("CNN", "M-CNN"):
         settings.update(epochs=int(epochs), batch_size=int(batch_size))
     ids = [train.ids[i] for i in tr]
-    params = models.model_params(name, train_ids=ids, **settings)
+    params = model_params(name, train_ids=ids, **settings)
 
     def fit():
         if model == "RF":
@@ -144,7 +145,7 @@ def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, 
 
     if not cache:
         return fit()
-    return models.cached_fit(params, fit)
+    return cached_fit(params, fit)
 
 
 def _proba(model, net, sensors, data: SetupData, rows):

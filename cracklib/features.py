@@ -10,7 +10,8 @@ low-passed derivative of each channel), as in the paper:
   150 x 150, grey 0-1 (:func:`cnn_images`);
 - :func:`time_features` is the time-domain baseline of the authors' earlier
   work; :func:`wavelet_sweep` ranks wavelet families by cross-validated F1;
-- :func:`cached_table` keeps feature tables in ``data/processed/``.
+- the pipeline keeps feature tables in ``data/processed/``
+  (:func:`cracklib.cache.cached_table`).
 
 Examples
 --------
@@ -30,13 +31,11 @@ Examples
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-from cracklib import paths
 from cracklib._validation import check_option, check_positive, check_rng
 from cracklib.recording import CHANNELS, LABELS, Recording
 from cracklib.signals import ProcessedRecording, preprocess_many
@@ -48,8 +47,6 @@ __all__ = [
     "PEAK_STATS",
     "SENSOR_SUBSETS",
     "TIME_STATS",
-    "cache_params",
-    "cached_table",
     "cnn_images",
     "cnn_images_many",
     "cwt_magnitude",
@@ -97,7 +94,6 @@ CONTINUOUS_PARAMETRISED = {
 }
 # The paper's picks, always swept when their family is.
 _PAPER_WAVELETS = {"db": "db11", "cgau": "cgau1"}
-_CACHE_FORMAT = "cracklib-features/1"
 
 
 # ---------------------------------------------------------------------------
@@ -1358,91 +1354,3 @@ def wavelet_sweep(
     )
     table.insert(0, "rank", np.arange(1, len(table) + 1))
     return table.reset_index(drop=True)
-
-
-# ---------------------------------------------------------------------------
-# Feature-table cache (data/processed/)
-# ---------------------------------------------------------------------------
-def cache_params(dataset, *, table: str, **params) -> dict:
-    """The key parameters of a cached feature table: data set identity + settings.
-
-    Parameters
-    ----------
-    dataset : str or iterable of (Recording, ProcessedRecording or str)
-        The data set's manifest key (``cracklib.io.read_manifest(folder)['key']``)
-        or its recordings / acquisition ids (the ordered list is the identity).
-    table : str
-        Name of the table (e.g. ``'rf'``, ``'time'``); also the file prefix.
-    **params
-        Every setting that changes the table (wavelet, channels, ...).
-
-    Returns
-    -------
-    dict
-        For :func:`cached_table`.
-
-    Examples
-    --------
-    >>> cache_params("3f2a", table="rf", wavelet="db11")["params"]
-    {'wavelet': 'db11'}
-    >>> cache_params(["a", "b"], table="rf")["acquisition_ids"]
-    ['a', 'b']
-    """
-    if not isinstance(table, str) or not table.replace("_", "").replace("-", "").isalnum():
-        raise ValueError(f"'table' must be a short alphanumeric name (and _ or -), got {table!r}.")
-    out = {"format": _CACHE_FORMAT, "table": table}
-    if isinstance(dataset, str):
-        out["dataset_key"] = dataset
-    else:
-        out["acquisition_ids"] = [
-            d.name if isinstance(d, Recording | ProcessedRecording) else str(d) for d in dataset
-        ]
-    out["params"] = dict(params)
-    return out
-
-
-def cached_table(key_params: Mapping, compute_fn: Callable, *, folder=paths.PROCESSED):
-    """Read a feature table from the cache, or compute it and store it atomically.
-
-    Parameters
-    ----------
-    key_params : mapping
-        What identifies the table (:func:`cache_params`); hashed with
-        :func:`cracklib.io.dataset_key` into the file name
-        ``<folder>/<table>-<key>.parquet``.
-    compute_fn : callable
-        ``compute_fn() -> pandas.DataFrame``, called only on a cache miss.
-    folder : path-like
-        Cache folder (default ``data/processed/``).
-
-    Returns
-    -------
-    pandas.DataFrame
-
-    Examples
-    --------
-    >>> import tempfile, pandas as pd
-    >>> d = tempfile.mkdtemp()
-    >>> key = cache_params(["a"], table="demo", n=1)
-    >>> cached_table(key, lambda: pd.DataFrame({"x": [1]}), folder=d).x.tolist()
-    [1]
-    >>> cached_table(key, lambda: 1 / 0, folder=d).x.tolist()  # read back, not recomputed
-    [1]
-    """
-    import pandas as pd
-
-    from cracklib.io import dataset_key, read_table, write_table
-
-    if not isinstance(key_params, Mapping):
-        raise TypeError(f"'key_params' must be a mapping, got {type(key_params).__name__}.")
-    if not callable(compute_fn):
-        raise TypeError(f"'compute_fn' must be callable, got {type(compute_fn).__name__}.")
-    prefix = str(key_params.get("table", "features"))
-    path = Path(folder) / f"{prefix}-{dataset_key(key_params)}.parquet"
-    if path.is_file():
-        return read_table(path)
-    table = compute_fn()
-    if not isinstance(table, pd.DataFrame):
-        raise TypeError(f"'compute_fn' must return a DataFrame, got {type(table).__name__}.")
-    write_table(table, path)
-    return table

@@ -6,8 +6,9 @@
   :func:`cracklib.features.cnn_images` (two images per sensor); given
   ``features`` it trains the M-CNN, which joins two hidden dense layers on
   the RF's feature vector to the image branch;
-- :func:`cached_fit`: trained models kept in ``data/processed/models/``
-  under a key of the parameters (data fingerprint included) that made them.
+- the pipeline keeps trained models in ``data/processed/models/`` under a key
+  of the parameters (data fingerprint included) that made them
+  (:func:`cracklib.cache.cached_fit`).
 
 Both trained types answer ``predict_proba(...) -> (N,) P(crack)``; crack is
 the positive class 1 (:func:`encode_labels`).
@@ -36,14 +37,12 @@ from __future__ import annotations
 import contextlib
 import functools
 import numbers
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
-from cracklib import paths
 from cracklib._validation import check_positive
 from cracklib.recording import LABELS
 
@@ -53,14 +52,12 @@ __all__ = [
     "TrainedNet",
     "TrainedRF",
     "bit_dropout",
-    "cached_fit",
     "conv_macs",
     "encode_labels",
     "fit_cnn",
     "flush_denormals",
     "fit_rf",
     "make_rf",
-    "model_params",
     "stack_images",
     "table_xy",
     "torch_modules",
@@ -73,7 +70,6 @@ BLOCK_FILTERS = (16, 32, 64)
 #: (the paper says "two hidden layers" without their size).
 FUSION_HIDDEN = (64, 32)
 _MODEL_FORMAT = "cracklib-models/1"
-_NAME_OK = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_"
 
 
 # ---------------------------------------------------------------------------
@@ -959,96 +955,3 @@ def _fit_cnn_loop(images, y, feats, val, params, device, progress):
             history["val_accuracy"].append(va)
     net.eval()
     return TrainedNet(net, params, history, mean, std)
-
-
-# ---------------------------------------------------------------------------
-# Cache of trained models
-# ---------------------------------------------------------------------------
-def model_params(name: str, *, train_ids: Sequence[str], **settings) -> dict:
-    """The parameters that identify a trained model: name, training data, settings.
-
-    Parameters
-    ----------
-    name : str
-        Short alphanumeric name, the file prefix (e.g. ``'rf_D23P'``).
-    train_ids : sequence of str
-        The training acquisitions' ids, in training order (the data
-        fingerprint).
-    **settings
-        Everything else that changes the model: model kind, seed, epochs,
-        sensors, wavelet, feature and image parameters...
-
-    Returns
-    -------
-    dict
-        For :func:`cached_fit`.
-
-    Examples
-    --------
-    >>> model_params("rf_P", train_ids=["a", "b"], seed=0)["settings"]
-    {'seed': 0}
-    """
-    if not isinstance(name, str) or not name or set(name) - set(_NAME_OK):
-        raise ValueError(f"'name' must be a short alphanumeric name (and _), got {name!r}.")
-    if isinstance(train_ids, str):
-        raise TypeError("'train_ids' must be a sequence of acquisition ids, got a str.")
-    return {
-        "format": _MODEL_FORMAT,
-        "name": name,
-        "train_ids": [str(i) for i in train_ids],
-        "settings": dict(settings),
-    }
-
-
-def cached_fit(params: Mapping, fit_fn: Callable, *, folder=paths.PROCESSED / "models"):
-    """Load a trained model from the cache, or train it and store it.
-
-    Parameters
-    ----------
-    params : mapping
-        What identifies the model (:func:`model_params`); hashed by
-        :func:`cracklib.io.dataset_key` into ``<folder>/<name>-<key>.pt``
-        (a :class:`TrainedNet`) or ``.pkl`` (a :class:`TrainedRF`).
-    fit_fn : callable
-        ``fit_fn() -> TrainedNet or TrainedRF``, called only on a miss.
-    folder : path-like
-        Cache folder (default ``data/processed/models/``).
-
-    Returns
-    -------
-    TrainedNet or TrainedRF
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> d = tempfile.mkdtemp()
-    >>> X = np.r_[np.zeros((5, 2)), np.ones((5, 2))]; y = [0] * 5 + [1] * 5
-    >>> key = model_params("demo", train_ids=list("abcdefghij"), seed=0)
-    >>> cached_fit(key, lambda: fit_rf(X, y, seed=0), folder=d).params["model"]
-    'rf'
-    >>> cached_fit(key, lambda: 1 / 0, folder=d).params["model"]  # read back
-    'rf'
-    """
-    from cracklib.io import dataset_key, load_model, save_model
-
-    if not isinstance(params, Mapping):
-        raise TypeError(f"'params' must be a mapping, got {type(params).__name__}.")
-    if not callable(fit_fn):
-        raise TypeError(f"'fit_fn' must be callable, got {type(fit_fn).__name__}.")
-    stem = f"{params.get('name', 'model')}-{dataset_key(params)}"
-    folder = Path(folder)
-    for suffix in (".pt", ".pkl"):
-        path = folder / f"{stem}{suffix}"
-        if path.is_file():
-            obj, _ = load_model(path)
-            return TrainedNet.from_state(obj) if suffix == ".pt" else obj
-    model = fit_fn()
-    if isinstance(model, TrainedNet):
-        save_model(folder / f"{stem}.pt", model.to_state(), params=params)
-    elif isinstance(model, TrainedRF):
-        save_model(folder / f"{stem}.pkl", model, params=params)
-    else:
-        raise TypeError(
-            f"'fit_fn' must return a TrainedNet or a TrainedRF, got {type(model).__name__}."
-        )
-    return model

@@ -18,8 +18,8 @@ Each acquisition becomes a :class:`cracklib.recording.Recording` whose
 signals come from the finger model reading the tile's maps; the label and
 the ground truth are written to the metadata afterwards, from the scan's
 geometry, and never reach the sensor. :func:`make_dataset` builds the
-training / test sets (~150 acquisitions per class per setup), cached in
-``data/raw/`` by their parameters and written atomically.
+training / test sets (~150 acquisitions per class per setup); the pipeline
+keeps them in ``data/raw/`` (:func:`cracklib.datasets.load_or_make_dataset`).
 """
 
 from __future__ import annotations
@@ -36,8 +36,6 @@ __all__ = [
     "Acquisition",
     "CONTACT_PHASES",
     "DATASET_SETUPS",
-    "dataset_folder",
-    "load_or_make_dataset",
     "emulate_palermo2020",
     "execute_plan",
     "make_dataset",
@@ -735,7 +733,7 @@ def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS
 def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float = 4000.0,
                  noise_scale: float = 1.0, physics=None,
                  progress: bool = False) -> list:  # fmt: skip
-    """Generate a labelled data set of one setup (no caching; see :func:`load_or_make_dataset`).
+    """Generate a labelled data set of one setup (no caching: the pipeline caches it).
 
     Parameters
     ----------
@@ -796,81 +794,3 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
     rng = check_rng(seed)
     build = _panda_dataset if setup == "panda" else _rig2020_dataset
     return build(n_per_class, rng, px_per_m, progress, params, setups)
-
-
-def dataset_folder(setup: str, params: dict):
-    """``data/raw/<setup>-<key>``: where a data set with these parameters lives."""
-    from cracklib import io, paths
-
-    return paths.RAW / f"{setup}-{io.dataset_key(params)}"
-
-
-def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
-                         px_per_m: float = 4000.0, noise_scale: float = 1.0,
-                         physics=None, progress: bool = False) -> list:  # fmt: skip
-    """A data set from ``data/raw/`` if one with the same parameters exists, else made and saved.
-
-    The cache key covers the parameters, the finger's YAML and the tile
-    definitions, so changing the physics regenerates the data. Writing is
-    atomic (:func:`cracklib.io.write_dataset`).
-
-    Parameters
-    ----------
-    setup, n_per_class, px_per_m, noise_scale, physics, progress
-        As :func:`make_dataset`. ``noise_scale`` and ``physics`` enter the
-        cache key only when they differ from the documented sensor (1 and
-        none), so its data sets keep their key.
-    seed : int
-        Random source (an int: it is part of the key).
-
-    Returns
-    -------
-    list of Recording
-
-    Raises
-    ------
-    ValueError
-        As :func:`make_dataset` (a bad ``physics`` key before the cache is read).
-    """
-    from cracklib import io, paths
-
-    if not isinstance(seed, int) or isinstance(seed, bool):
-        raise TypeError(f"'seed' must be an int for a cached data set, got {type(seed).__name__}.")
-    params = {
-        "setup": setup, "n_per_class": n_per_class, "seed": seed, "px_per_m": px_per_m,
-        "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
-        "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "version": 2,  # 2: meta["physics"] (the contact audit)
-    }  # fmt: skip
-    if noise_scale != 1.0:  # the documented sensor keeps its cache key
-        params["noise_scale"] = float(noise_scale)
-    physics = _physics(physics)
-    _setups(float(noise_scale), physics)  # a bad key fails here, not after a cache miss
-    if physics:
-        params["physics"] = dict(sorted(physics.items()))
-    folder = dataset_folder(setup, params)
-    try:
-        if io.read_manifest(folder)["key"] == io.dataset_key(params):
-            return io.read_dataset(folder)
-    except FileNotFoundError:
-        pass
-    recs = make_dataset(setup, n_per_class=n_per_class, seed=seed, px_per_m=px_per_m,
-                        noise_scale=noise_scale, physics=physics, progress=progress)  # fmt: skip
-    io.write_dataset(folder, recs, params=params)
-    return recs
-
-
-def write_sample_recordings(folder, *, n_per_class: int = 10, seed: int = 0):
-    """Write the example recordings folder (``data/samples/recordings``).
-
-    ``n_per_class`` scans per class of each setup (panda, rig2020), in the
-    collaborators' format of :func:`cracklib.io.load_recordings`, gzipped.
-    Regenerate with ``python -c "from emulator.acquire import
-    write_sample_recordings as w; w('data/samples/recordings')"``.
-    """
-    from cracklib import io
-
-    recs = []
-    for setup in DATASET_SETUPS:
-        recs += make_dataset(setup, n_per_class=n_per_class, seed=seed)
-    return io.write_recordings(folder, recs, compress=True)

@@ -5,10 +5,17 @@
 the loop runs on the emulator here and on a real rig with the same five
 members. Ground truth stays on this side: :meth:`EmulatedRig.truth` scores a
 finished scan from the tile's geometry, after the fact.
+
+The emulator does not run the loop: :func:`open_rig` makes a rig for a
+surface, the pipeline (:func:`cracklib.datasets.explore_surface`) runs
+:func:`cracklib.online.explore_scene` on it, and :func:`label_scans` labels
+the scans from the geometry. :func:`modality_runs` lists the surfaces of the
+paper's three online modalities.
 """
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,12 +26,11 @@ __all__ = [
     "MODALITIES",
     "EmulatedRig",
     "RigRun",
-    "explore_surface",
-    "load_or_explore",
+    "label_scans",
     "match_to_truth",
     "modality_runs",
+    "open_rig",
     "plain_render_truth",
-    "run_explorations",
     "scan_truth",
 ]
 
@@ -218,31 +224,13 @@ class EmulatedRig:
         return scan_truth(self.world.surface, uv[0], uv[1])
 
 
-def explore_surface(
-    surface,
-    tile_pose,
-    *,
-    detector,
-    classify,
-    rng=None,
-    meta=None,
-    threshold: float = 0.5,
-    vision_method: str = "paper",
-    offset_m: float = 0.015,
-    noise_scale: float = 1.0,
-    paper_truth=None,
-):
-    """Run the online loop on one surface and label its scans from the geometry.
+@contextlib.contextmanager
+def open_rig(surface, tile_pose, *, rng=None, noise_scale: float = 1.0):
+    """An :class:`EmulatedRig` on a fresh World with a newly mounted panda finger.
 
-    The loop (:func:`cracklib.online.explore_scene`) runs on a fresh World with
-    a newly mounted panda finger. Afterwards each recording gets, in its
-    metadata, its ground truth (:func:`scan_truth`: ``label`` from what the
-    scan's line crosses), the one-to-one match of its vision branch to the true
-    graph (``matched``, :func:`match_to_truth`), the detection's true crack
-    (``detection_truth``) and what vision measured of the branch it scanned
-    (``measured``: the branch's length and orientation in the tile frame, from
-    its pixels projected through the camera, and the scan's angle to the
-    branch's local normal).
+    The pipeline runs its loop on it (:func:`cracklib.datasets.explore_surface`
+    passes it to :func:`cracklib.online.explore_scene`), then labels the scans
+    with :func:`label_scans`; the World closes when the block ends.
 
     Parameters
     ----------
@@ -250,72 +238,99 @@ def explore_surface(
         The tile or board.
     tile_pose : emulator.surfaces.TilePose
         Where it lies.
-    detector, classify
-        As for :func:`cracklib.online.explore_scene`.
     rng : None, int or numpy.random.Generator
-        Random source of the mounting and the sensor noise.
-    meta : dict, optional
-        Added to every recording (exploration id, modality...).
-    threshold, vision_method, offset_m
-        As for :func:`cracklib.online.explore_scene`.
+        Random source of the mounting and the sensor noise (one generator for
+        both, in that order).
     noise_scale : float
         Scale of the finger's white noise (see :func:`emulator.acquire.make_dataset`).
-    paper_truth : list of dict, optional
-        :func:`plain_render_truth` of the surface: adds ``truth_paper`` (the
-        paper's protocol) to every recording.
 
-    Returns
-    -------
-    result : cracklib.online.SceneResult
-    recordings : list of Recording
-        Every completed scan, labelled.
+    Yields
+    ------
+    EmulatedRig
+
+    Examples
+    --------
+    >>> from emulator.tiles import build_tile
+    >>> from emulator.surfaces import TilePose
+    >>> s = build_tile("rig-crack-5mm", px_per_m=1000)
+    >>> pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=s.thickness_m, size_m=s.size_m)
+    >>> with open_rig(s, pose, rng=0) as rig:
+    ...     rig.render().shape[2]
+    3
     """
-    from cracklib.geometry import orientation_rad, polyline_length
-    from cracklib.online import explore_scene
-    from cracklib.recording import Recording
     from emulator.acquire import _setups
     from emulator.finger import FingerSensor
     from emulator.world import World
 
     rng = check_rng(rng)
     params, setups = _setups(float(noise_scale))
-    labelled = []
     with World(surface, tile_pose=tile_pose) as world:
-        rig = EmulatedRig(world, FingerSensor(params, setups["panda"], rng=rng), rng=rng)
-        result = explore_scene(
-            rig, detector=detector, classify=classify, threshold=threshold,
-            vision_method=vision_method, offset_m=offset_m, meta=meta,
-        )  # fmt: skip
-        for k, crack in enumerate(result.cracks):
-            if not crack.recordings:
-                continue
-            uvs = [
-                tile_pose.world_to_tile(rig.pixel_to_world(b.points_px + crack.offset_px))
-                for b in crack.graph.branches
-            ]
-            matched, detection = match_to_truth(uvs, surface.truth)
-            for rec, p in zip(crack.recordings, crack.proba, strict=True):
-                node = int(rec.meta["node_id"])
-                uv = uvs[node]
-                truth = rig.truth(rec)
-                info = {
-                    **rec.meta,
-                    "acquisition_id": f"{(meta or {}).get('exploration', 'x')}-d{k}-n{node}",
-                    "label": truth["label"],
-                    "truth": truth,
-                    "matched": matched[node],
-                    "detection_truth": detection,
-                    "tile_pose": {"centre_m": [float(c) for c in tile_pose.centre_m],
-                                  "yaw_rad": float(tile_pose.yaw_rad)},
-                    "measured": {"length_m": polyline_length(uv),
-                                 "orientation_rad": orientation_rad(uv[0], uv[-1]),
-                                 "crossing_angle_rad": _crossing_angle(uv, rec, tile_pose),
-                                 "online_proba": float(p)},
-                }  # fmt: skip
-                if paper_truth is not None:
-                    info["truth_paper"] = _paper_node_truth(uv, paper_truth)
-                labelled.append(Recording(rec.t_s, rec.channels, info, rec.pose_m))
-    return result, labelled
+        yield EmulatedRig(world, FingerSensor(params, setups["panda"], rng=rng), rng=rng)
+
+
+def label_scans(rig, result, *, meta=None, paper_truth=None) -> list:
+    """The scans of an online run on ``rig``, labelled from the geometry.
+
+    Each recording gets, in its metadata, its ground truth (:func:`scan_truth`:
+    ``label`` from what the scan's line crosses), the one-to-one match of its
+    vision branch to the true graph (``matched``, :func:`match_to_truth`), the
+    detection's true crack (``detection_truth``) and what vision measured of
+    the branch it scanned (``measured``: the branch's length and orientation
+    in the tile frame, from its pixels projected through the camera, and the
+    scan's angle to the branch's local normal).
+
+    Parameters
+    ----------
+    rig : EmulatedRig
+        The rig the run used (still open: :func:`open_rig`).
+    result : cracklib.online.SceneResult
+        What the loop returned.
+    meta : dict, optional
+        The run's metadata (its ``exploration`` names the acquisitions).
+    paper_truth : list of dict, optional
+        :func:`plain_render_truth` of the surface: adds ``truth_paper`` (the
+        paper's protocol) to every recording.
+
+    Returns
+    -------
+    list of Recording
+        Every completed scan, labelled.
+    """
+    from cracklib.geometry import orientation_rad, polyline_length
+    from cracklib.recording import Recording
+
+    surface, tile_pose = rig.world.surface, rig.world.tile_pose
+    labelled = []
+    for k, crack in enumerate(result.cracks):
+        if not crack.recordings:
+            continue
+        uvs = [
+            tile_pose.world_to_tile(rig.pixel_to_world(b.points_px + crack.offset_px))
+            for b in crack.graph.branches
+        ]
+        matched, detection = match_to_truth(uvs, surface.truth)
+        for rec, p in zip(crack.recordings, crack.proba, strict=True):
+            node = int(rec.meta["node_id"])
+            uv = uvs[node]
+            truth = rig.truth(rec)
+            info = {
+                **rec.meta,
+                "acquisition_id": f"{(meta or {}).get('exploration', 'x')}-d{k}-n{node}",
+                "label": truth["label"],
+                "truth": truth,
+                "matched": matched[node],
+                "detection_truth": detection,
+                "tile_pose": {"centre_m": [float(c) for c in tile_pose.centre_m],
+                              "yaw_rad": float(tile_pose.yaw_rad)},
+                "measured": {"length_m": polyline_length(uv),
+                             "orientation_rad": orientation_rad(uv[0], uv[-1]),
+                             "crossing_angle_rad": _crossing_angle(uv, rec, tile_pose),
+                             "online_proba": float(p)},
+            }  # fmt: skip
+            if paper_truth is not None:
+                info["truth_paper"] = _paper_node_truth(uv, paper_truth)
+            labelled.append(Recording(rec.t_s, rec.channels, info, rec.pose_m))
+    return labelled
 
 
 #: Distance within which a vision branch's centre line covers a true one, m
@@ -549,96 +564,3 @@ def modality_runs(*, n_orientations: int, n_multi: int, n_occluded: int, n_paint
     runs += tile_runs(occluded_ids, n_occluded, MODALITIES[1])
     runs += tile_runs(painted_ids, n_painted, MODALITIES[2])
     return runs
-
-
-def run_explorations(runs, *, detector, classify, rng, noise_scale: float = 1.0,
-                     progress: bool = True):  # fmt: skip
-    """Explore every run of :func:`modality_runs`; the scans and one row per exploration.
-
-    Returns
-    -------
-    recordings : list of Recording
-        Every scan, labelled, with ``exploration``, ``modality`` and ``tile_id``.
-    explorations : pandas.DataFrame
-        Per exploration: detections, nodes, true branches (groove edges of the
-        true graph) and cracks, found branches, empty crops, skipped scans,
-        robot seconds.
-
-    Notes
-    -----
-    Tiles (not boards) also get the paper's ground truth
-    (:func:`plain_render_truth`, once per tile), as ``truth_paper`` per scan.
-    """
-    import pandas as pd
-
-    from cracklib._progress import progress_bar as tqdm
-
-    rng = check_rng(rng)
-    online, rows, plain = [], [], {}
-    for i, (modality, tile_id, s, p) in enumerate(
-        tqdm(runs, desc="explorations", disable=not progress)
-    ):
-        ex = f"e{i:03d}"
-        paper_truth = None
-        if not tile_id.startswith("board-") and s.cracks:  # a tile: the paper's protocol
-            if tile_id not in plain:
-                plain[tile_id] = plain_render_truth(s, detector=detector)
-            paper_truth = plain[tile_id]
-        res, recs = explore_surface(
-            s, p, detector=detector, classify=classify, rng=rng, noise_scale=noise_scale,
-            meta={"exploration": ex, "modality": modality, "tile_id": tile_id},
-            paper_truth=paper_truth,
-        )  # fmt: skip
-        online += recs
-        rows.append({"exploration": ex, "modality": modality, "tile": tile_id,
-                     "detections": len(res.boxes_px), "nodes": res.n_nodes,
-                     "true branches": sum(e.is_groove for e in s.truth.edges),
-                     "true cracks": len({e.crack for e in s.truth.edges if e.is_groove}),
-                     "branches found": sum(c.n_branches for c in res.cracks),
-                     "empty crops": sum(c.note == "empty graph" for c in res.cracks),
-                     "skipped scans": sum(len(c.failures) for c in res.cracks),
-                     "robot s": res.robot_time_s})  # fmt: skip
-    return online, pd.DataFrame(rows)
-
-
-def load_or_explore(key_params, explore_fn):
-    """The online scans from ``data/processed/online-<key>/`` or, on a miss, explored and saved.
-
-    Parameters
-    ----------
-    key_params : mapping
-        Everything that changes the scans (seed, counts, detector key, the
-        online classifier's parameters, noise); the emulator's constants
-        (finger and tile definitions) are added here.
-    explore_fn : callable
-        ``explore_fn() -> (recordings, explorations)``, as
-        :func:`run_explorations`; called only on a cache miss.
-
-    Returns
-    -------
-    recordings : list of Recording
-    explorations : pandas.DataFrame
-    folder : Path
-        The cached data set (with ``explorations.parquet`` beside its table).
-    """
-    from cracklib import io, paths
-
-    params = {
-        **dict(key_params),
-        "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
-        "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "format": "online/3",
-    }
-    key = io.dataset_key(params)
-    folder = paths.PROCESSED / f"online-{key}"
-    table = folder / "explorations.parquet"
-    try:
-        if io.read_manifest(folder)["key"] == key and table.is_file():
-            return io.read_dataset(folder), io.read_table(table), folder
-    except FileNotFoundError:
-        pass
-    recordings, explorations = explore_fn()
-    # The table is written last: a data set without it (a run killed between) is a miss.
-    io.write_dataset(folder, recordings, params=params)
-    io.write_table(explorations, table)
-    return recordings, explorations, folder

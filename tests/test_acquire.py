@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cracklib import io
+from cracklib import datasets, io
 from cracklib.planning import plan_exploration, raster_plan, scan_nodes
 from emulator import acquire
 from emulator.finger import FingerSensor, load_params
@@ -152,7 +152,7 @@ def test_cached_dataset(tmp_path, monkeypatch):
     from cracklib import paths
 
     monkeypatch.setattr(paths, "RAW", tmp_path)
-    a = acquire.load_or_make_dataset("rig2020", n_per_class=2, seed=0, px_per_m=2000)
+    a = datasets.load_or_make_dataset("rig2020", n_per_class=2, seed=0, px_per_m=2000)
     (folder,) = list(tmp_path.iterdir())
     assert io.read_manifest(folder)["n_acquisitions"] == 4
 
@@ -160,7 +160,7 @@ def test_cached_dataset(tmp_path, monkeypatch):
         raise AssertionError("regenerated despite a valid cache")
 
     monkeypatch.setattr(acquire, "make_dataset", fail)
-    b = acquire.load_or_make_dataset("rig2020", n_per_class=2, seed=0, px_per_m=2000)
+    b = datasets.load_or_make_dataset("rig2020", n_per_class=2, seed=0, px_per_m=2000)
     assert [r.name for r in a] == [r.name for r in b]
     assert np.array_equal(a[1].channels["D2"], b[1].channels["D2"])
 

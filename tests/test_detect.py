@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cracklib import detect
+from cracklib import cache, detect
 from emulator.camera import CameraSpec
 from emulator.scenes import CRACK_LOOKS, SCENE_KINDS, random_scene, scene_dataset
 
@@ -267,9 +267,9 @@ def test_cache_reloads_instead_of_retraining(tiny_scenes, tmp_path, monkeypatch)
         "batch_size": 2,
         "folder": tmp_path,
     }
-    first = detect.load_or_train_detector(lambda: tiny_scenes, **options)
+    first = cache.load_or_train_detector(lambda: tiny_scenes, **options)
     made = []
-    second = detect.load_or_train_detector(lambda: made.append(1) or tiny_scenes, **options)
+    second = cache.load_or_train_detector(lambda: made.append(1) or tiny_scenes, **options)
     assert (first.meta["loaded"], second.meta["loaded"]) == (False, True)
     assert made == [] and len(calls) == 1 and first.meta["key"] == second.meta["key"]
     img = tiny_scenes[0].image
@@ -282,4 +282,4 @@ def test_cache_reloads_instead_of_retraining(tiny_scenes, tmp_path, monkeypatch)
     assert len(list(tmp_path.glob("detector-*.pt"))) == 1
     # Another parameter, another model.
     with pytest.raises(AssertionError, match="trained twice"):
-        detect.load_or_train_detector(tiny_scenes, **{**options, "epochs": 2})
+        cache.load_or_train_detector(tiny_scenes, **{**options, "epochs": 2})

@@ -7,8 +7,9 @@ import pandas as pd
 import pytest
 
 from cracklib import paths
+from cracklib.datasets import load_or_explore
 from cracklib.recording import Recording
-from emulator.rig import MODALITIES, load_or_explore, modality_runs
+from emulator.rig import MODALITIES, modality_runs
 
 
 def test_modality_runs_counts_and_reproducible():

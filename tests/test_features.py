@@ -8,12 +8,11 @@ import pytest
 import pywt
 
 from cracklib import features as F
+from cracklib.cache import cache_params, cached_table
 from cracklib.features import (
     PEAK_STATS,
     SENSOR_SUBSETS,
     TIME_STATS,
-    cache_params,
-    cached_table,
     cnn_images,
     cnn_images_many,
     cwt_magnitude,

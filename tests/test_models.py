@@ -11,8 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from cracklib import cache, models
 from cracklib import evaluate as ev
-from cracklib import models
 
 torch = pytest.importorskip("torch")
 
@@ -228,34 +228,34 @@ def test_tiny_cnn_learns_a_separable_task():
 
 def test_cached_fit_reloads_cnn(tmp_path, tiny_net):
     net, x = tiny_net
-    key = models.model_params("cnn_P", train_ids=[f"a{i}" for i in range(8)], epochs=2)
+    key = cache.model_params("cnn_P", train_ids=[f"a{i}" for i in range(8)], epochs=2)
     calls = []
 
     def fit():
         calls.append(1)
         return net
 
-    first = models.cached_fit(key, fit, folder=tmp_path)
-    again = models.cached_fit(key, fit, folder=tmp_path)
+    first = cache.cached_fit(key, fit, folder=tmp_path)
+    again = cache.cached_fit(key, fit, folder=tmp_path)
     assert len(calls) == 1 and first is net
     assert isinstance(again, models.TrainedNet) and again is not net
     np.testing.assert_array_equal(again.predict_proba(x), net.predict_proba(x))
     assert again.history == net.history and again.params == net.params
     assert [p.suffix for p in tmp_path.iterdir()] == [".pt"]
-    other = models.model_params("cnn_P", train_ids=[f"a{i}" for i in range(8)], epochs=3)
-    models.cached_fit(other, fit, folder=tmp_path)
+    other = cache.model_params("cnn_P", train_ids=[f"a{i}" for i in range(8)], epochs=3)
+    cache.cached_fit(other, fit, folder=tmp_path)
     assert len(calls) == 2
 
 
 def test_cached_fit_reloads_rf_and_checks_type(tmp_path):
     X = np.r_[np.zeros((5, 2)), np.ones((5, 2))]
     y = [0] * 5 + [1] * 5
-    key = models.model_params("rf_P", train_ids=list("abcdefghij"), seed=0)
-    rf = models.cached_fit(key, lambda: models.fit_rf(X, y, seed=0), folder=tmp_path)
-    back = models.cached_fit(key, lambda: 1 / 0, folder=tmp_path)
+    key = cache.model_params("rf_P", train_ids=list("abcdefghij"), seed=0)
+    rf = cache.cached_fit(key, lambda: models.fit_rf(X, y, seed=0), folder=tmp_path)
+    back = cache.cached_fit(key, lambda: 1 / 0, folder=tmp_path)
     np.testing.assert_array_equal(back.predict_proba(X), rf.predict_proba(X))
     with pytest.raises(TypeError, match="must return a TrainedNet or a TrainedRF"):
-        models.cached_fit(models.model_params("x", train_ids=[]), lambda: 3, folder=tmp_path)
+        cache.cached_fit(cache.model_params("x", train_ids=[]), lambda: 3, folder=tmp_path)
 
 
 # ---------------------------------------------------------------------------

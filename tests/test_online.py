@@ -132,7 +132,7 @@ def test_on_the_emulator_with_ground_truth_boxes():
 
 
 def test_explore_surface_labels_from_geometry():
-    from emulator.rig import explore_surface
+    from cracklib.datasets import explore_surface
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile
 
@@ -169,8 +169,9 @@ class DarkBoxDetector:
 
 def test_explore_surface_labels_and_matches_follow_the_geometry():
     """Physical invariants on the product's path: labels from the map, matches on the truth."""
+    from cracklib.datasets import explore_surface
     from cracklib.matching import match_branches
-    from emulator.rig import explore_surface, plain_render_truth
+    from emulator.rig import plain_render_truth
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile
     from emulator.world import World

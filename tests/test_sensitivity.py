@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cracklib import batch, io, paths, report, sensitivity
+from cracklib import batch, datasets, io, paths, report, sensitivity
 from emulator import acquire
 
 SUBSETS = ("P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
@@ -137,7 +137,7 @@ def written(tmp_path, monkeypatch):
 
 def test_cache_key_with_and_without_physics(written):
     def load(**kw):
-        acquire.load_or_make_dataset("rig2020", n_per_class=2, seed=0, **kw)
+        datasets.load_or_make_dataset("rig2020", n_per_class=2, seed=0, **kw)
         return written[-1]
 
     folder, params = load()
@@ -147,7 +147,7 @@ def test_cache_key_with_and_without_physics(written):
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(), "version": 2,
     }  # fmt: skip
-    assert params == old and folder == acquire.dataset_folder("rig2020", old)
+    assert params == old and folder == datasets.dataset_folder("rig2020", old)
     assert load(physics="")[0] == folder and load(physics={})[0] == folder
     heavy, p_heavy = load(physics="rig2020.weight_n=3")
     assert heavy != folder and p_heavy["physics"] == {"rig2020.weight_n": 3.0}
@@ -173,7 +173,7 @@ def test_bad_physics_keys_are_named():
 
 def test_bad_physics_key_fails_before_the_cache(written):
     with pytest.raises(ValueError, match="unknown key 'finger.radius_m'"):
-        acquire.load_or_make_dataset("rig2020", n_per_class=1, physics="finger.radius_m=1")
+        datasets.load_or_make_dataset("rig2020", n_per_class=1, physics="finger.radius_m=1")
     assert written == []  # it failed before any data set was made or written
 
 
