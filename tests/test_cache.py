@@ -115,6 +115,12 @@ def test_exploration_keys_match_the_old_ones(detector):
     assert new == _old_explore_params(nb60) and cache.key(new) == _old_key(new)
 
 
+def test_model_key_tag_is_the_trained_nets_state_format():
+    from cracklib import models
+
+    assert cache.MODEL_FORMAT == models._MODEL_FORMAT == "cracklib-models/1"
+
+
 def test_key_checks_its_input():
     assert cache.key({"b": 1, "a": [1, 2]}) == cache.key({"a": [1, 2], "b": 1})
     assert cache.key({"a": np.float64(0.5)}) == cache.key({"a": 0.5})
