@@ -84,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "train-segmenter":
         return _train_segmenter(args)
 
-    from cracklib.suite import NotebookFailed, run_suite
+    from cracklib.suite import REPORT_NOTEBOOK, NotebookFailed, run_suite
 
     overrides = {}
     for item in args.parameter:
@@ -111,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:<32s} {seconds:8.1f} s")
     print(f"{'total':<32s} {result.total_s:8.1f} s  -> {result.run_dir}")
     html = result.run_dir / "report.html"
-    if "90_report" in result.timings_s and html.is_file():
+    if REPORT_NOTEBOOK in result.timings_s and html.is_file():
         print(f"report: {html}")
     return 0
 

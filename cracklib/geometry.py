@@ -19,7 +19,9 @@ The paper's section "Crack characterisation via geometrical inspection":
 - **orientation**: atan2 of end minus start, compared modulo pi
   (:func:`orientation_rad`, :func:`orientation_error_rad`);
 - **branches**: +1 for each scanned segment classified as crack;
-- **MRE**: mean relative error per quantity (:func:`mean_relative_error`).
+- **MRE**: mean relative error per quantity (:func:`mean_relative_error`);
+  per classifier over the nodes it confirms (:func:`geometry_mre`), one row
+  per model and sensor subset (:func:`mre_by_classifier`).
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ __all__ = [
     "estimate_width",
     "geometry_mre",
     "mean_relative_error",
+    "mre_by_classifier",
     "orientation_error_rad",
     "orientation_rad",
     "orientation_relative_error",
@@ -1018,3 +1021,58 @@ def geometry_mre(nodes, is_crack, *, true_branches=None) -> dict:
                                     if "width_half_m" in cracks and len(cracks)
                                     else float("nan"))  # fmt: skip
     return out
+
+
+def mre_by_classifier(nodes, decide, classifiers, *, true_branches=None):
+    """:func:`geometry_mre` for each classifier: one row per model and sensor subset.
+
+    Parameters
+    ----------
+    nodes : pandas.DataFrame
+        From :func:`characterise_nodes`.
+    decide : callable
+        ``decide(model, sensors) -> (N,) array_like of bool``: the classifier's
+        crack decision per node (e.g. P(crack) >= a threshold). Called once per
+        classifier, in the order of ``classifiers``.
+    classifiers : iterable of (str, str)
+        ``(model, sensors)`` pairs, e.g. ``("RF", "D1,2+P")``.
+    true_branches : mapping of str to int, optional
+        As for :func:`geometry_mre`.
+
+    Returns
+    -------
+    mre : pandas.DataFrame
+        Columns ``model``, ``sensors``, then :func:`geometry_mre`'s keys; one
+        row per classifier, in order.
+    decisions : dict of (str, str) to ndarray of bool
+        Each classifier's decisions, as ``decide`` returned them.
+
+    Raises
+    ------
+    ValueError
+        If a decision does not hold one value per node.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> nodes = pd.DataFrame({"label": ["crack", "crack", "no_crack"],
+    ...                       "rel_err_length": [0.1, 0.3, np.nan],
+    ...                       "rel_err_orientation": [0.2, 0.2, np.nan],
+    ...                       "rel_err_orientation_of_90": [0.1, 0.1, np.nan],
+    ...                       "orientation_err_deg": [9.0, 9.0, np.nan],
+    ...                       "true_crack_branches": np.nan, "paper_true_branches": np.nan})
+    >>> mre, decisions = mre_by_classifier(
+    ...     nodes, lambda model, sensors: [True, sensors == "P", False],
+    ...     [("RF", "P"), ("RF", "D1,2,3")])
+    >>> mre[["sensors", "confirmed", "length"]].values.tolist()
+    [['P', 2, 20.0], ['D1,2,3', 1, 10.0]]
+    """
+    import pandas as pd
+
+    rows, decisions = [], {}
+    for model, sensors in classifiers:
+        is_crack = decide(model, sensors)
+        decisions[(model, sensors)] = is_crack
+        rows.append({"model": model, "sensors": sensors,
+                     **geometry_mre(nodes, is_crack, true_branches=true_branches)})  # fmt: skip
+    return pd.DataFrame(rows), decisions

@@ -21,6 +21,11 @@ plan_exploration
     paper it also picks the side (left or right) each scan starts from.
 raster_plan
     The paper's baseline: a full raster scan of the tile (10 lines).
+midpoint_normal, scan_line
+    A single scan across a polyline (e.g. a crack's centre line) at its middle
+    vertex, :data:`SCAN_OFFSET_M` either side.
+time_planners
+    Costs and wall-clock times of the path solvers on random point sets.
 mst_length
     Length of the minimum spanning tree, a lower bound on any open path.
 
@@ -54,6 +59,7 @@ from cracklib._validation import check_option, check_points, check_positive, che
 
 __all__ = [
     "DEFAULT_OFFSET_PX",
+    "SCAN_OFFSET_M",
     "EXACT_MAX_N",
     "BRUTE_FORCE_MAX_N",
     "AUTO_EXACT_MAX_N",
@@ -66,7 +72,10 @@ __all__ = [
     "ExplorationPlan",
     "RasterPlan",
     "scan_nodes",
+    "midpoint_normal",
+    "scan_line",
     "plan_path",
+    "time_planners",
     "mst_length",
     "plan_exploration",
     "raster_plan",
@@ -78,6 +87,11 @@ __all__ = [
 #: starts the finger clear of a crack up to ~7 mm wide, as in the paper's
 #: earlier data set (start 5-10 mm from the crack edge).
 DEFAULT_OFFSET_PX = 15.0
+#: Shift of a scan's start and end from the crossing point, in metres, for
+#: scans given in metres (:func:`scan_line`): 15 mm either side, a 30 mm scan,
+#: the one whose robot time :class:`TimeModel` sets to the paper's ~30 s per
+#: branch. The emulator's training scans use the same half-length.
+SCAN_OFFSET_M = 0.015
 #: Largest number of points the exact Held-Karp solver accepts (2^n x n table).
 EXACT_MAX_N = 16
 #: Largest number of points ``method="auto"`` sends to the exact solver.
@@ -274,6 +288,93 @@ def _scan_nodes(graph: CrackGraph, offset_px: float) -> list[ScanNode]:
     return nodes
 
 
+def midpoint_normal(points) -> tuple[np.ndarray, np.ndarray]:
+    """The middle vertex of a polyline and the unit normal of the segment leaving it.
+
+    Parameters
+    ----------
+    points : (N, 2) array_like of float
+        The polyline's vertices, N >= 2 (e.g. a crack's centre line, m).
+
+    Returns
+    -------
+    centre : (2,) ndarray of float
+        Vertex ``N // 2`` (vertex ``N - 2`` for N = 2).
+    normal : (2,) ndarray of float
+        The unit tangent ``t`` of the segment from ``centre`` to the next
+        vertex, turned by +90 degrees: ``(-t[1], t[0])``.
+
+    Raises
+    ------
+    ValueError
+        If ``points`` is not (N, 2) with N >= 2 finite values, or the segment
+        leaving the middle vertex has zero length.
+
+    Examples
+    --------
+    >>> centre, normal = midpoint_normal([[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]])
+    >>> centre.tolist(), normal.tolist()
+    ([0.01, 0.0], [-0.0, 1.0])
+    """
+    pts = check_points("points", points, allow_empty=False)
+    if len(pts) < 2:
+        raise ValueError(f"'points' must hold at least 2 vertices, got {len(pts)}.")
+    i = min(len(pts) // 2, len(pts) - 2)
+    step = pts[i + 1] - pts[i]
+    length = np.hypot(*step)
+    if length == 0:
+        raise ValueError(
+            f"'points' rows {i} and {i + 1} (the segment leaving the middle vertex) are both "
+            f"{pts[i].tolist()}: no direction to scan across."
+        )
+    t = step / length
+    return pts[i], np.array([-t[1], t[0]])
+
+
+def scan_line(centre, normal, *, offset_m: float = SCAN_OFFSET_M) -> np.ndarray:
+    """Start and end of a scan through ``centre`` along ``normal``, ``offset_m`` either side.
+
+    The metric counterpart of a :class:`ScanNode`'s left and right points,
+    for a crossing point and direction known in metres (a tile frame).
+
+    Parameters
+    ----------
+    centre : (2,) array_like of float
+        The point the scan crosses, m.
+    normal : (2,) array_like of float
+        Unit vector along the scan, from start to end (e.g. from
+        :func:`midpoint_normal`); used as given, not re-normalised.
+    offset_m : float
+        Distance of start and end from ``centre``, m (> 0; default
+        :data:`SCAN_OFFSET_M`, 15 mm).
+
+    Returns
+    -------
+    (2, 2) ndarray of float
+        ``[centre - offset_m * normal, centre + offset_m * normal]``.
+
+    Raises
+    ------
+    ValueError
+        If ``centre`` or ``normal`` is not a finite (2,) vector, ``normal`` is
+        not of unit length (within 1e-9), or ``offset_m`` is not positive.
+
+    Examples
+    --------
+    >>> scan_line([0.05, 0.05], [1.0, 0.0]).tolist()
+    [[0.035, 0.05], [0.065, 0.05]]
+    """
+    offset_m = check_positive("offset_m", offset_m)
+    c = np.asarray(centre, dtype=float)
+    n = np.asarray(normal, dtype=float)
+    for name, v in (("centre", c), ("normal", n)):
+        if v.shape != (2,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"{name!r} must be a finite (2,) vector, got {v.tolist()!r}.")
+    if abs(np.hypot(*n) - 1.0) > 1e-9:
+        raise ValueError(f"'normal' must be a unit vector, got length {np.hypot(*n):g}.")
+    return np.vstack([c - offset_m * n, c + offset_m * n])
+
+
 # ---------------------------------------------------------------------------
 # Least-cost open path
 # ---------------------------------------------------------------------------
@@ -418,6 +519,88 @@ def _plan_path(pts: np.ndarray, method: str, rng: np.random.Generator) -> PathPl
         order = order[::-1]
     order = tuple(int(i) for i in order)
     return PathPlan(order, _path_cost(dist, order), method)
+
+
+def time_planners(
+    sizes: Sequence[int] = (4, 6, 8, 9),
+    *,
+    methods: Sequence[str] = ("exact", "brute_force"),
+    extent: float = 250.0,
+    rng=None,
+):
+    """Cost and wall-clock time of each path solver on random point sets.
+
+    For each size ``n`` in turn, ``n`` points are drawn uniformly in the
+    square ``[0, extent)^2`` and every method of :func:`plan_path` plans a
+    path through them, timed with :func:`time.perf_counter`.
+
+    Parameters
+    ----------
+    sizes : sequence of int
+        Numbers of points (>= 1 each), one row per size, in this order.
+    methods : sequence of {'auto', 'exact', 'heuristic', 'brute_force'}
+        The solvers, in the order they run on each point set.
+    extent : float
+        Side of the square the points are drawn in (> 0; e.g. pixels).
+    rng : None, int or numpy.random.Generator
+        Source of the points; the heuristic (when asked for) draws its seeds
+        from the same generator, after each size's points.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per size: ``n``, then ``<method> cost px`` for each method,
+        then ``<method> ms`` for each (the method's name with ``-`` for
+        ``_``, e.g. ``brute-force ms``). Costs are in the units of
+        ``extent``; times are this machine's, to be kept apart from results.
+
+    Raises
+    ------
+    ValueError
+        If a size is not a positive integer or too large for a method
+        (:data:`BRUTE_FORCE_MAX_N`, :data:`EXACT_MAX_N`), a method is
+        unknown, or ``extent`` is not positive.
+
+    Examples
+    --------
+    The exact solver finds the brute force's optimum:
+
+    >>> t = time_planners((3, 5), rng=0)
+    >>> t["n"].tolist(), bool(np.allclose(t["exact cost px"], t["brute-force cost px"]))
+    ([3, 5], True)
+    """
+    import time
+
+    import pandas as pd
+
+    extent = check_positive("extent", extent)
+    methods = tuple(methods)
+    for m in methods:
+        check_option("method", m, PATH_METHODS)
+    limits = {"exact": EXACT_MAX_N, "brute_force": BRUTE_FORCE_MAX_N}
+    sizes = tuple(sizes)
+    for n in sizes:
+        if not isinstance(n, numbers.Integral) or isinstance(n, bool) or n < 1:
+            raise ValueError(f"'sizes' must hold positive integers, got {n!r}.")
+        for m in methods:
+            if n > limits.get(m, n):
+                raise ValueError(
+                    f"'sizes' holds {n}, more points than method {m!r} accepts ({limits[m]})."
+                )
+    gen = check_rng(rng)
+    rows = []
+    for n in sizes:
+        pts = gen.uniform(0, extent, (n, 2))
+        costs, ms = {}, {}
+        for m in methods:
+            t0 = time.perf_counter()
+            plan = plan_path(pts, method=m, rng=gen)
+            ms[m] = time.perf_counter() - t0
+            costs[m] = plan.cost
+        label = {m: m.replace("_", "-") for m in methods}
+        rows.append({"n": n, **{f"{label[m]} cost px": costs[m] for m in methods},
+                     **{f"{label[m]} ms": 1000 * ms[m] for m in methods}})  # fmt: skip
+    return pd.DataFrame(rows)
 
 
 def _held_karp(dist: np.ndarray) -> np.ndarray:

@@ -11,7 +11,9 @@ turns them into
   holds over the emulator's plausible physics, :mod:`cracklib.sensitivity`);
 - :func:`summary`: the findings, profile, seed and
   package versions, for ``reports/<run>/results/summary.json``;
-- :func:`comparison_tables`: every reproduced table beside the paper's numbers.
+- :func:`comparison_tables`: every reproduced table beside the paper's numbers;
+- :func:`online_comparison`: the online experiment's figures beside the
+  paper's (notebook ``60_online_experiment`` shows and stores it).
 
 A finding whose notebook did not run has ``measured`` and ``reproduced`` set
 to ``None``: the report says "not run" rather than guessing.
@@ -41,6 +43,15 @@ from pathlib import Path
 
 import numpy as np
 
+from cracklib.suite import (
+    FEATURE_EXTRACTION,
+    GEOMETRY_MRE,
+    IMAGE_PROCESSING,
+    MODEL_TRAINING,
+    ONLINE_EXPERIMENT,
+    PATH_PLANNING,
+)
+
 __all__ = [
     "ERROR_TOLERANCE",
     "FINDING_IDS",
@@ -49,6 +60,7 @@ __all__ = [
     "findings",
     "findings_frame",
     "offline_findings",
+    "online_comparison",
     "parameters_table",
     "sim_to_real_finding",
     "summary",
@@ -182,7 +194,7 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
     needed = {"model", "sensors", "f1_mean", "f1_std"}
     have = set(cross["model"]) if "model" in cross else set()
     if not needed <= set(cross.columns) or not set(models) <= have:
-        return [_finding(k, claim[k], "50_model_training", paper[k], criterion[k]) for k in claim]
+        return [_finding(k, claim[k], MODEL_TRAINING, paper[k], criterion[k]) for k in claim]
     f1 = cross.set_index(["model", "sensors"])["f1_mean"]
     std = cross.set_index(["model", "sensors"])["f1_std"]
 
@@ -203,7 +215,7 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
         _finding(
             "rf_most_balanced",
             claim["rf_most_balanced"],
-            "50_model_training",
+            MODEL_TRAINING,
             paper["rf_most_balanced"],
             criterion["rf_most_balanced"],
             "; ".join(f"{m}: F1 {b[0]:.1f}, seed std {b[1]:.1f}" for m, b in balance.items()),
@@ -216,7 +228,7 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
         _finding(
             "d_only_generalise_worst",
             claim["d_only_generalise_worst"],
-            "50_model_training",
+            MODEL_TRAINING,
             paper["d_only_generalise_worst"],
             criterion["d_only_generalise_worst"],
             "D1,2,3 F1: " + ", ".join(f"{m} {d_only[m]:.1f}" for m in models),
@@ -229,7 +241,7 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
         _finding(
             "p_fixes_d_only",
             claim["p_fixes_d_only"],
-            "50_model_training",
+            MODEL_TRAINING,
             paper["p_fixes_d_only"],
             criterion["p_fixes_d_only"],
             "lowest D+P F1: " + ", ".join(f"{m} {dp_min[m]:.1f}" for m in models),
@@ -246,7 +258,7 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
         _finding(
             "time_features_degrade",
             claim["time_features_degrade"],
-            "50_model_training",
+            MODEL_TRAINING,
             paper["time_features_degrade"],
             criterion["time_features_degrade"],
             measured,
@@ -291,16 +303,16 @@ def sim_to_real_finding(rows) -> dict:
     )
     frame = _frame(rows) if rows is not None else None
     if frame is None or frame.empty or "f1" not in frame:
-        return _finding("sim_to_real", claim, "50_model_training", paper, criterion)
+        return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion)
     best = frame[(frame["model"] == "RF") & (frame["sensors"] == "D2,3+P")]
     if best.empty:
-        return _finding("sim_to_real", claim, "50_model_training", paper, criterion)
+        return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion)
     r = best.iloc[0]
     top = frame.sort_values("f1", ascending=False).iloc[0]
     measured = (f"RF D2,3+P F1 {r['f1']:.1f} (recall {r['recall']:.1f}, precision "
                 f"{r['precision']:.1f}); best row {top['model']} {top['sensors']} "
                 f"F1 {top['f1']:.1f}")  # fmt: skip
-    return _finding("sim_to_real", claim, "50_model_training", paper, criterion, measured,
+    return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion, measured,
                     bool(r["f1"] >= 88.27 - SCORE_TOLERANCE))  # fmt: skip
 
 
@@ -315,9 +327,9 @@ def _planning(results, paper):
         f"{p.get('planned_per_branch_s', 30)} s per branch"
     )
     crit = "planned time per branch within 30 % of 30 s and at least 2x faster than the raster"
-    s = results.get("20_path_planning", {}).get("summary")
+    s = results.get(PATH_PLANNING, {}).get("summary")
     if not s:
-        return _finding("planning_speed", claim, "20_path_planning", paper_text, crit)
+        return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit)
     per_branch = float(s["planned_s_per_branch_mean"])
     ref = float(p.get("planned_per_branch_s", 30))
     ok = abs(per_branch - ref) / ref <= 0.3 and float(s["speedup_mean"]) >= 2
@@ -325,7 +337,7 @@ def _planning(results, paper):
         f"raster {s['raster_s']:.0f} s; planned {per_branch:.1f} s per branch, "
         f"{s['planned_s_mean']:.0f} s per tile (x{s['speedup_mean']:.1f} faster)"
     )
-    return _finding("planning_speed", claim, "20_path_planning", paper_text, crit, measured, ok)
+    return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit, measured, ok)
 
 
 def _online_row(scores, modality, model, sensors):
@@ -339,6 +351,103 @@ def _online_row(scores, modality, model, sensors):
     return None if sel.empty else sel.iloc[0]
 
 
+def _painted_accuracy(m3):
+    """Mean accuracy of the D1,2,3 models and of the models with P on the painted nodes."""
+    d_only = m3[m3["sensors"] == "D1,2,3"]["accuracy"].mean()
+    with_p = m3[m3["sensors"].str.contains("P")]["accuracy"].mean()
+    return d_only, with_p
+
+
+def _modality(scores, prefix: str):
+    """The rows of the modality whose name starts with ``prefix`` (index 0..), or None."""
+    if scores.empty or "modality" not in scores:
+        return None
+    for name, rows in scores.groupby("modality"):
+        if str(name).startswith(prefix):
+            return rows.reset_index(drop=True)
+    return None
+
+
+def online_comparison(scores, *, n_nodes: Mapping[str, int], paper: Mapping | None = None):
+    """The online experiment's figures beside the paper's, one row per quantity.
+
+    The table notebook ``60_online_experiment`` shows and stores as
+    ``comparison`` (and :func:`comparison_tables` shows as ``online``); the
+    findings ``online_f1``, ``online_recall``, ``occluded_found`` and
+    ``painted_fool_p`` judge the same rows.
+
+    Parameters
+    ----------
+    scores : pandas.DataFrame or list of dict
+        :func:`cracklib.experiments.score_groups` of the scanned nodes grouped
+        by ``modality`` (names starting ``1``, ``2``, ``3``): columns
+        ``modality``, ``model``, ``sensors``, ``f1``, ``recall``, ``accuracy``.
+    n_nodes : mapping of str to int
+        Nodes explored per modality name.
+    paper : mapping, optional
+        :func:`cracklib.io.paper_results` (read when not given).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``quantity``, ``paper``, ``here``; rows for the modalities
+        present in ``scores``: modality 1 (nodes, RF D1,2+P F1, M-CNN
+        D1,2,3+P recall, the best F1 and recall here), modality 2 (RF D1,2,3+P
+        accuracy / F1), modality 3 (mean accuracy of the D-only models and of
+        the models with P).
+
+    Examples
+    --------
+    >>> rows = [{"modality": "3 painted", "model": "RF", "sensors": s, "f1": 0.0,
+    ...          "recall": float("nan"), "accuracy": a}
+    ...         for s, a in (("D1,2,3", 100.0), ("P", 40.0), ("D1,2+P", 60.0))]
+    >>> online_comparison(rows, n_nodes={"3 painted": 5})["here"].tolist()
+    [100.0, 50.0]
+    """
+    import pandas as pd
+
+    if paper is None:
+        from cracklib.io import paper_results
+
+        paper = paper_results()
+    paper = paper["online"]
+    scores = _frame(scores)
+    rows = []
+    m1 = _modality(scores, "1")
+    if m1 is not None:
+        best_f1 = m1.loc[m1["f1"].idxmax()]
+        best_rec = m1.sort_values(["recall", "f1"], ascending=False).iloc[0]
+        rf_d12p = m1[(m1.model == "RF") & (m1.sensors == "D1,2+P")].iloc[0]
+        mcnn = m1[(m1.model == "M-CNN") & (m1.sensors == "D1,2,3+P")].iloc[0]
+        rows += [
+            {"quantity": "modality 1: nodes explored", "paper": paper["modality1"]["nodes"],
+             "here": n_nodes[m1["modality"].iloc[0]]},
+            {"quantity": "modality 1: RF D1,2+P F1", "paper": paper["modality1"]["best_f1"]["f1"],
+             "here": round(float(rf_d12p.f1), 2)},
+            {"quantity": "modality 1: M-CNN D1,2,3+P recall",
+             "paper": paper["modality1"]["best_recall"]["recall"],
+             "here": round(float(mcnn.recall), 2)},
+            {"quantity": "modality 1: best F1 here", "paper": "RF D1,2+P",
+             "here": f"{best_f1.model} {best_f1.sensors}: {best_f1.f1:.2f}"},
+            {"quantity": "modality 1: best recall here", "paper": "M-CNN D1,2,3+P",
+             "here": f"{best_rec.model} {best_rec.sensors}: {best_rec.recall:.2f}"},
+        ]  # fmt: skip
+    m2 = _modality(scores, "2")
+    if m2 is not None:
+        r = m2[(m2.model == "RF") & (m2.sensors == "D1,2,3+P")].iloc[0]
+        rows.append({"quantity": "modality 2: RF D1,2,3+P accuracy / F1", "paper": "100 / 100",
+                     "here": f"{r.accuracy:.1f} / {r.f1:.1f}"})  # fmt: skip
+    m3 = _modality(scores, "3")
+    if m3 is not None:
+        d_only, with_p = _painted_accuracy(m3)
+        rows.append({"quantity": "modality 3: accuracy, D-only models", "paper": 100,
+                     "here": round(float(d_only), 1)})  # fmt: skip
+        rows.append({"quantity": "modality 3: accuracy, models with P",
+                     "paper": "< 100 (false positives)",
+                     "here": round(float(with_p), 1)})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
 def _by_cover(table) -> str:
     """'' or ' (recall: screws 100.0, textile 82.4)' for RF D1,2,3+P per occluder."""
     if table.empty or "cover" not in table:
@@ -349,7 +458,7 @@ def _by_cover(table) -> str:
 
 
 def _online(results, paper):
-    res = results.get("60_online_experiment", {})
+    res = results.get(ONLINE_EXPERIMENT, {})
     scores = _frame(res.get("scores"))
     p = paper.get("online", {})
     m1 = p.get("modality1", {})
@@ -370,7 +479,7 @@ def _online(results, paper):
             _finding(
                 id_,
                 claim,
-                "60_online_experiment",
+                ONLINE_EXPERIMENT,
                 f"{name} {float(ref):.1f}",
                 f"{name} >= {float(ref) - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
                 measured,
@@ -382,7 +491,7 @@ def _online(results, paper):
         _finding(
             "occluded_found",
             "occluded cracks (screws, textile over the crack) are still found (modality 2)",
-            "60_online_experiment",
+            ONLINE_EXPERIMENT,
             "RF D1,2,3+P: accuracy 100, F1 100 on 54 nodes",
             "RF D1,2,3+P recall >= 90 on the occluded tiles' nodes",
             None
@@ -399,16 +508,15 @@ def _online(results, paper):
     claim = "painted cracks (no groove) fool the models with P but not the deformation-only models"
     paper_text = "D-only models 100 % accuracy; models with P give false positives"
     if m3.empty:
-        out.append(_finding("painted_fool_p", claim, "60_online_experiment", paper_text, crit))
+        out.append(_finding("painted_fool_p", claim, ONLINE_EXPERIMENT, paper_text, crit))
     else:
         n_nodes = int(m3["n"].iloc[0])
-        d_only = float(m3[m3["sensors"] == "D1,2,3"]["accuracy"].mean())
-        with_p = float(m3[m3["sensors"].str.contains("P")]["accuracy"].mean())
+        d_only, with_p = (float(a) for a in _painted_accuracy(m3))
         out.append(
             _finding(
                 "painted_fool_p",
                 claim,
-                "60_online_experiment",
+                ONLINE_EXPERIMENT,
                 paper_text,
                 crit,
                 f"accuracy: D-only {d_only:.1f}, with P {with_p:.1f} ({n_nodes} nodes)",
@@ -426,7 +534,7 @@ def _geometry(results, paper):
     emulator's true graph, one-to-one matching) says how well the method
     measures the geometry itself. Notebook 70 explains both.
     """
-    mre = _frame(results.get("70_geometry_mre", {}).get("mre_percent"))
+    mre = _frame(results.get(GEOMETRY_MRE, {}).get("mre_percent"))
     p = paper.get("geometry_mre_percent", {"length": 18, "width": [20, 30], "orientation": 15,
                                             "branches": 9})  # fmt: skip
     row = None
@@ -455,7 +563,7 @@ def _geometry(results, paper):
                     f"mre_{key}{suffix}",
                     f"the {what} is measured with a mean relative error of ~{paper_text} "
                     f"({protocol})",
-                    "70_geometry_mre",
+                    GEOMETRY_MRE,
                     paper_text,
                     f"MRE of RF D1,2+P <= {limit:g} % (paper + {ERROR_TOLERANCE:g})",
                     measured,
@@ -510,8 +618,8 @@ def findings(results: Mapping, paper: Mapping | None = None, *, sweep=None) -> l
         from cracklib.io import paper_results
 
         paper = paper_results()
-    cross = results.get("50_model_training", {}).get("cross_setup")
-    real = results.get("50_model_training", {}).get("sim_to_real")
+    cross = results.get(MODEL_TRAINING, {}).get("cross_setup")
+    real = results.get(MODEL_TRAINING, {}).get("sim_to_real")
     out = [_planning(results, paper), *offline_findings(cross), sim_to_real_finding(real),
            *_online(results, paper)]  # fmt: skip
     out += _geometry(results, paper)
@@ -688,7 +796,7 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
 
         paper = paper_results()
     out = {}
-    r10 = results.get("10_image_processing")
+    r10 = results.get(IMAGE_PROCESSING)
     if r10:
         out["vision"] = _frame(r10["real_images"]["mean"]).rename(columns={"ms": "ms per image"})
         if r10.get("held_out"):
@@ -699,13 +807,13 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
                 held.loc["crops pooled"] = pd.Series(r10["held_out"]["crops_pooled_f1"])
             held.index.name = "held-out source"
             out["vision_held_out"] = held
-    r20 = results.get("20_path_planning")
+    r20 = results.get(PATH_PLANNING)
     if r20:
         t = _frame(r20["tiles"])
         t["paper raster s"] = paper["timing"]["raster_scan_s"]
         t["paper planned s"] = t["branches"] * paper["timing"]["planned_per_branch_s"]
         out["planning"] = t
-    r40 = results.get("40_feature_extraction")
+    r40 = results.get(FEATURE_EXTRACTION)
     if r40:
         out["wavelets"] = pd.DataFrame([
             {"kind": "discrete", "paper's choice": "db11", "its rank": r40["db11_rank"],
@@ -714,13 +822,13 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
              "of": r40["n_continuous"], "best here": r40["best_continuous"]},
         ])  # fmt: skip
         out["features_cross_setup"] = _frame(r40["cross_setup_f1"])
-    r50 = results.get("50_model_training")
+    r50 = results.get(MODEL_TRAINING)
     if r50:
         t = _frame(r50["table"])
         out["cross_setup"] = t[t["model"] != "RF-time"].reset_index(drop=True)
         if r50.get("sim_to_real_table") is not None:
             out["sim_to_real"] = _frame(r50["sim_to_real_table"])
-    r60 = results.get("60_online_experiment")
+    r60 = results.get(ONLINE_EXPERIMENT)
     if r60:
         out["online"] = _frame(r60["comparison"]).astype({"paper": str, "here": str})
         s = _frame(r60["scores"])
@@ -729,7 +837,7 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
         # Recall (and F1 without a false alarm) is undefined on a modality with no crack.
         out["online_scores"] = scores.astype(object).where(scores.notna(), UNDEFINED)
         out["detector"] = pd.DataFrame([r60["detector_ap50"]])
-    r70 = results.get("70_geometry_mre")
+    r70 = results.get(GEOMETRY_MRE)
     if r70:
         out["geometry"] = _frame(r70["mre_percent"])
         out["geometry_goals"] = _frame(r70["goals"])

@@ -29,6 +29,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from cracklib import paths
+from cracklib.suite import MODEL_TRAINING
 
 __all__ = [
     "FOLDER",
@@ -46,7 +47,7 @@ __all__ = [
 #: The findings the Random Forest rows decide alone (ids of :data:`cracklib.report.FINDING_IDS`).
 VERDICTS = ("d_only_generalise_worst", "p_fixes_d_only", "time_features_degrade", "sim_to_real")
 #: The notebook the sweep runs, and its parameter that carries a point's physics overrides.
-NOTEBOOK = "50_model_training"
+NOTEBOOK = MODEL_TRAINING
 PARAMETER = "emulator_physics"
 #: ``over_range`` of a finding whose verdict is the nominal one at every swept value.
 HOLDS = "holds over the emulator's plausible range"

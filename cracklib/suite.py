@@ -30,6 +30,14 @@ from cracklib._validation import check_option
 from cracklib.io import atomic_write_text
 
 __all__ = [
+    "EMULATED_ACQUISITION",
+    "FEATURE_EXTRACTION",
+    "GEOMETRY_MRE",
+    "IMAGE_PROCESSING",
+    "MODEL_TRAINING",
+    "NOTEBOOK_NAMES",
+    "ONLINE_EXPERIMENT",
+    "PATH_PLANNING",
     "PROFILES",
     "REPORT_NOTEBOOK",
     "NotebookFailed",
@@ -43,7 +51,20 @@ __all__ = [
 ]
 
 PROFILES = ("quick", "paper")
+# The suite's notebooks, by stage. Each name is a notebook's file stem
+# (``notebooks/<name>.ipynb``) and the name of its results file
+# (``reports/<run>/results/<name>.json``); the library spells them only here.
+IMAGE_PROCESSING = "10_image_processing"
+PATH_PLANNING = "20_path_planning"
+EMULATED_ACQUISITION = "30_emulated_acquisition"
+FEATURE_EXTRACTION = "40_feature_extraction"
+MODEL_TRAINING = "50_model_training"
+ONLINE_EXPERIMENT = "60_online_experiment"
+GEOMETRY_MRE = "70_geometry_mre"
 REPORT_NOTEBOOK = "90_report"
+#: Every notebook of the suite, in execution order (as :func:`list_notebooks` finds them).
+NOTEBOOK_NAMES = (IMAGE_PROCESSING, PATH_PLANNING, EMULATED_ACQUISITION, FEATURE_EXTRACTION,
+                  MODEL_TRAINING, ONLINE_EXPERIMENT, GEOMETRY_MRE, REPORT_NOTEBOOK)  # fmt: skip
 _NOTEBOOK_RE = re.compile(r"^\d{2}_[a-z0-9_]+\.ipynb$")
 _VERSIONED = (
     "numpy", "scipy", "opencv-python-headless", "plantcv", "sknw", "networkx",
@@ -106,8 +127,8 @@ def list_notebooks(notebooks_dir: str | os.PathLike = paths.NOTEBOOKS) -> list[P
 
     Examples
     --------
-    >>> [p.name for p in list_notebooks()][:1]
-    ['10_image_processing.ipynb']
+    >>> [p.stem for p in list_notebooks()] == list(NOTEBOOK_NAMES)
+    True
     """
     folder = Path(notebooks_dir)
     if not folder.is_dir():
@@ -120,7 +141,7 @@ def notebook_parameters(profile: str, notebook: str, *, overrides: dict | None =
 
     Examples
     --------
-    >>> notebook_parameters("quick", "10_image_processing")["profile"]
+    >>> notebook_parameters("quick", IMAGE_PROCESSING)["profile"]
     'quick'
     """
     check_option("profile", profile, PROFILES)

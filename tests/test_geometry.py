@@ -477,3 +477,49 @@ def test_half_level_on_the_panda_finger_across_rig_grooves(rig_groove_scans):
             assert errors["half"][-1] <= 0.15, (rec.name, errors["half"][-1])
     half, paper = np.abs(errors["half"]), np.abs(errors["paper"])
     assert half.mean() <= paper.mean(), (half.mean(), paper.mean())
+
+
+def test_mre_by_classifier_equals_notebook_70s_loop():
+    """One row per classifier, exactly as the loop notebook 70 ran before (c5f0b82)."""
+    import pandas as pd
+
+    rng = np.random.default_rng(0)
+    n = 40
+    nodes = pd.DataFrame({
+        "label": rng.choice(["crack", "no_crack"], n), "exploration": rng.choice(["e0", "e1"], n),
+        **{c: rng.uniform(0, 1, n) for c in ("rel_err_width_paper", "rel_err_width_half",
+                                             "rel_err_length", "rel_err_orientation",
+                                             "rel_err_orientation_of_90", "paper_rel_err_length",
+                                             "paper_rel_err_width_paper",
+                                             "paper_rel_err_orientation")},
+        "orientation_err_deg": rng.uniform(0, 90, n), "width_half_m": rng.uniform(0, 0.01, n),
+        "true_crack_branches": np.nan, "paper_true_branches": np.nan,
+    })  # fmt: skip
+    true_branches = {"e0": 2, "e1": 1}
+    models, subsets = ("RF", "CNN", "M-CNN"), ("P", "D1,2,3", "D1,2+P")
+    decision = {(m, s): rng.uniform(0, 1, n) >= 0.5 for m in models for s in subsets}
+
+    rows, old_decisions = [], {}
+    for model in models:
+        for sensors in subsets:
+            is_crack = decision[(model, sensors)]
+            old_decisions[(model, sensors)] = is_crack
+            mre = geo.geometry_mre(nodes, is_crack, true_branches=true_branches)
+            rows.append({"model": model, "sensors": sensors, **mre})
+    old = pd.DataFrame(rows)
+
+    calls = []
+
+    def decide(model, sensors):
+        calls.append((model, sensors))
+        return decision[(model, sensors)]
+
+    pairs = [(m, s) for m in models for s in subsets]
+    mre, decisions = geo.mre_by_classifier(nodes, decide, pairs, true_branches=true_branches)
+    pd.testing.assert_frame_equal(mre, old, check_exact=True)
+    assert calls == pairs and list(decisions) == pairs
+    assert all(decisions[k] is old_decisions[k] for k in pairs)
+    # a classifier that confirms more nodes has the count of the nodes it confirmed
+    assert mre["confirmed"].tolist() == [int(decision[k].sum()) for k in pairs]
+    with pytest.raises(ValueError, match="'is_crack'"):
+        geo.mre_by_classifier(nodes, lambda m, s: [True], [("RF", "P")])

@@ -552,3 +552,88 @@ def test_raster_default_is_about_five_minutes_and_slower_than_planning():
 def test_raster_bad_input(args, kwargs, match):
     with pytest.raises(ValueError, match=match):
         raster_plan(*args, **kwargs)
+
+
+# ---------------------------------------------------------------------------
+# midpoint_normal / scan_line (notebook 30's scan across a crack), time_planners
+# ---------------------------------------------------------------------------
+def _old_scan_across(pts):
+    """Notebook 30's scan geometry before it moved into the library (c5f0b82)."""
+    i = len(pts) // 2
+    t = (pts[i + 1] - pts[i]) / np.hypot(*(pts[i + 1] - pts[i]))
+    centre, normal = pts[i], np.array([-t[1], t[0]])
+    return np.vstack([centre - 0.015 * normal, centre + 0.015 * normal])
+
+
+def test_scan_line_across_a_polyline_matches_the_old_notebook_code():
+    from cracklib.planning import SCAN_OFFSET_M, midpoint_normal, scan_line
+
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        pts = np.cumsum(rng.uniform(-0.02, 0.02, (int(rng.integers(3, 40)), 2)), axis=0) + 0.06
+        line = scan_line(*midpoint_normal(pts))
+        assert np.array_equal(line, _old_scan_across(pts))  # bit for bit
+        # physically: 2 x 15 mm long, centred on the middle vertex, across its segment
+        i = len(pts) // 2
+        assert np.hypot(*(line[1] - line[0])) == pytest.approx(2 * SCAN_OFFSET_M)
+        assert np.allclose(line.mean(axis=0), pts[i])
+        assert abs(np.dot(line[1] - line[0], pts[i + 1] - pts[i])) < 1e-12
+    assert SCAN_OFFSET_M == 0.015
+
+
+def test_midpoint_normal_and_scan_line_check_their_inputs():
+    from cracklib.planning import midpoint_normal, scan_line
+
+    centre, normal = midpoint_normal([[0.0, 0.0], [0.0, 0.02]])  # two vertices: the only segment
+    assert centre.tolist() == [0.0, 0.0] and normal.tolist() == [-1.0, 0.0]
+    with pytest.raises(ValueError, match="at least 2"):
+        midpoint_normal([[0.0, 0.0]])
+    with pytest.raises(ValueError, match="rows 1 and 2"):
+        midpoint_normal([[0.0, 0.0], [1.0, 1.0], [1.0, 1.0]])
+    with pytest.raises(ValueError, match="'normal' must be a unit vector"):
+        scan_line([0.0, 0.0], [2.0, 0.0])
+    with pytest.raises(ValueError, match="'centre'"):
+        scan_line([0.0, np.nan], [1.0, 0.0])
+    with pytest.raises(ValueError, match="'offset_m'"):
+        scan_line([0.0, 0.0], [1.0, 0.0], offset_m=0.0)
+
+
+def _old_solver_table(seed):
+    """Notebook 20's solver loop before it moved into the library (c5f0b82), without times."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for n in (4, 6, 8, 9):
+        pts = rng.uniform(0, 250, (n, 2))
+        exact = plan_path(pts, method="exact")
+        brute = plan_path(pts, method="brute_force")
+        rows.append({"n": n, "exact cost px": exact.cost, "brute-force cost px": brute.cost})
+    return rows
+
+
+@pytest.mark.parametrize("seed", [0, 1, 7])
+def test_time_planners_matches_the_old_notebook_loop(seed):
+    from cracklib.planning import time_planners
+
+    table = time_planners((4, 6, 8, 9), methods=("exact", "brute_force"), extent=250, rng=seed)
+    assert list(table.columns) == ["n", "exact cost px", "brute-force cost px", "exact ms",
+                                   "brute-force ms"]  # fmt: skip
+    costs = table.drop(columns=["exact ms", "brute-force ms"]).to_dict("records")
+    assert costs == _old_solver_table(seed)  # bit for bit
+    assert (table[["exact ms", "brute-force ms"]] > 0).all().all()
+    # the dynamic programme finds the brute force's optimum
+    assert np.allclose(table["exact cost px"], table["brute-force cost px"])
+
+
+def test_time_planners_checks_its_inputs():
+    from cracklib.planning import time_planners
+
+    t = time_planners((5, 20), methods=("heuristic", "auto"), rng=3)
+    assert list(t.columns) == ["n", "heuristic cost px", "auto cost px", "heuristic ms", "auto ms"]
+    with pytest.raises(ValueError, match="'sizes' holds 10"):
+        time_planners((10,), methods=("brute_force",))
+    with pytest.raises(ValueError, match="positive integers"):
+        time_planners((0,))
+    with pytest.raises(ValueError, match="'method'"):
+        time_planners((4,), methods=("fastest",))
+    with pytest.raises(ValueError, match="'extent'"):
+        time_planners((4,), extent=-1.0)

@@ -180,3 +180,84 @@ def test_read_run_errors(tmp_path):
 def test_findings_rejects_non_mapping():
     with pytest.raises(TypeError, match="'results' must be a mapping"):
         report.findings([1, 2])
+
+
+def _old_online_comparison(all_scores, online_modalities):
+    """Notebook 60's paper comparison before it moved into the library (c5f0b82)."""
+    import pandas as pd
+
+    scores = {m: g.reset_index(drop=True) for m, g in all_scores.groupby("modality")}
+    paper = io.paper_results()["online"]
+    m1 = scores.get("1 single and multiple")
+    summary = {"nodes": {m: int(sum(x == m for x in online_modalities)) for m in scores}}
+    rows = []
+    if m1 is not None:
+        best_f1 = m1.loc[m1["f1"].idxmax()]
+        best_rec = m1.sort_values(["recall", "f1"], ascending=False).iloc[0]
+        rf_d12p = m1[(m1.model == "RF") & (m1.sensors == "D1,2+P")].iloc[0]
+        mcnn = m1[(m1.model == "M-CNN") & (m1.sensors == "D1,2,3+P")].iloc[0]
+        rows += [
+            {"quantity": "modality 1: nodes explored", "paper": paper["modality1"]["nodes"],
+             "here": summary["nodes"]["1 single and multiple"]},
+            {"quantity": "modality 1: RF D1,2+P F1", "paper": paper["modality1"]["best_f1"]["f1"],
+             "here": round(float(rf_d12p.f1), 2)},
+            {"quantity": "modality 1: M-CNN D1,2,3+P recall",
+             "paper": paper["modality1"]["best_recall"]["recall"],
+             "here": round(float(mcnn.recall), 2)},
+            {"quantity": "modality 1: best F1 here", "paper": "RF D1,2+P",
+             "here": f"{best_f1.model} {best_f1.sensors}: {best_f1.f1:.2f}"},
+            {"quantity": "modality 1: best recall here", "paper": "M-CNN D1,2,3+P",
+             "here": f"{best_rec.model} {best_rec.sensors}: {best_rec.recall:.2f}"},
+        ]  # fmt: skip
+    m2 = scores.get("2 occluded")
+    if m2 is not None:
+        r = m2[(m2.model == "RF") & (m2.sensors == "D1,2,3+P")].iloc[0]
+        rows.append({"quantity": "modality 2: RF D1,2,3+P accuracy / F1", "paper": "100 / 100",
+                     "here": f"{r.accuracy:.1f} / {r.f1:.1f}"})  # fmt: skip
+    m3 = scores.get("3 painted")
+    if m3 is not None:
+        d_only = m3[m3.sensors == "D1,2,3"]["accuracy"].mean()
+        with_p = m3[m3.sensors.str.contains("P")]["accuracy"].mean()
+        rows.append({"quantity": "modality 3: accuracy, D-only models", "paper": 100,
+                     "here": round(float(d_only), 1)})  # fmt: skip
+        rows.append({"quantity": "modality 3: accuracy, models with P",
+                     "paper": "< 100 (false positives)",
+                     "here": round(float(with_p), 1)})  # fmt: skip
+    return pd.DataFrame(rows), summary["nodes"]
+
+
+@pytest.mark.parametrize("seed", [None, 0, 1, 2])
+@pytest.mark.parametrize("modalities", [("1", "2", "3"), ("1",), ("2", "3"), ()])
+def test_online_comparison_equals_notebook_60s_table(seed, modalities):
+    import numpy as np
+    import pandas as pd
+
+    rows = online_scores()
+    if seed is not None:  # random scores (ties broken as before too: seed None has only ties)
+        rng = np.random.default_rng(seed)
+        for r in rows:
+            r.update({k: float(rng.choice([rng.uniform(0, 100), 100.0])) for k in
+                      ("f1", "recall", "accuracy")})  # fmt: skip
+    scores = pd.DataFrame([r for r in rows if r["modality"][0] in modalities],
+                          columns=list(rows[0]))  # fmt: skip
+    visited = [*(m for m in scores["modality"] for _ in range(3)), "1 single and multiple"]
+    old, n_nodes = _old_online_comparison(scores, visited)
+    new = report.online_comparison(scores, n_nodes=n_nodes)
+    pd.testing.assert_frame_equal(new, old, check_exact=True)
+    assert new.to_dict("records") == old.to_dict("records")
+    assert [type(v) for v in new.get("here", [])] == [type(v) for v in old.get("here", [])]
+
+
+def test_online_comparison_and_findings_agree():
+    import pandas as pd
+
+    scores = online_scores(m1_f1=91.25, painted=(97.5, 42.5))
+    table = report.online_comparison(scores, n_nodes={m["modality"]: 7 for m in scores})
+    here = dict(zip(table["quantity"], table["here"], strict=True))
+    assert here["modality 1: RF D1,2+P F1"] == 91.25
+    assert here["modality 3: accuracy, D-only models"] == 97.5
+    assert here["modality 3: accuracy, models with P"] == 42.5
+    found = {f["id"]: f for f in report.findings({"60_online_experiment": {"scores": scores}})}
+    assert found["online_f1"]["measured"].startswith("F1 91.2")
+    assert found["painted_fool_p"]["measured"].startswith("accuracy: D-only 97.5, with P 42.5")
+    assert report.online_comparison(pd.DataFrame(), n_nodes={}).empty

@@ -275,3 +275,25 @@ def test_cli_resolves_a_relative_data_source(tmp_path, monkeypatch):
     params = {"data_source": "emulator"}
     _resolve_data_source(params)
     assert params == {"data_source": "emulator"}
+
+
+def test_notebook_names_have_one_home():
+    """suite.py names every notebook; notebooks and library agree with it."""
+    from cracklib import suite
+
+    assert [p.stem for p in list_notebooks()] == list(suite.NOTEBOOK_NAMES)
+    for nb_path in list_notebooks():
+        nb = nbformat.read(nb_path, as_version=4)
+        code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
+        written = re.findall(r'write_results\(\s*\w+,\s*"(\d\d_\w+)"', code)
+        read = re.findall(r'read_results\(\s*\w+,\s*"(\d\d_\w+)"', code)
+        assert set(written) <= {nb_path.stem}, nb_path.name  # its own results file
+        assert set(read) <= set(suite.NOTEBOOK_NAMES), nb_path.name
+    for module in sorted((paths.ROOT / "cracklib").glob("*.py")):
+        if module.name == "suite.py":
+            continue
+        for k, line in enumerate(module.read_text(encoding="utf-8").splitlines(), 1):
+            if line.lstrip().startswith((">>>", "...")):  # examples may spell a results key
+                continue
+            spelled = [n for n in suite.NOTEBOOK_NAMES if f'"{n}"' in line]
+            assert not spelled, f"{module.name}:{k} spells {spelled} (use cracklib.suite's names)"
