@@ -283,3 +283,79 @@ def test_cache_reloads_instead_of_retraining(tiny_scenes, tmp_path, monkeypatch)
     # Another parameter, another model.
     with pytest.raises(AssertionError, match="trained twice"):
         detect.load_or_train_detector(tiny_scenes, **{**options, "epochs": 2})
+
+
+# ---------------------------------------------------------------------------
+# The separable RoI Align against torchvision's
+# ---------------------------------------------------------------------------
+def _model_roi_inputs(dtype, seed):
+    """Random feature maps and proposals of the default detector's shapes.
+
+    Features: the backbone's map of a 320 x 240 input (padded to 320 x 256 by
+    torchvision's transform, a multiple of 32): 128 x 8 x 10. Proposals: like
+    the RPN's, clipped to the 320 x 240 image; with boxes on each border, the
+    whole image, one-pixel-wide and zero-wide boxes at the borders.
+    """
+    import torch
+
+    config = detect.DetectorConfig()
+    width, height = config.image_size_px, detect._input_sizes(config)[0]
+    model = detect._build_model(config)
+    with torch.no_grad():
+        shape = model.backbone(torch.zeros(1, 3, 256, width)).shape[1:]
+    gen = torch.Generator().manual_seed(seed)
+    features = torch.randn(2, *shape, generator=gen, dtype=dtype)
+    size = torch.tensor([width, height, width, height], dtype=dtype)
+    proposals = []
+    for _ in range(2):
+        xy = torch.rand(200, 2, generator=gen, dtype=dtype) * size[:2]
+        wh = torch.rand(200, 2, generator=gen, dtype=dtype) * size[:2] * 0.7
+        b = torch.cat([xy, xy + wh], 1).clamp(min=torch.zeros(4, dtype=dtype), max=size)
+        w, h = float(width), float(height)
+        b[:4] = torch.tensor([[0, 0, w, h], [0, 0, 1, h], [w - 1, 0, w, h], [0, h, w, h]])
+        b[4:24, 0], b[24:44, 1], b[44:64, 2], b[64:84, 3] = 0, 0, w, h
+        b[84:94, 2] = b[84:94, 0] + 1.0  # one input pixel wide
+        b[94:98, 0] = b[94:98, 2] = w  # zero width on the right border
+        proposals.append(b)
+    return model.roi_heads.box_roi_pool, features, proposals, [(height, width)] * 2
+
+
+@pytest.mark.parametrize(
+    ("dtype_name", "atol"),
+    [
+        # Same formula: agreement to rounding of float64.
+        ("float64", 1e-12),
+        # Rounding only: each output sums 4 x 4 weighted features (|f| < 5 here) in
+        # another order, float32 epsilon 1.2e-7; observed 4.9e-6 on these inputs.
+        ("float32", 1e-5),
+    ],
+)
+def test_separable_roi_align_equals_torchvision_roi_align(dtype_name, atol):
+    import torch
+    from torchvision.ops import roi_align
+
+    dtype = getattr(torch, dtype_name)
+    pool, features, proposals, image_shapes = _model_roi_inputs(dtype, seed=0)
+    # What the model uses: output 7 x 7 (the box head's input), 2 x 2 samples per bin,
+    # the backbone's stride, pixel-centre ("aligned") coordinates.
+    assert (pool.output_size, pool.sampling_ratio, pool.stride) == (7, 2, 32)
+    features.requires_grad_(True)
+    ours = pool({"0": features}, proposals, image_shapes)
+    ref = roi_align(
+        features,
+        proposals,
+        output_size=pool.output_size,
+        spatial_scale=1.0 / pool.stride,
+        sampling_ratio=pool.sampling_ratio,
+        aligned=True,
+    )
+    assert ours.shape == ref.shape == (400, features.shape[1], 7, 7)
+    torch.testing.assert_close(ours, ref, rtol=0.0, atol=atol)
+    # The backward pass (the reason for the separable form) agrees too, relative to
+    # the gradients' size (each sums up to hundreds of boxes; float32: 1.3e-4 of 52).
+    g = torch.randn(ours.shape, generator=torch.Generator().manual_seed(1), dtype=dtype)
+    (grad_ours,) = torch.autograd.grad(ours, features, g)
+    (grad_ref,) = torch.autograd.grad(ref, features, g)
+    torch.testing.assert_close(
+        grad_ours, grad_ref, rtol=0.0, atol=atol * float(grad_ref.abs().max())
+    )
