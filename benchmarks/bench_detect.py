@@ -11,6 +11,17 @@ on 2 CPU cores. Never asserts on time; nothing is cached.
 
 ``--threads`` sets torch's threads for training (default: torch's own); on a
 CPU shared with other jobs 1 thread can be faster than 2.
+
+``python benchmarks/bench_detect.py roi [--threads N] [--rounds R]`` times the
+detector's separable RoI Align (``detect._separable_roi_align``) against
+``torchvision.ops.roi_align(..., aligned=True)`` (the values it reproduces) on
+the default detector's real shapes, read off a training step (4 images, the
+box head's 128 sampled proposals each) and an inference (one image, the
+RPN's <= 100 proposals): the op alone (forward + backward in training,
+forward in inference) and a whole training step (forward, backward, AdamW)
+and inference of the untrained network with either op swapped in. The two
+alternate over R rounds (the order flips each round); it prints the median
+seconds and the speed-up (median of the rounds' ratios).
 """
 
 from __future__ import annotations
@@ -78,12 +89,146 @@ def run(profile: str, n_threads, test_scenes) -> None:
               f"recall {q['recall']:.3f}")  # fmt: skip
 
 
+def _torchvision_roi_align(stride: int, output_size: int, sampling_ratio: int):
+    """torchvision's RoI Align with the separable one's values, as the model's RoI pool."""
+    from torch import nn
+    from torchvision.ops import roi_align
+
+    class TorchvisionRoIAlign(nn.Module):
+        def forward(self, features, proposals, image_shapes):
+            feat = next(iter(features.values()))
+            return roi_align(feat, proposals, output_size, 1.0 / stride, sampling_ratio, True)
+
+    return TorchvisionRoIAlign()
+
+
+def _interleaved(fns: dict, rounds: int, reps: int) -> tuple[dict, float]:
+    """Median seconds per call of each of two functions, and the median ratio (1st / 2nd).
+
+    The two alternate (ABBA...) over ``rounds`` rounds of ``reps`` calls each,
+    so that the machine's drifts hit both alike; the ratio is the median of
+    the rounds' ratios.
+    """
+    names = list(fns)
+    per = {n: [] for n in names}
+    for r in range(rounds):
+        for n in names if r % 2 == 0 else names[::-1]:
+            t0 = time.perf_counter()
+            for _ in range(reps):
+                fns[n]()
+            per[n].append((time.perf_counter() - t0) / reps)
+    ratios = np.array(per[names[1]]) / np.array(per[names[0]])
+    return {n: float(np.median(v)) for n, v in per.items()}, float(np.median(ratios))
+
+
+def roi_align_speedup(n_threads, rounds: int) -> None:
+    """Print the separable RoI Align's speed-up over torchvision's on the detector's shapes."""
+    import torch
+
+    from cracklib.models import flush_denormals
+
+    if n_threads is not None:
+        torch.set_num_threads(n_threads)
+    config = detect.DetectorConfig()
+    scenes = scene_dataset(5, rng=TRAIN_SEED)
+    inputs, targets = [], []
+    for s in scenes[:4]:
+        x, scale = detect._prepare(s.image, config.image_size_px)
+        h, w = x.shape[:2]
+        t = np.clip((s.boxes_px + 0.5) * scale, 0.0, [w, h, w, h])  # as detect._train_loop
+        t[:, 2:] = np.maximum(t[:, 2:], t[:, :2] + 1.0)
+        inputs.append(detect._to_tensor(x))
+        boxes = torch.as_tensor(t, dtype=torch.float32).reshape(-1, 4)
+        targets.append({"boxes": boxes, "labels": torch.ones(len(boxes), dtype=torch.int64)})
+    image = scenes[4].image
+    with flush_denormals():
+        torch.manual_seed(0)
+        model = detect._build_model(config)
+        separable = model.roi_heads.box_roi_pool
+        pools = {
+            "separable": separable,
+            "torchvision": _torchvision_roi_align(
+                separable.stride, separable.output_size, separable.sampling_ratio
+            ),
+        }
+        opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
+        seen = {}
+
+        def record(module, args, out):
+            seen[model.training] = [
+                args[0]["0"].detach().clone(),
+                [p.detach().clone() for p in args[1]],
+                args[2],
+            ]
+
+        for pool in pools.values():
+            pool.register_forward_hook(record)
+
+        def use(name):
+            model.roi_heads.box_roi_pool = pools[name]
+
+        def train_step(name):
+            use(name)
+            model.train()
+            loss = sum(model(inputs, targets).values())
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+
+        def infer(name):
+            use(name)
+            model.eval()
+            with torch.inference_mode():
+                detect.CrackDetector(model, config)._detect(image, 0.0)
+
+        for name in pools:  # warm-up, and the shapes the pool sees
+            train_step(name)
+            infer(name)
+        feat, props, shapes = seen[True]
+        n_train = sum(len(p) for p in props)
+        n_infer = sum(len(p) for p in seen[False][1])
+        print(f"RoI Align inputs: features {tuple(feat.shape)}; {n_train} boxes per training "
+              f"step ({len(props)} images), {n_infer} per inference (1 image)")  # fmt: skip
+        feat.requires_grad_(True)
+
+        def op_train(name):
+            out = pools[name]({"0": feat}, props, shapes)
+            out.backward(torch.ones_like(out))
+
+        inf_feat, inf_props, inf_shapes = seen[False]
+
+        def op_infer(name):
+            with torch.inference_mode():
+                pools[name]({"0": inf_feat}, inf_props, inf_shapes)
+
+        cases = [
+            ("op, training (forward + backward)", op_train, 20),
+            ("op, inference (forward)", op_infer, 50),
+            ("detector training step (batch 4)", train_step, 3),
+            ("detector inference (640 x 480 image)", infer, 10),
+        ]
+        for label, fn, reps in cases:
+            med, ratio = _interleaved({n: (lambda n=n, fn=fn: fn(n)) for n in pools}, rounds, reps)
+            print(f"{label}: separable {1e3 * med['separable']:.2f} ms, torchvision "
+                  f"{1e3 * med['torchvision']:.2f} ms (medians of {rounds} rounds): "
+                  f"speed-up {ratio:.2f}x", flush=True)  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("profile", nargs="?", default="both", choices=["quick", "paper", "both"])
+    parser.add_argument(
+        "profile", nargs="?", default="both", choices=["quick", "paper", "both", "roi"]
+    )
     parser.add_argument("--threads", type=int, default=None)
+    parser.add_argument("--rounds", type=int, default=7, help="A/B rounds of 'roi'")
     args = parser.parse_args()
     import torch
+
+    if args.profile == "roi":
+        print(f"torch {torch.__version__}, {torch.get_num_threads()} threads by default; "
+              f"threads: {args.threads or 'default'}")  # fmt: skip
+        roi_align_speedup(args.threads, args.rounds)
+        return
 
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads by default; "
           f"training threads: {args.threads or 'default'}")  # fmt: skip

@@ -121,6 +121,30 @@ def image_white(dtype) -> float:
     return 65535.0 if dtype == np.uint16 else 255.0
 
 
+def as_uint8(image: np.ndarray) -> np.ndarray:
+    """An image of any dtype convention (see :func:`image_white`) as uint8 0-255.
+
+    uint8 comes back as is (not copied); float 0-1 and uint16 0-65535 are
+    scaled by their white level and rounded to the nearest 8-bit level
+    (``65535 / 255 = 257`` 16-bit levels per 8-bit one); other integers,
+    0-255 by convention, are clipped to it.
+
+    >>> as_uint8(np.array([0, 128, 129, 65535], np.uint16))
+    array([  0,   0,   1, 255], dtype=uint8)
+    >>> as_uint8(np.array([0.0, 0.5, 1.0]))
+    array([  0, 128, 255], dtype=uint8)
+    """
+    if image.dtype == np.uint8:
+        return image
+    white = int(image_white(np.uint8))
+    if np.issubdtype(image.dtype, np.floating):
+        return (np.clip(image, 0.0, 1.0) * float(white) + 0.5).astype(np.uint8)
+    if image.dtype == np.uint16:
+        step = int(image_white(np.uint16)) // white  # 257
+        return ((image.astype(np.uint32) + step // 2) // step).astype(np.uint8)
+    return np.clip(image, 0, white).astype(np.uint8)
+
+
 def _check_image_range(name: str, image: np.ndarray) -> None:
     """Refuse values outside the dtype's convention rather than clip them silently."""
     lo, hi = float(image.min()), float(image.max())

@@ -555,12 +555,21 @@ def _load_metadata(folder: Path) -> dict:
 
 
 def _check_frame(
-    frame, where: str, channels, rate_hz: float, rate_tolerance: float, scale: float, notes: list
+    frame,
+    where: str,
+    channels,
+    rate_hz: float,
+    rate_tolerance: float,
+    scale: float,
+    notes: list,
+    *,
+    min_s: float,
 ):
     """Validate one CSV's columns and rows; the errors name the file and the line.
 
     What is suspicious but not wrong (a gap, a clipped channel) is appended
-    to ``notes`` as ``(kind, text)``.
+    to ``notes`` as ``(kind, text)``. ``min_s`` is :func:`min_duration_s`
+    (computed once per folder by the caller).
     """
     import pandas as pd
 
@@ -618,7 +627,6 @@ def _check_frame(
         total = float(np.sum(step_s[gap]))
         notes.append(("gap", f"{where}: {int(gap.sum())} gap(s), {total:.3g} s in all; the "
                              f"longest, {step_s[i]:.3g} s, ends at line {i + 3}"))  # fmt: skip
-    min_s = min_duration_s()
     if (t[-1] - t[0]) * scale < min_s:
         raise ValueError(
             f"{where}: {len(frame)} data rows span {(t[-1] - t[0]) * scale:.3g} s; the feature "
@@ -834,6 +842,7 @@ def load_recordings(
     defaults = {k: v for k, v in doc.items()
                 if k not in ("format", "recordings", "explorations", "time_unit")}  # fmt: skip
     explorations = doc.get("explorations") or {}
+    min_s = min_duration_s()
     out, seen, notes = [], set(), []
     for k, entry in enumerate(tqdm(doc["recordings"], desc="recordings", disable=not progress)):
         where_meta = f"{meta_path}, recordings[{k}]"
@@ -866,7 +875,9 @@ def load_recordings(
         if ex is not None and ex in explorations:
             meta["true_branches"] = int(explorations[ex]["true_branches"])
         frame = _read_csv(path, notes)
-        frame = _check_frame(frame, str(path), channels, rate, rate_tolerance, scale, notes)
+        frame = _check_frame(
+            frame, str(path), channels, rate, rate_tolerance, scale, notes, min_s=min_s
+        )
         if scale != 1.0:
             frame["t"] = frame["t"] * scale
         keep = ["t", *channels] + [c for c in ("x", "y", "z") if c in frame.columns]

@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from cracklib._graph_types import Branch, CrackGraph
-from cracklib._validation import check_image, check_mask, check_option, check_positive
+from cracklib._validation import as_uint8, check_image, check_mask, check_option, check_positive
 
 __all__ = [
     "Branch",
@@ -65,16 +65,6 @@ PRUNE_PX = 10
 # ---------------------------------------------------------------------------
 # Input handling
 # ---------------------------------------------------------------------------
-def _as_uint8(image: np.ndarray) -> np.ndarray:
-    if image.dtype == np.uint8:
-        return image
-    if np.issubdtype(image.dtype, np.floating):
-        return (np.clip(image, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
-    if image.dtype == np.uint16:  # 0-65535 -> 0-255, rounded
-        return ((image.astype(np.uint32) + 128) // 257).astype(np.uint8)
-    return np.clip(image, 0, 255).astype(np.uint8)
-
-
 def to_grey(image: np.ndarray) -> np.ndarray:
     """Convert an RGB or grey image to an 8-bit greyscale image.
 
@@ -102,7 +92,7 @@ def to_grey(image: np.ndarray) -> np.ndarray:
 def _to_grey(image: np.ndarray) -> np.ndarray:
     import cv2
 
-    img = _as_uint8(image)
+    img = as_uint8(image)
     if img.ndim == 3:
         return cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_RGB2GRAY)
     return img.copy()
@@ -207,7 +197,7 @@ def segment(image: np.ndarray, *, method: str = "paper", scale: float = 1.0) -> 
 def _paper_stages(image: np.ndarray) -> dict[str, np.ndarray]:
     import cv2
 
-    img = _as_uint8(image)
+    img = as_uint8(image)
     rgb = img if img.ndim == 3 else np.repeat(img[..., None], 3, axis=2)
     rgb = np.ascontiguousarray(rgb)
     mean_colour = [float(c) for c in rgb.reshape(-1, 3).mean(axis=0)]

@@ -291,3 +291,16 @@ def test_robust_beats_paper_on_real_images(real_cracks):
     # The target for the robust front end, and the paper chain's collapse.
     assert np.mean(f1["robust"]) >= 0.80
     assert np.mean(f1["robust"]) > np.mean(f1["paper"]) + 0.3
+
+
+def test_as_uint8_rounds_every_convention_to_the_nearest_8_bit_level():
+    from cracklib._validation import as_uint8, image_white
+
+    x16 = np.arange(65536, dtype=np.uint16)  # every 16-bit level
+    ref16 = np.rint(x16 / (image_white(np.uint16) / image_white(np.uint8)))  # no ties: 257 odd
+    assert np.array_equal(as_uint8(x16), ref16.astype(np.uint8))
+    xf = np.linspace(-0.1, 1.1, 100001)
+    assert np.array_equal(as_uint8(xf), np.floor(np.clip(xf, 0, 1) * 255 + 0.5).astype(np.uint8))
+    x8 = np.arange(256, dtype=np.uint8)
+    assert as_uint8(x8) is x8
+    assert np.array_equal(as_uint8(np.arange(-5, 300)), np.clip(np.arange(-5, 300), 0, 255))
