@@ -206,8 +206,12 @@ def _point_id(k: int, params: Mapping) -> str:
 POINT_FILE = "point.json"
 
 
-def _identity(task: dict) -> dict:
-    """What makes a point the same point: notebook(s), profile, parameters, version."""
+def _identity(task: dict, profiles: Mapping | None = None) -> dict:
+    """What makes a point the same point: notebook(s), profile, parameters, version.
+
+    ``profiles`` is :func:`cracklib.suite.load_profiles`, read once per batch
+    by the caller (read here when omitted).
+    """
     import hashlib
 
     from cracklib import __version__
@@ -223,7 +227,9 @@ def _identity(task: dict) -> dict:
         "notebooks": {
             p.stem: {
                 "sha256": hashlib.sha256(p.read_bytes()).hexdigest(),
-                "parameters": notebook_parameters(task["profile"], p.stem, overrides=overrides),
+                "parameters": notebook_parameters(
+                    task["profile"], p.stem, overrides=overrides, profiles=profiles
+                ),
             }
             for p in nbs
         },
@@ -336,8 +342,11 @@ def run_batch(
          "notebooks_dir": str(notebooks_dir)}
         for k, p in enumerate(expand_grid(spec["grid"]))
     ]  # fmt: skip
+    from cracklib.suite import load_profiles
+
+    profiles = load_profiles()
     for t in tasks:
-        t["identity"] = _identity(t)
+        t["identity"] = _identity(t, profiles)
     records = {t["id"]: {"id": t["id"], "parameters": t["parameters"], "status": "pending",
                          "seconds": None, "error": None, "reused": False}
                for t in tasks}  # fmt: skip

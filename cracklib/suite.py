@@ -115,8 +115,18 @@ def list_notebooks(notebooks_dir: str | os.PathLike = paths.NOTEBOOKS) -> list[P
     return sorted(p for p in folder.iterdir() if _NOTEBOOK_RE.match(p.name))
 
 
-def notebook_parameters(profile: str, notebook: str, *, overrides: dict | None = None) -> dict:
+def notebook_parameters(
+    profile: str,
+    notebook: str,
+    *,
+    overrides: dict | None = None,
+    profiles: Mapping | None = None,
+) -> dict:
     """The parameters ``profile`` gives ``notebook`` (before filtering).
+
+    ``overrides`` win over the profile; ``profiles`` is the content of
+    ``profiles.yaml`` (:func:`load_profiles`) for a caller that asks for many
+    notebooks, read from the file when omitted.
 
     Examples
     --------
@@ -124,7 +134,7 @@ def notebook_parameters(profile: str, notebook: str, *, overrides: dict | None =
     'quick'
     """
     check_option("profile", profile, PROFILES)
-    prof = load_profiles()[profile]
+    prof = (load_profiles() if profiles is None else profiles)[profile]
     params = dict(prof.get("all", {}))
     params.update(prof.get(notebook, {}) or {})
     params.update(overrides or {})
@@ -243,8 +253,44 @@ def run_suite(
     bar = tqdm(notebooks, desc=f"suite ({profile})", unit="notebook", disable=not progress)
     # The notebooks' own progress bars stay out of the executed copies and the report.
     with _environment({PROGRESS_ENV: "0"}):
-        _run_notebooks(bar, record, order, result, profile, overrides, declared_by, run_dir,
-                       notebooks_dir, kernel_name, progress)  # fmt: skip
+        for nb in bar:
+            bar.set_postfix_str(nb.stem)
+            entry = {"name": nb.stem, "status": "running", "seconds": None}
+            record["notebooks"].append(entry)
+            _write_record(run_dir, record, order)
+            declared = declared_by[nb.stem]
+            specific = load_profiles()[profile].get(nb.stem) or {}
+            unknown = sorted(set(specific) - declared)
+            if unknown:
+                raise ValueError(
+                    f"profile {profile!r} sets {', '.join(unknown)} for notebook {nb.stem!r}, "
+                    f"which declares only {', '.join(sorted(declared))} (a typo, or a parameter "
+                    f"papermill could not parse in its parameters cell?)"
+                )
+            params = notebook_parameters(profile, nb.stem, overrides=overrides)
+            params = {k: v for k, v in params.items() if k in declared}
+            if "run_dir" in declared:
+                params["run_dir"] = str(run_dir.resolve())
+            entry["parameters"] = params
+            output = run_dir / nb.name
+            t0 = time.perf_counter()
+            try:
+                _execute(
+                    nb, output, params, kernel_name, cwd=Path(notebooks_dir), progress=progress
+                )
+            except Exception as exc:  # noqa: BLE001 - re-raised with the notebook named
+                entry.update(status="failed", seconds=round(time.perf_counter() - t0, 2))
+                cell, error = _describe_failure(exc, output)
+                entry["error"] = error
+                entry["cell"] = cell
+                _write_record(run_dir, record, order)
+                raise NotebookFailed(nb.stem, cell, error, output) from exc
+            seconds = time.perf_counter() - t0
+            entry.update(status="ok", seconds=round(seconds, 2))
+            if nb.stem == REPORT_NOTEBOOK:
+                entry["html"] = render_html(output, run_dir / "report.html").name
+            result.timings_s[nb.stem] = seconds
+            _write_record(run_dir, record, order)
     record["total_seconds"] = round(
         sum(n["seconds"] or 0 for n in _merged(record, order) if n["status"] == "ok"), 2
     )
@@ -265,46 +311,6 @@ def _environment(values: Mapping[str, str]):
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
-
-
-def _run_notebooks(bar, record, order, result, profile, overrides, declared_by, run_dir,
-                   notebooks_dir, kernel_name, progress):  # fmt: skip
-    for nb in bar:
-        bar.set_postfix_str(nb.stem)
-        entry = {"name": nb.stem, "status": "running", "seconds": None}
-        record["notebooks"].append(entry)
-        _write_record(run_dir, record, order)
-        declared = declared_by[nb.stem]
-        specific = load_profiles()[profile].get(nb.stem) or {}
-        unknown = sorted(set(specific) - declared)
-        if unknown:
-            raise ValueError(
-                f"profile {profile!r} sets {', '.join(unknown)} for notebook {nb.stem!r}, "
-                f"which declares only {', '.join(sorted(declared))} (a typo, or a parameter "
-                f"papermill could not parse in its parameters cell?)"
-            )
-        params = notebook_parameters(profile, nb.stem, overrides=overrides)
-        params = {k: v for k, v in params.items() if k in declared}
-        if "run_dir" in declared:
-            params["run_dir"] = str(run_dir.resolve())
-        entry["parameters"] = params
-        output = run_dir / nb.name
-        t0 = time.perf_counter()
-        try:
-            _execute(nb, output, params, kernel_name, cwd=Path(notebooks_dir), progress=progress)
-        except Exception as exc:  # noqa: BLE001 - re-raised with the notebook named
-            entry.update(status="failed", seconds=round(time.perf_counter() - t0, 2))
-            cell, error = _describe_failure(exc, output)
-            entry["error"] = error
-            entry["cell"] = cell
-            _write_record(run_dir, record, order)
-            raise NotebookFailed(nb.stem, cell, error, output) from exc
-        seconds = time.perf_counter() - t0
-        entry.update(status="ok", seconds=round(seconds, 2))
-        if nb.stem == REPORT_NOTEBOOK:
-            entry["html"] = render_html(output, run_dir / "report.html").name
-        result.timings_s[nb.stem] = seconds
-        _write_record(run_dir, record, order)
 
 
 def _check_overrides(overrides: Mapping, declared_by: Mapping[str, set]) -> None:
