@@ -93,19 +93,22 @@ def main() -> None:
         f"{'source':<12s} {'images':>6s} {'photos':>6s} {'tol':>4s}  "
         + "  ".join(f"{m:>17s}" for m in vision.METHODS)
     )
-    crops = {}
+    scores = evaluate.score_held_out(
+        {source: rows for source, (rows, _) in held.items()}, methods=vision.METHODS, tol_px=TOL_PX
+    )
     for source, (rows, tol) in held.items():
-        s = score(rows, tol)
-        cells = "  ".join(f"{s[m][0]:.2f}/{s[m][1]:.2f}/{s[m][2]:.3f}" for m in vision.METHODS)
-        n_photos = len({r["photo"] for r in rows})
+        s = scores["per_source"][source]
+        cells = "  ".join(
+            f"{s[m]['precision']:.2f}/{s[m]['recall']:.2f}/{s[m]['f1']:.3f}"
+            for m in vision.METHODS
+        )
+        n_photos = scores["counts"][source]["photos"]
         print(f"{source:<12s} {len(rows):6d} {n_photos:6d} {tol:4.0f}  {cells}")
-        if source != "CrackForest":
-            crops[source] = (len(rows), s)
-    if crops:
-        n = sum(k for k, _ in crops.values())
-        pooled = {m: sum(k * s[m][2] for k, s in crops.values()) / n for m in vision.METHODS}
+    pooled = scores["crops_pooled"]
+    if pooled:
+        n = sum(c["images"] for src, c in scores["counts"].items() if src != "CrackForest")
         print(f"{'crops pooled':<12s} {n:6d} {'':6s} {'3':>4s}  "
-              + "  ".join(f"{'F1 ' + format(pooled[m], '.3f'):>17s}" for m in vision.METHODS)
+              + "  ".join(f"{'F1 ' + format(pooled[m]['f1'], '.3f'):>17s}" for m in vision.METHODS)
               + "   (mean over the crops of both data sets; goal >= 0.65)")  # fmt: skip
 
     print(

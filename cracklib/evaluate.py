@@ -22,6 +22,7 @@ __all__ = [
     "format_mean_std",
     "mean_std",
     "recall_first_threshold",
+    "score_held_out",
     "score_vision",
     "skeleton_prf",
     "split_indices",
@@ -348,3 +349,92 @@ def format_mean_std(summary: Mapping, *, digits: int = 2) -> str:
     '88.56 ± 0.83'
     """
     return f"{summary['mean']:.{digits}f} ± {summary['std']:.{digits}f}"
+
+
+def score_held_out(
+    sets: Mapping[str, Iterable[Mapping]],
+    *,
+    methods: Iterable[str] = ("paper", "robust", "learned"),
+    tol_px: Mapping[str, float] | None = None,
+    default_tol_px: float = 3.0,
+    photographs: Iterable[str] = ("CrackForest",),
+) -> dict:
+    """Skeleton scores of held-out image sets: per source, and pooled over the crop sets.
+
+    Parameters
+    ----------
+    sets : mapping of str to iterable of dict
+        Source name -> its images, dicts with ``name``, ``photo``, ``grey``
+        and ``mask`` (e.g. :func:`cracklib.segmenter.held_out` of
+        :func:`cracklib.segmenter.load_folder`), scored in this order.
+    methods : iterable of {'paper', 'robust', 'learned'}
+        Front ends to score.
+    tol_px : mapping of str to float, optional
+        Matching tolerance of a source, pixels (:func:`skeleton_prf`).
+    default_tol_px : float
+        Tolerance of the sources not in ``tol_px``, pixels.
+    photographs : iterable of str
+        Sources of whole photographs; every other source is a crop set, and
+        the crop sets are also scored together (``crops_pooled``).
+
+    Returns
+    -------
+    dict
+        ``rows``: :func:`score_vision`'s rows with ``source`` added;
+        ``per_source``: ``{source: {method: {'precision', 'recall', 'f1'}}}``,
+        the means over the source's images (sources sorted by name);
+        ``crops_pooled``: ``{method: {'precision', 'recall', 'f1'}}``, the
+        means over every image of the crop sets together (``{}`` without
+        any); ``counts``: ``{source: {'images': n, 'photos': n}}``.
+
+    Examples
+    --------
+    >>> from cracklib.io import load_real_crack
+    >>> grey, mask = load_real_crack("001")
+    >>> crop = {"name": "c", "photo": "c", "grey": grey[100:200, 100:300],
+    ...         "mask": mask[100:200, 100:300]}
+    >>> full = {"name": "001", "photo": "001", "grey": grey, "mask": mask}
+    >>> s = score_held_out({"CrackForest": [full], "crops": [crop]}, methods=["robust"],
+    ...                    tol_px={"CrackForest": 5.0})
+    >>> sorted(s["per_source"]), sorted(s["crops_pooled"]["robust"])
+    (['CrackForest', 'crops'], ['f1', 'precision', 'recall'])
+    >>> s["crops_pooled"] == s["per_source"]["crops"], s["counts"]["crops"]
+    (True, {'images': 1, 'photos': 1})
+    """
+    import pandas as pd
+
+    from cracklib.vision import METHODS
+
+    methods = [check_option("methods", m, METHODS) for m in methods]
+    tol_px = dict(tol_px or {})
+    photographs = set(photographs)
+    sets = {source: list(images) for source, images in sets.items()}
+    rows, counts = [], {}
+    for source, images in sets.items():
+        scored = score_vision(
+            {r["name"]: (r["grey"], r["mask"]) for r in images},
+            methods=methods,
+            tol_px=tol_px.get(source, default_tol_px),
+        )
+        for x in scored:
+            x["source"] = source
+        rows += scored
+        counts[source] = {"images": len(images), "photos": len({r["photo"] for r in images})}
+    keys = ["precision", "recall", "f1"]
+    table = pd.DataFrame(rows, columns=["image", "method", *keys, "ms", "n_branches", "source"])
+
+    def means(frame, by) -> dict:
+        out = {}
+        for key, row in frame.groupby(by)[keys].mean().iterrows():
+            *outer, method = key if isinstance(key, tuple) else (key,)
+            target = out.setdefault(outer[0], {}) if outer else out
+            target[method] = {k: float(row[k]) for k in keys}
+        return out
+
+    crops = table[~table["source"].isin(photographs)]
+    return {
+        "rows": rows,
+        "per_source": means(table, ["source", "method"]),
+        "crops_pooled": means(crops, "method") if len(crops) else {},
+        "counts": counts,
+    }

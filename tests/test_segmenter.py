@@ -204,3 +204,43 @@ def test_train_segmenter_command_reports_bad_folders(tmp_path, capsys):
         main(["train-segmenter", "--data", f"x={tmp_path}", "--out", str(tmp_path / "w.pt")]) == 2
     )
     assert "'image/' and 'mask/'" in capsys.readouterr().err
+
+
+# --- held-out scoring ---------------------------------------------------------------
+def test_score_held_out_per_source_and_crops_pooled():
+    from cracklib import evaluate
+
+    sets = {
+        "CrackForest": _rows(2, 1, source="CrackForest", seed=1),
+        "a": _rows(2, 2, source="a", seed=2),
+        "b": _rows(1, 1, source="b", seed=3),
+    }
+    tol = {"CrackForest": 5.0}
+    s = evaluate.score_held_out(sets, methods=["paper", "robust"], tol_px=tol)
+    assert s["counts"] == {
+        "CrackForest": {"images": 2, "photos": 2},
+        "a": {"images": 4, "photos": 2},
+        "b": {"images": 1, "photos": 1},
+    }
+    assert list(s["per_source"]) == ["CrackForest", "a", "b"]  # sorted by name
+    by = {}
+    for source, rows in sets.items():  # the same scores as score_vision, source by source
+        images = {r["name"]: (r["grey"], r["mask"]) for r in rows}
+        ref = evaluate.score_vision(images, methods=["paper", "robust"], tol_px=tol.get(source, 3))
+        by[source] = ref
+        for m in ("paper", "robust"):
+            for k in ("precision", "recall", "f1"):
+                want = np.mean([x[k] for x in ref if x["method"] == m])
+                assert s["per_source"][source][m][k] == pytest.approx(want, rel=1e-12, abs=1e-15)
+    got = [{k: v for k, v in x.items() if k != "ms"} for x in s["rows"]]
+    want = [{**x, "source": src} for src, rows in by.items() for x in rows]
+    assert got == [{k: v for k, v in x.items() if k != "ms"} for x in want]
+    # Pooled: the mean over every crop of 'a' and 'b' together (4 + 1), not of the two means.
+    for m in ("paper", "robust"):
+        f1 = [x["f1"] for x in by["a"] + by["b"] if x["method"] == m]
+        assert len(f1) == 5
+        assert s["crops_pooled"][m]["f1"] == pytest.approx(np.mean(f1), rel=1e-12, abs=1e-15)
+    only_photos = evaluate.score_held_out({"CrackForest": sets["CrackForest"]}, methods=["paper"])
+    assert only_photos["crops_pooled"] == {}
+    with pytest.raises(ValueError, match="'methods'"):
+        evaluate.score_held_out(sets, methods=["nope"])
