@@ -102,15 +102,22 @@ def _torchvision_roi_align(stride: int, output_size: int, sampling_ratio: int):
     return TorchvisionRoIAlign()
 
 
-def _interleaved(fns: dict, rounds: int, reps: int) -> tuple[dict, float]:
-    """Median seconds per call of each of two functions, and the median ratio (1st / 2nd).
+def _interleaved(fns: dict, rounds: int, block_s: float = 0.5) -> tuple[dict, float]:
+    """Median seconds per call of each of two functions, and the median ratio (2nd / 1st).
 
-    The two alternate (ABBA...) over ``rounds`` rounds of ``reps`` calls each,
-    so that the machine's drifts hit both alike; the ratio is the median of
-    the rounds' ratios.
+    The two alternate (ABBA...) over ``rounds`` rounds, each a block of calls
+    of about ``block_s`` seconds (counted from one call of each first), so
+    that the machine's drifts hit both alike; the ratio is the median of the
+    rounds' ratios.
     """
     names = list(fns)
     per = {n: [] for n in names}
+    first = []
+    for n in names:
+        t0 = time.perf_counter()
+        fns[n]()
+        first.append(time.perf_counter() - t0)
+    reps = max(1, min(100, round(block_s / max(first))))
     for r in range(rounds):
         for n in names if r % 2 == 0 else names[::-1]:
             t0 = time.perf_counter()
@@ -202,13 +209,13 @@ def roi_align_speedup(n_threads, rounds: int) -> None:
                 pools[name]({"0": inf_feat}, inf_props, inf_shapes)
 
         cases = [
-            ("op, training (forward + backward)", op_train, 20),
-            ("op, inference (forward)", op_infer, 50),
-            ("detector training step (batch 4)", train_step, 3),
-            ("detector inference (640 x 480 image)", infer, 10),
+            ("op, training (forward + backward)", op_train),
+            ("op, inference (forward)", op_infer),
+            ("detector training step (batch 4)", train_step),
+            ("detector inference (640 x 480 image)", infer),
         ]
-        for label, fn, reps in cases:
-            med, ratio = _interleaved({n: (lambda n=n, fn=fn: fn(n)) for n in pools}, rounds, reps)
+        for label, fn in cases:
+            med, ratio = _interleaved({n: (lambda n=n, fn=fn: fn(n)) for n in pools}, rounds)
             print(f"{label}: separable {1e3 * med['separable']:.2f} ms, torchvision "
                   f"{1e3 * med['torchvision']:.2f} ms (medians of {rounds} rounds): "
                   f"speed-up {ratio:.2f}x", flush=True)  # fmt: skip

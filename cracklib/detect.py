@@ -371,11 +371,23 @@ def _separable_roi_align(stride: int, output_size: int = 7, sampling_ratio: int 
     Bilinear sampling is separable, so the pooled features of a box are
     ``Wy @ F @ Wx.T`` with ``Wy`` (output rows x map rows) and ``Wx`` (output
     columns x map columns) the interpolation weights averaged over each bin's
-    ``sampling_ratio`` samples per axis. Equal (to float precision) to
-    ``torchvision.ops.roi_align(..., aligned=True)`` for boxes inside the
-    map, whose CPU backward pass is several times slower; samples outside
-    are clamped to the map's border. Stands in for torchvision's
-    ``MultiScaleRoIAlign`` (same call signature).
+    ``sampling_ratio`` samples per axis. The values of
+    ``torchvision.ops.roi_align(F, boxes, output_size, 1 / stride,
+    sampling_ratio, aligned=True)`` up to rounding (not bit for bit; float32:
+    within 1e-5, gradients within 1e-5 of their size, ``tests/test_detect.py``) for the
+    boxes the model pools, which lie in the image (the RPN clips its
+    proposals, training its ground truth): their samples are at most half a
+    map pixel outside, where torchvision clamps to the border as this does
+    (it gives zeros beyond one pixel). Stands in for torchvision's
+    ``MultiScaleRoIAlign`` (same call signature), which pools with
+    ``aligned=False`` (boxes shifted by half a pixel, bins at least one map
+    pixel): the suite's detectors are trained with this one, and any other
+    (even roi_align with aligned=True) would change their numbers. Speed is
+    the reason for it (torchvision's CPU backward pass):
+    ``python benchmarks/bench_detect.py roi`` on 2 busy cores timed a whole
+    training step (batch 4, 512 boxes) 1.9x faster with 1 torch thread and
+    1.3x with 2 (the op's forward + backward alone: 11.6x and 2.5x), an
+    inference (100 boxes) 1.15x and 1.25x.
     """
     import torch
     from torch import nn
