@@ -152,7 +152,9 @@ def classification_metrics(y_true, proba, *, threshold: float = 0.5) -> dict:
         recall is undefined (NaN); so are precision and F1 when nothing is
         predicted a crack either (no false alarm: accuracy 100). Precision is
         0 when cracks exist and none is predicted (nothing found); F1 is
-        ``2 TP / (2 TP + FP + FN)``, 0 when no true positive.
+        ``2 TP / (2 TP + FP + FN)``, 0 when no true positive. Computed with
+        scikit-learn's ``accuracy_score``, ``precision_score``, ``recall_score``
+        and ``f1_score`` (``zero_division`` for the cases above).
 
     References
     ----------
@@ -178,23 +180,32 @@ def classification_metrics(y_true, proba, *, threshold: float = 0.5) -> dict:
 
 
 def _metrics(y: np.ndarray, pred: np.ndarray) -> dict:
-    tp = int(np.sum(pred & (y == 1)))
-    fp = int(np.sum(pred & (y == 0)))
-    fn = int(np.sum(~pred & (y == 1)))
+    """scikit-learn's scores of 0/1 labels ``y`` and bool predictions ``pred``, in percent.
+
+    ``zero_division`` gives the degenerate cases of :func:`classification_metrics`:
+    recall NaN without a true crack; precision NaN without a true or a predicted crack,
+    0 with cracks and none predicted; F1 NaN when neither, 0 without a true positive.
+    With a true positive, F1 is the harmonic mean ``2 P R / (P + R)`` of the two
+    scores: the arithmetic the results files were written with (scikit-learn's
+    ``2 TP / (2 TP + FP + FN)``, the same number, can differ from it in the last bit).
+    """
+    from sklearn.metrics import accuracy_score, f1_score, precision_score, recall_score
+
+    pred = pred.astype(np.int64)
     undefined = float("nan")
-    no_crack = tp + fn == 0
-    precision = tp / (tp + fp) if tp + fp else (undefined if no_crack else 0.0)
-    recall = undefined if no_crack else tp / (tp + fn)
-    if tp + fp + fn == 0:
-        f1 = undefined
+    no_crack = not y.any()
+    accuracy = accuracy_score(y, pred)
+    precision = precision_score(y, pred, zero_division=undefined if no_crack else 0.0)
+    recall = recall_score(y, pred, zero_division=undefined)
+    if precision > 0 and recall > 0:  # a true positive
+        f1 = 2 * precision * recall / (precision + recall)
     else:
-        f1 = 2 * precision * recall / (precision + recall) if tp else 0.0
-    accuracy = float(np.mean(pred == (y == 1)))
+        f1 = f1_score(y, pred, zero_division=undefined)
     return {
-        "accuracy": 100.0 * accuracy,
-        "precision": 100.0 * precision,
-        "recall": 100.0 * recall,
-        "f1": 100.0 * f1,
+        "accuracy": 100.0 * float(accuracy),
+        "precision": 100.0 * float(precision),
+        "recall": 100.0 * float(recall),
+        "f1": 100.0 * float(f1),
     }
 
 

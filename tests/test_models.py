@@ -327,6 +327,71 @@ def test_metrics_threshold_and_errors():
         ev.classification_metrics([1, 0], [1.3, 0.0])
 
 
+def _count_metrics(y, pred):
+    """The former hand-written scores (counts), kept as the reference of :func:`ev._metrics`."""
+    tp = int(np.sum(pred & (y == 1)))
+    fp = int(np.sum(pred & (y == 0)))
+    fn = int(np.sum(~pred & (y == 1)))
+    undefined = float("nan")
+    no_crack = tp + fn == 0
+    precision = tp / (tp + fp) if tp + fp else (undefined if no_crack else 0.0)
+    recall = undefined if no_crack else tp / (tp + fn)
+    if tp + fp + fn == 0:
+        f1 = undefined
+    else:
+        f1 = 2 * precision * recall / (precision + recall) if tp else 0.0
+    accuracy = float(np.mean(pred == (y == 1)))
+    return {
+        "accuracy": 100.0 * accuracy,
+        "precision": 100.0 * precision,
+        "recall": 100.0 * recall,
+        "f1": 100.0 * f1,
+    }
+
+
+def _same(a: dict, b: dict) -> bool:
+    """Equal keys, python floats, bit-identical values (NaN equal to NaN)."""
+    return list(a) == list(b) and all(
+        type(a[k]) is float and type(b[k]) is float and np.array_equal(a[k], b[k], equal_nan=True)
+        for k in a
+    )
+
+
+def test_metrics_match_the_count_reference_bit_for_bit():
+    rng = np.random.default_rng(0)
+    cases = [(np.zeros(n, np.int64), np.zeros(n, bool)) for n in (1, 5)]
+    cases += [(np.ones(n, np.int64), np.ones(n, bool)) for n in (1, 5)]
+    cases += [(np.zeros(4, np.int64), np.ones(4, bool)), (np.ones(4, np.int64), np.zeros(4, bool))]
+    for _ in range(250):  # scikit-learn takes milliseconds a call
+        n = int(rng.integers(1, 120))
+        y = (rng.random(n) < rng.random()).astype(np.int64)
+        cases.append((y, rng.random(n) < rng.random()))
+    for i, (y, pred) in enumerate(cases):
+        new, ref = ev._metrics(y, pred), _count_metrics(y, pred)
+        assert _same(new, ref), (y, pred, new, ref)
+        if i % 10:
+            continue
+        proba = pred.astype(float)
+        assert _same(ev.classification_metrics(y, proba), ref)
+        assert _same(ev.classification_metrics(np.where(y == 1, "crack", "no_crack"), proba), ref)
+
+
+def test_metrics_f1_is_sklearns_up_to_rounding():
+    from sklearn.metrics import f1_score
+
+    rng = np.random.default_rng(1)
+    for _ in range(60):
+        n = int(rng.integers(1, 60))
+        y, pred = (rng.random(n) < 0.5).astype(np.int64), rng.random(n) < 0.5
+        ref = 100.0 * f1_score(y, pred.astype(np.int64), zero_division=np.nan)
+        assert np.allclose(ev._metrics(y, pred)["f1"], ref, rtol=1e-14, atol=0, equal_nan=True)
+
+
+def test_metrics_empty_labels_refused():
+    with pytest.raises(ValueError, match="'y_true' is empty"):
+        ev.classification_metrics([], [])
+
+
 def test_recall_first_threshold_hand_case():
     y = [1, 1, 1, 1, 1, 0, 0, 0]
     p = [0.95, 0.9, 0.7, 0.3, 0.2, 0.6, 0.25, 0.1]
