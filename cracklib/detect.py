@@ -302,12 +302,23 @@ def _average_precision(preds, scores, gts, iou_threshold, score_threshold) -> di
 def crops(image, boxes, *, margin_px: int = 10) -> tuple[list, np.ndarray]:
     """Cut the image around each box, for :func:`cracklib.vision.analyse`.
 
+    The crop of a box ``(x0, y0, x1, y1)`` spans columns ``floor(x0) - margin_px``
+    to ``ceil(x1) + margin_px`` and rows ``floor(y0) - margin_px`` to
+    ``ceil(y1) + margin_px``, both ends included, clipped to the image, and is at
+    least 2 pixels wide and high where the image allows (a box on the last
+    column or row gives a 1-pixel strip). It holds every pixel the box touches
+    whether pixel ``c`` covers ``[c, c + 1)`` (torchvision's boxes) or
+    ``[c - 0.5, c + 0.5)`` (pixel centres at integers), and one extra column and
+    row beyond ``x1``, ``y1`` in the first convention. This is the crop of the
+    online exploration (:func:`cracklib.online.explore_scene`).
+
     Parameters
     ----------
     image : (H, W) or (H, W, 3) ndarray
         The camera image.
     boxes : (K, 4) array_like of float
-        ``(x0, y0, x1, y1)`` boxes, pixels (e.g. from :meth:`CrackDetector.detect`).
+        ``(x0, y0, x1, y1)`` boxes, pixels (e.g. from :meth:`CrackDetector.detect`);
+        they may overhang the image or lie outside it.
     margin_px : int
         Extra pixels on each side (clipped to the image).
 
@@ -324,20 +335,20 @@ def crops(image, boxes, *, margin_px: int = 10) -> tuple[list, np.ndarray]:
     >>> img = np.zeros((100, 200, 3), np.uint8)
     >>> parts, offsets = crops(img, [[20.0, 30.0, 59.6, 39.5]], margin_px=5)
     >>> parts[0].shape, offsets.tolist()
-    ((20, 51, 3), [[15, 25]])
+    ((21, 51, 3), [[15, 25]])
+    >>> crops(img, [[10.7, 10.2, 40.4, 50.5]])[0][0].shape  # clipped at (0, 0)
+    (62, 52, 3)
     """
     image = check_image("image", image, min_size=1)
     boxes = _check_boxes("boxes", boxes)
     margin = _check_int("margin_px", margin_px, low=0)
     h, w = image.shape[:2]
     out, offsets = [], []
-    for x0, y0, x1, y1 in boxes:
-        # Pixel c covers [c - 0.5, c + 0.5): the box touches columns
-        # floor(x0 + 0.5) .. ceil(x1 + 0.5) - 1.
-        c0 = min(max(math.floor(x0 + 0.5) - margin, 0), w - 1)
-        r0 = min(max(math.floor(y0 + 0.5) - margin, 0), h - 1)
-        c1 = max(min(math.ceil(x1 + 0.5) + margin, w), c0 + 1)
-        r1 = max(min(math.ceil(y1 + 0.5) + margin, h), r0 + 1)
+    for x0, y0, x1, y1 in boxes.tolist():
+        c0 = min(max(math.floor(x0) - margin, 0), w - 1)
+        r0 = min(max(math.floor(y0) - margin, 0), h - 1)
+        c1 = min(max(math.ceil(x1) + margin + 1, c0 + 2), w)
+        r1 = min(max(math.ceil(y1) + margin + 1, r0 + 2), h)
         out.append(image[r0:r1, c0:c1].copy())
         offsets.append((c0, r0))
     return out, np.array(offsets, dtype=int).reshape(-1, 2)

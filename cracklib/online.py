@@ -130,16 +130,6 @@ class SceneResult:
         return self.n_nodes == 0
 
 
-def _crop(image: np.ndarray, box, margin_px: int):
-    h, w = image.shape[:2]
-    x0, y0, x1, y1 = np.asarray(box, float)
-    c0 = int(np.clip(np.floor(x0) - margin_px, 0, w - 1))
-    r0 = int(np.clip(np.floor(y0) - margin_px, 0, h - 1))
-    c1 = int(np.clip(np.ceil(x1) + margin_px + 1, c0 + 2, w))
-    r1 = int(np.clip(np.ceil(y1) + margin_px + 1, r0 + 2, h))
-    return image[r0:r1, c0:c1], np.array([c0, r0])
-
-
 def suppress_nested(boxes, scores, *, max_inside: float = 0.7):
     """Drop detections lying mostly inside a higher-scoring one.
 
@@ -228,6 +218,7 @@ def explore_scene(
         recorded, and the rest of the exploration goes on.
     """
     from cracklib import planning, vision
+    from cracklib.detect import crops
 
     check_option("vision_method", vision_method, vision.METHODS)
     check_positive("offset_m", offset_m)
@@ -242,9 +233,10 @@ def explore_scene(
     boxes, scores = boxes[keep], scores[keep]
     keep = suppress_nested(boxes, scores)
     boxes, scores = boxes[keep], scores[keep]
+    parts, offsets = crops(image, boxes, margin_px=margin_px)
     cracks = []
     for k, (box, score) in enumerate(zip(boxes, scores, strict=True)):
-        crop, offset = _crop(image, box, margin_px)
+        crop, offset = parts[k], offsets[k]
         graph = vision.analyse(crop, method=vision_method)
         if graph.is_empty:
             cracks.append(

@@ -460,7 +460,8 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
         (the mask's median width through the camera's scale).
     """
     from cracklib import vision
-    from cracklib.online import _crop, suppress_nested
+    from cracklib.detect import crops
+    from cracklib.online import suppress_nested
     from emulator.surfaces import TilePose, crack_surface
     from emulator.world import World
 
@@ -482,8 +483,7 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
         boxes, scores = boxes[scores >= 0.5], scores[scores >= 0.5]
         boxes = boxes[suppress_nested(boxes, scores)]
         px_per_m = float(world.camera.px_per_m)
-        for box in boxes:
-            crop, offset = _crop(image, box, 10)
+        for crop, offset in zip(*crops(image, boxes, margin_px=10), strict=True):
             graph = vision.analyse(crop, method=vision_method)
             for b in graph.branches:
                 uv = pose.world_to_tile(

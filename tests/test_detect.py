@@ -88,15 +88,69 @@ def test_crops_offsets_map_back_to_the_image():
         img, [[10.2, 5.0, 20.0, 9.4], [70.0, 40.0, 79.5, 49.5]], margin_px=2
     )
     assert offsets.tolist() == [[8, 3], [68, 38]]
-    assert parts[0].shape == (9, 15) and parts[1].shape == (12, 12)
+    assert parts[0].shape == (10, 15) and parts[1].shape == (12, 12)
     c, r = offsets[0]
-    np.testing.assert_array_equal(parts[0], img[r : r + 9, c : c + 15])
+    np.testing.assert_array_equal(parts[0], img[r : r + 10, c : c + 15])
     parts[0][:] = 0  # a copy: the image is untouched
     np.testing.assert_array_equal(img, before)
     empty, none = detect.crops(img, np.zeros((0, 4)))
     assert empty == [] and none.shape == (0, 2)
     with pytest.raises(ValueError, match="'margin_px' must be an integer >= 0"):
         detect.crops(img, [BOX], margin_px=-1)
+
+
+def _online_crop(image, box, margin_px):
+    """The former ``cracklib.online._crop`` (online loop and rig), kept as the reference."""
+    h, w = image.shape[:2]
+    x0, y0, x1, y1 = np.asarray(box, float)
+    c0 = int(np.clip(np.floor(x0) - margin_px, 0, w - 1))
+    r0 = int(np.clip(np.floor(y0) - margin_px, 0, h - 1))
+    c1 = int(np.clip(np.ceil(x1) + margin_px + 1, c0 + 2, w))
+    r1 = int(np.clip(np.ceil(y1) + margin_px + 1, r0 + 2, h))
+    return image[r0:r1, c0:c1], np.array([c0, r0])
+
+
+def test_crops_is_the_online_crop_and_holds_the_box():
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        h, w = (int(v) for v in rng.integers(1, 60, size=2))
+        img = rng.integers(0, 256, size=(h, w, 3), dtype=np.uint8)
+        corners = rng.uniform(-15, [w + 15, h + 15], size=(6, 2))
+        boxes = np.hstack(
+            [np.minimum(corners[:3], corners[3:]), np.maximum(corners[:3], corners[3:])]
+        )
+        boxes[0] = [0, 0, w - 1, h - 1]  # touching every border
+        boxes[1, 2:] = boxes[1, :2]  # a point
+        boxes[2] = np.round(boxes[2])  # integer corners
+        margin = int(rng.integers(0, 12))
+        parts, offsets = detect.crops(img, boxes, margin_px=margin)
+        assert offsets.dtype == np.int64 and offsets.shape == (len(boxes), 2)
+        for box, part, offset in zip(boxes, parts, offsets, strict=True):
+            ref, ref_offset = _online_crop(img, box, margin)
+            assert part.dtype == ref.dtype and part.shape == ref.shape
+            np.testing.assert_array_equal(part, ref)
+            np.testing.assert_array_equal(offset, ref_offset)
+            # Every image pixel the box touches lies in the crop, whether pixel c
+            # covers [c, c + 1) or [c - 0.5, c + 0.5): floor(x0) .. floor(x1 + 0.5).
+            x0, y0, x1, y1 = box
+            cols = range(max(math.floor(x0), 0), min(math.floor(x1 + 0.5) + 1, w))
+            rows = range(max(math.floor(y0), 0), min(math.floor(y1 + 0.5) + 1, h))
+            c, r = offset
+            for lo, hi, first, n in ((cols.start, cols.stop, c, part.shape[1]),
+                                     (rows.start, rows.stop, r, part.shape[0])):  # fmt: skip
+                if lo < hi:
+                    assert first <= lo and hi <= first + n
+
+
+def test_crops_names_the_one_crop_of_the_product():
+    import inspect
+
+    from cracklib import online
+    from emulator import rig
+
+    assert not hasattr(online, "_crop")
+    for fn in (online.explore_scene, rig.plain_render_truth):
+        assert "crops(image, boxes, margin_px=" in inspect.getsource(fn)
 
 
 # ---------------------------------------------------------------------------
