@@ -43,6 +43,7 @@ Complete Explorations" (10-line full scan, ~5 min; ~30 s per branch).
 from __future__ import annotations
 
 import itertools
+import math
 import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -677,33 +678,33 @@ def mst_length(points) -> float:
     Returns
     -------
     float
-        Length in the points' units; 0 for fewer than two points.
+        Length in the points' units; 0 for fewer than two points. The tree is
+        :func:`scipy.sparse.csgraph.minimum_spanning_tree`'s (duplicate points
+        join at zero length), its edge lengths summed exactly (:func:`math.fsum`).
 
     Examples
     --------
     >>> mst_length([[0, 0], [0, 1], [1, 1], [1, 0]])
     3.0
+    >>> mst_length([[0, 0], [0, 0], [3, 4]])  # a duplicate point
+    5.0
     """
     pts = check_points("points", points)
     return _mst_length(_distance_matrix(pts))
 
 
 def _mst_length(dist: np.ndarray) -> float:
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import minimum_spanning_tree
+
     n = len(dist)
     if n < 2:
         return 0.0
-    in_tree = np.zeros(n, dtype=bool)
-    in_tree[0] = True
-    best = dist[0].copy()
-    best[0] = np.inf
-    total = 0.0
-    for _ in range(n - 1):
-        k = int(np.argmin(best))
-        total += float(best[k])
-        in_tree[k] = True
-        best = np.minimum(best, dist[k])
-        best[in_tree] = np.inf
-    return total
+    # Every pair once, as a sparse graph: csgraph reads a dense matrix's zeros
+    # as missing edges, a sparse one's explicit zeros as edges (duplicate points).
+    rows, cols = np.triu_indices(n, 1)
+    graph = csr_matrix((dist[rows, cols], (rows, cols)), shape=(n, n))
+    return math.fsum(minimum_spanning_tree(graph).data)
 
 
 # ---------------------------------------------------------------------------

@@ -273,6 +273,46 @@ def test_mst_length():
     assert mst_length([[0, 0], [0, 1], [1, 1], [1, 0]]) == pytest.approx(3.0)
     assert mst_length(np.zeros((0, 2))) == 0.0
     assert mst_length([[1, 2]]) == 0.0
+    # Duplicate points join at zero length (csgraph's dense input would drop that edge).
+    assert mst_length([[0, 0], [0, 0], [3, 4]]) == 5.0
+    assert mst_length(np.ones((5, 2))) == 0.0
+
+
+def _prim_length(points) -> float:
+    """The former O(N^2) Prim's algorithm of ``mst_length``, kept as the reference."""
+    pts = np.asarray(points, float)
+    n = len(pts)
+    if n < 2:
+        return 0.0
+    dist = np.hypot(*(pts[:, None] - pts[None]).transpose(2, 0, 1))
+    in_tree = np.zeros(n, dtype=bool)
+    in_tree[0] = True
+    best = dist[0].copy()
+    best[0] = np.inf
+    total = 0.0
+    for _ in range(n - 1):
+        k = int(np.argmin(best))
+        total += float(best[k])
+        in_tree[k] = True
+        best = np.minimum(best, dist[k])
+        best[in_tree] = np.inf
+    return total
+
+
+def test_mst_length_is_prims_up_to_summation_order():
+    # scipy's tree, summed exactly (math.fsum); Prim's summed in its joining
+    # order: the two differ in the last bits only (at most 1.2e-15 relative on
+    # random sets and on the scan nodes of the 12 real cracks).
+    rng = np.random.default_rng(0)
+    for t in range(150):
+        n = int(rng.integers(0, 60))
+        pts = rng.uniform(0, 100, (n, 2))
+        if t % 3 == 0 and n > 2:
+            pts[rng.integers(0, n, n // 3)] = pts[rng.integers(0, n, n // 3)]  # duplicates
+        if t % 5 == 0:
+            pts = np.round(pts / 10) * 10  # a grid: ties and duplicates
+        ref = _prim_length(pts)
+        assert mst_length(pts) == pytest.approx(ref, rel=4e-15, abs=0)
 
 
 @pytest.mark.parametrize(
