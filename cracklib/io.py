@@ -9,6 +9,7 @@ truncated one.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import math
 import os
@@ -41,8 +42,30 @@ __all__ = [
 ]
 
 
-_UMASK = os.umask(0)
-os.umask(_UMASK)
+def _proc_umask() -> int | None:
+    """The umask from Linux's ``/proc/self/status`` (kernel 4.7+), or None."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+@functools.cache
+def _umask() -> int:
+    """The process's umask, read at the first write and cached.
+
+    Read without changing it where the system tells (Linux); elsewhere set
+    and restored once (``os.umask`` has no read-only form), not at import.
+    """
+    mask = _proc_umask()
+    if mask is None:
+        mask = os.umask(0)
+        os.umask(mask)
+    return mask
 
 
 @contextlib.contextmanager
@@ -55,7 +78,7 @@ def _atomic(path: Path, mode: str):
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual permissions
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual permissions
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

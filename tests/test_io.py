@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import json
+import os
+import stat
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -65,3 +70,34 @@ def test_bad_image_paths(tmp_path):
         io.read_image(tmp_path / "bad.png")
     with pytest.raises(ValueError, match="'image_id' parameter"):
         io.load_real_crack("999")
+
+
+def test_import_leaves_the_umask_alone():
+    # os.umask can only be read by setting it: a process-wide side effect (and a
+    # race with other threads), so importing cracklib.io must not call it.
+    code = (
+        "import os\n"
+        "def refuse(mask): raise AssertionError('os.umask called at import')\n"
+        "os.umask = refuse\n"
+        "import cracklib.io\n"
+    )
+    root = str(Path(io.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=root)
+
+
+@pytest.mark.parametrize("from_proc", [True, False])
+def test_atomic_writes_get_the_usual_permissions(tmp_path, monkeypatch, from_proc):
+    old = os.umask(0o027)
+    try:
+        io._umask.cache_clear()
+        if not from_proc:  # no /proc: set-and-restore, once, at the first write
+            monkeypatch.setattr(io, "_proc_umask", lambda: None)
+        elif io._proc_umask() is None:
+            pytest.skip("no Umask line in /proc/self/status on this system")
+        path = io.atomic_write_text(tmp_path / "x.txt", "hello")
+        assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~0o027
+        assert os.umask(0o027) == 0o027  # left as it was
+    finally:
+        os.umask(old)
+        io._umask.cache_clear()
