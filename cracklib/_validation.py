@@ -12,6 +12,8 @@ from collections.abc import Iterable
 import numpy as np
 
 __all__ = [
+    "NotAnIntegerError",
+    "check_int",
     "check_option",
     "check_image",
     "check_mask",
@@ -41,6 +43,67 @@ def check_option(name: str, value, allowed: Iterable) -> object:
             f"{options}, but got {value!r} instead."
         )
     return value
+
+
+class NotAnIntegerError(TypeError, ValueError):
+    """:func:`check_int`'s error for a value that is not an integer.
+
+    A ``TypeError``, and a ``ValueError`` too: the local checks it replaced raised
+    ``ValueError`` for a float or None, and callers catching that still catch it
+    (scikit-learn's ``InvalidParameterError`` does the same).
+    """
+
+
+def check_int(name: str, value, *, low: int | None = None, high: int | None = None) -> int:
+    """Return ``value`` as a python int if it is an integer in ``[low, high]``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, for the message.
+    value : int or numpy integer
+        The value to check; ``bool`` is refused (it is not a count).
+    low, high : int, optional
+        Inclusive bounds; ``None``: unbounded on that side.
+
+    Returns
+    -------
+    int
+        ``int(value)``.
+
+    Raises
+    ------
+    NotAnIntegerError
+        A ``TypeError`` (and ``ValueError``) when ``value`` is not an integer.
+    ValueError
+        When it lies outside ``[low, high]``.
+
+    Examples
+    --------
+    >>> check_int("n_scales", np.int64(8), low=1)
+    8
+    >>> check_int("n_scales", 0, low=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: 'n_scales' must be an integer >= 1, got 0.
+    >>> check_int("order", 2.0, low=1, high=8)
+    Traceback (most recent call last):
+    ...
+    cracklib._validation.NotAnIntegerError: 'order' must be an integer in [1, 8], got 2.0.
+    """
+    if low is not None and high is not None:
+        allowed = f" in [{low}, {high}]"
+    elif low is not None:
+        allowed = f" >= {low}"
+    elif high is not None:
+        allowed = f" <= {high}"
+    else:
+        allowed = ""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise NotAnIntegerError(f"{name!r} must be an integer{allowed}, got {value!r}.")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise ValueError(f"{name!r} must be an integer{allowed}, got {value!r}.")
+    return int(value)
 
 
 def check_positive(name: str, value, *, allow_zero: bool = False) -> float:

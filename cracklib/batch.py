@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from cracklib import paths
+from cracklib._validation import check_int
 from cracklib.io import atomic_write_text
 
 __all__ = ["BatchResult", "expand_grid", "load_grid", "run_batch"]
@@ -325,9 +326,8 @@ def run_batch(
         spec = check_grid(grid, notebooks_dir=notebooks_dir)
     else:
         spec = load_grid(grid, notebooks_dir=notebooks_dir)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):  # fmt: skip
-        raise ValueError(f"'workers' must be an int >= 1, got {workers!r}.")
+    if workers is not None:
+        workers = check_int("workers", workers, low=1)
     folder = Path(reports_dir) / f"batch-{spec['name']}"
     folder.mkdir(parents=True, exist_ok=True)
     tasks = [

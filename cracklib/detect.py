@@ -35,7 +35,6 @@ for Motion Planning" (a Faster R-CNN finds the cracks in the camera image).
 from __future__ import annotations
 
 import math
-import numbers
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
@@ -44,6 +43,7 @@ from types import MappingProxyType
 import numpy as np
 
 from cracklib._validation import check_image, check_option, check_positive, image_white
+from cracklib._validation import check_int as _check_int  # the shared integer check
 
 __all__ = [
     "ARCHITECTURES",
@@ -127,14 +127,6 @@ class DetectorConfig:
     def to_dict(self) -> dict:
         """Plain values (JSON-able)."""
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
-
-
-def _check_int(name: str, value, *, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"{name!r} must be an integer, got {type(value).__name__}.")
-    if value < low:
-        raise ValueError(f"{name!r} must be an integer >= {low}, got {value!r}.")
-    return int(value)
 
 
 def _check_boxes(name: str, boxes) -> np.ndarray:

@@ -14,7 +14,7 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from cracklib._skeleton_metrics import skeleton_prf
-from cracklib._validation import check_option, check_positive
+from cracklib._validation import check_int, check_option, check_positive
 
 __all__ = [
     "METRICS",
@@ -74,8 +74,7 @@ def score_vision(
     from cracklib.vision import METHODS, analyse
 
     methods = [check_option("methods", m, METHODS) for m in methods]
-    if isinstance(n_repeats, bool) or not isinstance(n_repeats, int) or n_repeats < 1:
-        raise ValueError(f"'n_repeats' must be an int >= 1, got {n_repeats!r}.")
+    n_repeats = check_int("n_repeats", n_repeats, low=1)
     tol_px = check_positive("tol_px", tol_px, allow_zero=True)
     from cracklib._progress import progress_bar as tqdm
 

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from cracklib import paths
-from cracklib._validation import check_option, check_positive, check_rng
+from cracklib._validation import check_int, check_option, check_positive, check_rng
 from cracklib.recording import CHANNELS, LABELS, Recording
 from cracklib.signals import ProcessedRecording, preprocess_many
 
@@ -576,19 +576,13 @@ def cwt_magnitude(
             f"'processed' must be a ProcessedRecording, got {type(processed).__name__}."
         )
     _check_continuous(wavelet)
-    n_scales = _check_count("n_scales", n_scales)
+    n_scales = check_int("n_scales", n_scales, low=1)
     if analysis_rate_hz is not None:
         check_positive("analysis_rate_hz", analysis_rate_hz)
     q, rate = _decimation(processed, analysis_rate_hz)
     lo, hi = _check_freq_range(freq_range_hz, rate / 2)
     bank = _cwt_bank(wavelet, np.geomspace(hi, lo, n_scales), processed.sample_rate_hz)
     return _cwt_apply(bank, processed.stack([channel]), q)[0], bank.freqs_hz, rate
-
-
-def _check_count(name, value, minimum=1) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise ValueError(f"{name!r} must be an integer >= {minimum}, got {value!r}.")
-    return int(value)
 
 
 def spectrogram_image(
@@ -965,7 +959,7 @@ class _CnnOptions:
 
 def _cnn_options(wavelet, size, freq_range_hz, window_s, hop_s, cwt_rate_hz, spec_rate_hz):
     _check_continuous(wavelet)
-    size = _check_count("size", size, minimum=2)
+    size = check_int("size", size, low=2)
     window_s = check_positive("window_s", window_s)
     hop_s = check_positive("hop_s", hop_s)
     for name, value in (("cwt_rate_hz", cwt_rate_hz), ("spectrogram_rate_hz", spec_rate_hz)):
@@ -1164,7 +1158,9 @@ def wavelet_list(
     for f in families:
         check_option("families", f, allowed)
     if max_wavelets_per_family is not None:
-        max_wavelets_per_family = _check_count("max_wavelets_per_family", max_wavelets_per_family)
+        max_wavelets_per_family = check_int(
+            "max_wavelets_per_family", max_wavelets_per_family, low=1
+        )
     out = []
     for f in families:
         names = list(CONTINUOUS_PARAMETRISED.get(f, ())) or pywt.wavelist(f)
@@ -1296,8 +1292,8 @@ def wavelet_sweep(
     kind = check_option("kind", kind, ("discrete", "continuous"))
     names = wavelet_list(kind, families=families, max_wavelets_per_family=max_wavelets_per_family)
     chans = sensor_channels(sensors)
-    cv = _check_count("cv", cv, minimum=2)
-    n_scales = _check_count("n_scales", n_scales, minimum=2)
+    cv = check_int("cv", cv, low=2)
+    n_scales = check_int("n_scales", n_scales, low=2)
     rel_prominence = check_positive("rel_prominence", rel_prominence)
     if isinstance(rng, int | np.integer) and not isinstance(rng, bool):
         seed = int(rng)

@@ -44,7 +44,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from cracklib import paths
-from cracklib._validation import check_positive
+from cracklib._validation import check_int, check_positive
 from cracklib.recording import LABELS
 
 __all__ = [
@@ -149,12 +149,6 @@ def _check_seed(seed) -> int:
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise TypeError(f"'seed' must be a non-negative int, got {seed!r}.")
     return int(seed)
-
-
-def _check_int(name, value, minimum=1) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
-        raise ValueError(f"{name!r} must be an integer >= {minimum}, got {value!r}.")
-    return int(value)
 
 
 def _check_matrix(name, X, n_rows=None) -> np.ndarray:
@@ -515,7 +509,7 @@ def conv_macs(n_channels: int, *, image_shape=(150, 150)) -> int:
     >>> conv_macs(2)
     57633408
     """
-    n_channels = _check_int("n_channels", n_channels)
+    n_channels = check_int("n_channels", n_channels, low=1)
     h, w = (int(v) for v in image_shape)
     total, cin = 0, n_channels
     for cout in BLOCK_FILTERS:
@@ -676,7 +670,7 @@ class TrainedNet:
         """
         images = self._check_images(images)
         feats = self._check_features(features, len(images))
-        batch_size = _check_int("batch_size", batch_size)
+        batch_size = check_int("batch_size", batch_size, low=1)
         import torch
 
         out = []
@@ -901,8 +895,8 @@ def fit_cnn(
     if len(y) != len(images):
         raise ValueError(f"'y' must have one label per image ({len(images)}), got {len(y)}.")
     feats = None if features is None else _check_matrix("features", features, len(images))
-    epochs = _check_int("epochs", epochs)
-    batch_size = _check_int("batch_size", batch_size)
+    epochs = check_int("epochs", epochs, low=1)
+    batch_size = check_int("batch_size", batch_size, low=1)
     lr = check_positive("lr", lr)
     seed = _check_seed(seed)
     val = _check_val(val, feats is not None, images.shape[1:])

@@ -51,7 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cracklib._graph_types import Branch, CrackGraph
-from cracklib._validation import check_option, check_points, check_positive, check_rng
+from cracklib._validation import check_int, check_option, check_points, check_positive, check_rng
 
 __all__ = [
     "DEFAULT_OFFSET_PX",
@@ -1263,8 +1263,7 @@ def raster_plan(
             )
         width = check_positive("tile_size_m[0]", float(size[0]))
         length = check_positive("tile_size_m[1]", float(size[1]))
-    if isinstance(n_lines, bool) or not isinstance(n_lines, numbers.Integral) or n_lines < 1:
-        raise ValueError(f"'n_lines' must be an integer >= 1, got {n_lines!r}.")
+    n_lines = check_int("n_lines", n_lines, low=1)
     check_option("pattern", pattern, RASTER_PATTERNS)
     origin = np.asarray(origin_m, dtype=float)
     if origin.shape != (3,) or not np.all(np.isfinite(origin)):

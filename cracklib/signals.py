@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cracklib._validation import check_positive
+from cracklib._validation import check_int, check_positive
 from cracklib.recording import CHANNELS, Recording
 
 __all__ = ["ProcessedRecording", "butter_sos", "preprocess", "preprocess_many"]
@@ -135,9 +135,7 @@ def _butter_sos(cutoff_hz, sample_rate_hz, order):
 
 
 def _check_order(order) -> int:
-    if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 1:
-        raise ValueError(f"'order' must be an integer >= 1, got {order!r}.")
-    return int(order)
+    return check_int("order", order, low=1)
 
 
 def _padlen(sos: np.ndarray) -> int:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cracklib._validation import check_option, check_positive, check_rng
+from cracklib._validation import check_int, check_option, check_positive, check_rng
 from cracklib.recording import CHANNELS, Recording
 
 __all__ = [
@@ -788,8 +788,7 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
     (['crack', 'no_crack'], True)
     """
     check_option("setup", setup, DATASET_SETUPS)
-    if isinstance(n_per_class, bool) or not isinstance(n_per_class, int) or n_per_class < 1:
-        raise ValueError(f"'n_per_class' must be an int >= 1, got {n_per_class!r}.")
+    n_per_class = check_int("n_per_class", n_per_class, low=1)
     check_positive("px_per_m", px_per_m)
     check_positive("noise_scale", noise_scale, allow_zero=True)
     params, setups = _setups(float(noise_scale), physics)  # a bad key fails before any work

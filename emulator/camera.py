@@ -90,14 +90,13 @@ class CameraSpec:
 
 
 def _check_spec(spec) -> CameraSpec:
-    from cracklib._validation import check_positive
+    from cracklib._validation import check_int, check_positive
 
     if not isinstance(spec, CameraSpec):
         raise TypeError(f"'camera' must be a CameraSpec, got {type(spec).__name__}.")
     for name in ("width_px", "height_px"):
         value = getattr(spec, name)
-        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 2:
-            raise ValueError(f"{name!r} must be an integer >= 2, got {value!r}.")
+        check_int(name, value, low=2)
     check_positive("height_above_m", spec.height_above_m)
     check_positive("fov_y_rad", spec.fov_y_rad)
     if not spec.fov_y_rad < np.pi:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cracklib._validation import check_rng
+from cracklib._validation import check_int, check_rng
 
 __all__ = [
     "MODALITIES",
@@ -522,8 +522,7 @@ def modality_runs(*, n_orientations: int, n_multi: int, n_occluded: int, n_paint
 
     for name, n in (("n_orientations", n_orientations), ("n_multi", n_multi),
                     ("n_occluded", n_occluded), ("n_painted", n_painted)):  # fmt: skip
-        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise ValueError(f"'{name}' must be an int >= 0, got {n!r}.")
+        check_int(name, n, low=0)
     rng = check_rng(rng)
 
     def tile_runs(ids, n, modality):

@@ -516,10 +516,9 @@ def scene_dataset(
     >>> len(scenes), scenes[0].image.shape
     (2, (48, 64, 3))
     """
-    from cracklib._validation import check_rng
+    from cracklib._validation import check_int, check_rng
 
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
-        raise ValueError(f"'n' must be an integer >= 0, got {n!r}.")
+    n = check_int("n", n, low=0)
     rng = check_rng(rng)
     seeds = rng.integers(0, 2**63 - 1, size=int(n))
     return [

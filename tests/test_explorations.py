@@ -18,7 +18,7 @@ def test_modality_runs_counts_and_reproducible():
     assert mods.count(MODALITIES[1]) == 3 and mods.count(MODALITIES[2]) == 1
     assert mods.count(MODALITIES[0]) == 2 * 9 + 1  # every crack tile twice, one board
     assert [(r[1], r[3].yaw_rad) for r in a] == [(r[1], r[3].yaw_rad) for r in b]
-    with pytest.raises(ValueError, match="'n_painted' must be an int >= 0"):
+    with pytest.raises(ValueError, match="'n_painted' must be an integer >= 0"):
         modality_runs(n_orientations=1, n_multi=0, n_occluded=0, n_painted=-1, rng=0)
 
 
