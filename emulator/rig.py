@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cracklib._validation import check_rng
+from cracklib._validation import check_int, check_rng
 
 __all__ = [
     "MODALITIES",
@@ -475,7 +475,8 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
         (the mask's median width through the camera's scale).
     """
     from cracklib import vision
-    from cracklib.online import _crop, suppress_nested
+    from cracklib.detect import crops
+    from cracklib.online import suppress_nested
     from emulator.surfaces import TilePose, crack_surface
     from emulator.world import World
 
@@ -497,8 +498,7 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
         boxes, scores = boxes[scores >= 0.5], scores[scores >= 0.5]
         boxes = boxes[suppress_nested(boxes, scores)]
         px_per_m = float(world.camera.px_per_m)
-        for box in boxes:
-            crop, offset = _crop(image, box, 10)
+        for crop, offset in zip(*crops(image, boxes, margin_px=10), strict=True):
             graph = vision.analyse(crop, method=vision_method)
             for b in graph.branches:
                 uv = pose.world_to_tile(
@@ -537,8 +537,7 @@ def modality_runs(*, n_orientations: int, n_multi: int, n_occluded: int, n_paint
 
     for name, n in (("n_orientations", n_orientations), ("n_multi", n_multi),
                     ("n_occluded", n_occluded), ("n_painted", n_painted)):  # fmt: skip
-        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise ValueError(f"'{name}' must be an int >= 0, got {n!r}.")
+        check_int(name, n, low=0)
     rng = check_rng(rng)
 
     def tile_runs(ids, n, modality):
