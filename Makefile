@@ -11,7 +11,7 @@ PYTEST_ARGS ?=
 BATCH_ARGS ?=
 # the DeepCrack / CRACK500 training crops (not in the repository; see README)
 REAL_CRACKS_TRAIN ?= ../shared/real_cracks_train
-SEGMENTER ?= cracklib/weights/segmenter.pt
+SEGMENTER ?= cracklib/vision/weights/segmenter.pt
 
 .DEFAULT_GOAL := help
 .PHONY: help venv test test-fast report report-quick sensitivity segmenter lab lint bench lock clean clean-venv

@@ -1,4 +1,4 @@
-"""Evaluate cracklib._robust.robust_mask on the 12 CrackForest photographs.
+"""Evaluate cracklib.vision._robust.robust_mask on the 12 CrackForest photographs.
 
 Prints per-image skeleton precision / recall / F1 (tolerance 5 px), the mean
 and pooled (micro) F1, the median time per image on one core, and an
@@ -29,11 +29,11 @@ import numpy as np  # noqa: E402
 from skimage.morphology import skeletonize  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import cracklib._robust as robust  # noqa: E402
-from cracklib._skeleton_metrics import skeleton_prf  # noqa: E402
+import cracklib.vision._robust as robust  # noqa: E402
+from cracklib.metrics import skeleton_prf  # noqa: E402
 
 cv2.setNumThreads(1)
-from cracklib import paths  # noqa: E402
+from cracklib.pipeline import paths  # noqa: E402
 
 DATA = Path(os.environ.get("REAL_CRACKS", paths.REAL_CRACKS))
 TOL_PX = 5.0

@@ -1,4 +1,4 @@
-"""Benchmark of cracklib.detect: training time and AP50 on held-out renders.
+"""Benchmark of cracklib.vision.detector: training time and AP50 on held-out renders.
 
 Run ``python benchmarks/bench_detect.py [quick|paper|both] [--threads N]``. For
 each profile of ``detect.PROFILE_SETTINGS`` it renders the training scenes and
@@ -31,7 +31,7 @@ import time
 
 import numpy as np
 
-from cracklib import detect
+from cracklib.vision import detector as detect
 from emulator.scenes import scene_dataset
 
 N_TEST = 150
@@ -132,7 +132,7 @@ def roi_align_speedup(n_threads, rounds: int) -> None:
     """Print the separable RoI Align's speed-up over torchvision's on the detector's shapes."""
     import torch
 
-    from cracklib.models import flush_denormals
+    from cracklib._torch import flush_denormals
 
     if n_threads is not None:
         torch.set_num_threads(n_threads)

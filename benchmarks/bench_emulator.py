@@ -20,7 +20,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from cracklib.planning import raster_plan  # noqa: E402
+from cracklib.planning.raster import raster_plan  # noqa: E402
 from emulator import acquire  # noqa: E402
 from emulator.finger import FingerSensor, load_params  # noqa: E402
 from emulator.tiles import build_tile  # noqa: E402

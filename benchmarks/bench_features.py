@@ -1,4 +1,4 @@
-"""Benchmark of cracklib.signals and cracklib.features on one core.
+"""Benchmark of cracklib.tactile.signals and cracklib.tactile.features on one core.
 
 Run ``python benchmarks/bench_features.py [n_acquisitions] [--sweep]``. Synthetic
 4-channel, 5 s acquisitions at 400 Hz with timing jitter (lengths vary by a
@@ -26,14 +26,11 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from cracklib.features import (  # noqa: E402
-    _cwt_apply,
-    _cwt_bank,
-    cnn_images_many,
-    feature_table,
-)
-from cracklib.recording import CHANNELS, Recording  # noqa: E402
-from cracklib.signals import preprocess_many  # noqa: E402
+from cracklib.tactile.features import feature_table  # noqa: E402
+from cracklib.tactile.images import cnn_images_many  # noqa: E402
+from cracklib.tactile.signals import preprocess_many  # noqa: E402
+from cracklib.tactile.transforms import _cwt_apply, _cwt_bank  # noqa: E402
+from cracklib.types import CHANNELS, Recording  # noqa: E402
 
 
 def make_recordings(
@@ -109,7 +106,7 @@ def main(n: int = 100) -> None:
 
 
 def sweep(n: int = 300) -> None:
-    from cracklib.features import wavelet_list, wavelet_sweep
+    from cracklib.tactile.selection import wavelet_list, wavelet_sweep
 
     recs = preprocess_many(make_recordings(n, duration_s=(5.0, 12.0), seed=1))
     for kind in ("discrete", "continuous"):

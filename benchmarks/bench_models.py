@@ -1,14 +1,14 @@
-"""Benchmark of cracklib.models: CNN training steps and the Random Forest on CPU.
+"""Benchmark of cracklib.tactile.models: CNN training steps and the Random Forest on CPU.
 
 Run ``python benchmarks/bench_models.py [n_threads] [batch_size]`` (defaults 2
 and 16). For 2 input channels (P) and 8 (D1,2,3+P), 150 x 150 images, it
 prints milliseconds per sample per training step (forward, backward and
 Adam step, median of interleaved rounds) and the effective GFLOP/s
-(:func:`cracklib.models.train_flops`: 6 x the convolutions' forward MACs,
+(:func:`cracklib.tactile.train_flops`: 6 x the convolutions' forward MACs,
 divided by the whole step's time) of
 
 - ``before``: torch's ``nn.Dropout(0.5)``, contiguous (NCHW) tensors;
-- ``bits``: :func:`cracklib.models.bit_dropout`, NCHW;
+- ``bits``: :func:`cracklib.tactile.bit_dropout`, NCHW;
 - ``channels_last``: ``nn.Dropout``, channels-last tensors;
 - ``after``: both, through the library's own training loop;
 
@@ -27,7 +27,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from cracklib.models import _new_net, _run_epoch, fit_rf, train_flops
+from cracklib.tactile.models import _new_net, _run_epoch, fit_rf, train_flops
 
 N_ROUNDS = 5
 N_BATCHES = 3

@@ -11,14 +11,11 @@ import time
 
 import numpy as np
 
-from cracklib.planning import (
-    ScanNode,
-    TimeModel,
-    mst_length,
-    plan_exploration,
-    plan_path,
-    raster_plan,
-)
+from cracklib.planning.exploration import plan_exploration
+from cracklib.planning.nodes import ScanNode
+from cracklib.planning.raster import raster_plan
+from cracklib.planning.route import mst_length, plan_path
+from cracklib.planning.timing import TimeModel
 
 
 def _time(fn, repeats: int) -> tuple[float, object]:

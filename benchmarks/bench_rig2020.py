@@ -17,7 +17,7 @@ import time
 
 import pandas as pd
 
-from cracklib.io import read_palermo2020
+from cracklib.pipeline.io import read_palermo2020
 from emulator import audit
 from emulator.acquire import emulate_palermo2020
 

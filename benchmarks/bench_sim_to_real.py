@@ -20,9 +20,10 @@ import dataclasses
 
 import numpy as np
 
-from cracklib import experiments, models
-from cracklib.evaluate import classification_metrics
-from cracklib.io import read_palermo2020
+from cracklib import tactile
+from cracklib.metrics import classification_metrics
+from cracklib.pipeline import experiments
+from cracklib.pipeline.io import read_palermo2020
 from emulator import acquire, finger, tiles
 
 SPECULAR = (
@@ -71,7 +72,9 @@ def main() -> None:
         train = experiments.prepare_setup("panda", panda, with_images=False)
         print(f"== trained on the Panda data {name}")
         for sensors in ("P", "D1,2,3", "D2,3+P", "D1,2,3+P"):
-            rf = models.fit_rf(experiments._xy(train.table, sensors, slice(None)), train.y, seed=0)
+            rf = tactile.fit_rf(
+                experiments._xy(train.table, sensors, slice(None)), train.y, seed=0
+            )
             p = np.asarray(rf.predict_proba(experiments._xy(test.table, sensors, slice(None))))
             p = p[:, 1] if p.ndim == 2 else p
             m = classification_metrics(test.y, p, threshold=0.5)

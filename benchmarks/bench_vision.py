@@ -13,7 +13,7 @@ Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
 3. the median milliseconds of ``vision.analyse`` per 480 x 320 photograph and
    per 100 x 200 crop on one core (target for 'learned': <= 50 ms).
 
-The DeepCrack / CRACK500 crops are read from ``cracklib.paths.REAL_CRACKS_TRAIN``
+The DeepCrack / CRACK500 crops are read from ``cracklib.pipeline.paths.REAL_CRACKS_TRAIN``
 (``$CRACKLIB_REAL_CRACKS_TRAIN``); without them only CrackForest is scored.
 Never asserts.
 """
@@ -31,7 +31,9 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from cracklib import evaluate, paths, segmenter, vision  # noqa: E402
+from cracklib import vision  # noqa: E402
+from cracklib.pipeline import evaluate, paths  # noqa: E402
+from cracklib.vision import segmenter  # noqa: E402
 
 cv2.setNumThreads(1)
 torch.set_num_threads(1)

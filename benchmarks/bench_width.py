@@ -11,7 +11,7 @@ the scan's centre up to 1 mm off the
 groove along the scan (a node placed by vision), 30 mm start -> end -> start
 at 5 mm/s through the analytic path of :func:`emulator.acquire.measure_path`
 (tip height from :func:`emulator.acquire.scan_height_m`, no PyBullet). Each
-scan is measured by :func:`cracklib.geometry.estimate_width` with ``'paper'``
+scan is measured by :func:`cracklib.tactile.estimate_width` with ``'paper'``
 (steepest fall and rise of the P derivative), ``'subsample'`` (the same,
 refined between samples) and ``'half'`` (the dip's width at half depth, given
 the crossing angle). Printed per groove and angle: the mean signed relative
@@ -57,8 +57,8 @@ from collections import Counter
 
 import numpy as np
 
-from cracklib import geometry
-from cracklib.signals import preprocess
+from cracklib import tactile
+from cracklib.tactile.signals import preprocess
 from emulator.acquire import DWELL_S, SCAN_HALF_LENGTH_M, measure_path, scan_height_m
 from emulator.finger import FingerSensor, line_trajectory, load_params
 from emulator.tiles import build_tile
@@ -118,7 +118,7 @@ def table(n_scans: int, seed: int, noise_scale: float) -> None:
                                   rng=rng)  # fmt: skip
                 processed = preprocess(rec, channels=("P",))
                 for m in METHODS:
-                    est = geometry.estimate_width(rec, method=m, processed=processed)
+                    est = tactile.estimate_width(rec, method=m, processed=processed)
                     ok = est.width_m is not None
                     errors[m].append((est.width_m - true) / true if ok else np.nan)
                     if m == "half":

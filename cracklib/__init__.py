@@ -7,14 +7,14 @@ that need them.
 Modules
 -------
 vision
-    Crack image -> mask -> pruned skeleton -> :class:`~cracklib.vision.CrackGraph`.
+    Crack image -> mask -> pruned skeleton -> :class:`~cracklib.types.CrackGraph`.
 segmenter
     The learned front end of ``vision`` (``method="learned"``): network,
     training by source photograph (``python -m cracklib train-segmenter``).
 planning
     Crack graph -> scan nodes -> least-cost exploration plan; raster baseline.
 recording
-    :class:`~cracklib.recording.Recording`: one tactile scan and its metadata.
+    :class:`~cracklib.types.Recording`: one tactile scan and its metadata.
 signals
     Resampling, zero-phase low-pass and derivative of the tactile channels.
 features

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cracklib._graph_types import CrackGraph
+from cracklib.types import CrackGraph
 
 __all__ = [
     "plot_beside_paper",
@@ -254,7 +254,7 @@ def plot_recording(recording, *, axes=None, channels=("D1", "D2", "D3", "P"), ti
 
     Parameters
     ----------
-    recording : cracklib.recording.Recording
+    recording : cracklib.types.Recording
         The acquisition.
     axes : sequence of matplotlib.axes.Axes, optional
         One per channel; a new column of panels when omitted.
@@ -367,7 +367,7 @@ def plot_real_vs_emulated(real, emulated, *, kinds=("flat", "crack", "bump", "wa
     ----------
     real, emulated : sequence of Recording
         Slides with a pose (x along the slide, m) and ``meta['surface_kind']``
-        (:func:`cracklib.io.read_palermo2020`,
+        (:func:`cracklib.pipeline.io.read_palermo2020`,
         :func:`emulator.acquire.emulate_palermo2020`); the first slide of each
         kind is drawn, both passes, x from the slide's start.
     kinds, channels : sequence of str

@@ -14,12 +14,12 @@ Two rigs, as in the paper:
     5-10 mm from the crack edge, 12 movements per recording
     (:func:`rig2020_movements`).
 
-Each acquisition becomes a :class:`cracklib.recording.Recording` whose
+Each acquisition becomes a :class:`cracklib.types.Recording` whose
 signals come from the finger model reading the tile's maps; the label and
 the ground truth are written to the metadata afterwards, from the scan's
 geometry, and never reach the sensor. :func:`make_dataset` builds the
 training / test sets (~150 acquisitions per class per setup); the pipeline
-keeps them in ``data/raw/`` (:func:`cracklib.datasets.load_or_make_dataset`).
+keeps them in ``data/raw/`` (:func:`cracklib.pipeline.datasets.load_or_make_dataset`).
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cracklib._validation import check_int, check_option, check_positive, check_rng
-from cracklib.recording import CHANNELS, Recording
+from cracklib.check import check_int, check_option, check_positive, check_rng
+from cracklib.types import CHANNELS, Recording
 
 __all__ = [
     "Acquisition",
@@ -263,7 +263,7 @@ def execute_plan(world, sensor, plan, *, rng=None, meta=None, unreachable: str =
     robot_time_s : float
         Simulated robot time, s (travel included).
     """
-    from cracklib._progress import progress_bar as tqdm
+    from cracklib.progress import progress_bar as tqdm
     from emulator.panda import Trajectory, UnreachableError
 
     check_option("unreachable", unreachable, UNREACHABLE_POLICIES)
@@ -560,7 +560,7 @@ def _physics(physics) -> dict:
 
 
 def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
-    from cracklib._progress import progress_bar as tqdm
+    from cracklib.progress import progress_bar as tqdm
     from emulator.finger import FingerSensor
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile, tile_definition, tile_ids
@@ -611,7 +611,7 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
 
 
 def _rig2020_dataset(n_per_class, rng, px_per_m, progress, params, setups):
-    from cracklib._progress import progress_bar as tqdm
+    from cracklib.progress import progress_bar as tqdm
     from emulator.finger import FingerSensor
     from emulator.tiles import build_tile, tile_definition, tile_ids
 
@@ -667,7 +667,7 @@ def emulate_palermo2020(*, n_repetitions: int = 3, n_slides: int = RIG_MOVEMENTS
     Per surface kind (flat, crack, bump, wavy: :data:`PALERMO2020_TILES`) and
     repetition, a new mounting of the ``rig2020`` finger slides
     ``n_slides`` times over 16 mm, starting 5-10 mm before the surface's
-    feature, as :func:`cracklib.io.read_palermo2020` reads the real ones.
+    feature, as :func:`cracklib.pipeline.io.read_palermo2020` reads the real ones.
 
     Parameters
     ----------

@@ -16,14 +16,14 @@ built for the purpose):
     Physical statistics of 2020-rig slides (P resting level, dip and rise;
     D1-D3 level, 2-98 % range and white noise; the slide's stick-slip), per
     surface kind, for the authors' real recordings
-    (:func:`cracklib.io.read_palermo2020`) beside the emulated rig's
+    (:func:`cracklib.pipeline.io.read_palermo2020`) beside the emulated rig's
     (:func:`emulator.acquire.emulate_palermo2020`), with the tolerance each
     must meet.
 
 Examples
 --------
 >>> import numpy as np
->>> from cracklib.recording import Recording
+>>> from cracklib.types import Recording
 >>> t = np.arange(800) / 400
 >>> rng = np.random.default_rng(0)
 >>> chans = {c: 500 + rng.normal(0, 2, 800).round() for c in ("D1", "D2", "D3", "P")}

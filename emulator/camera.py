@@ -90,7 +90,7 @@ class CameraSpec:
 
 
 def _check_spec(spec) -> CameraSpec:
-    from cracklib._validation import check_int, check_positive
+    from cracklib.check import check_int, check_positive
 
     if not isinstance(spec, CameraSpec):
         raise TypeError(f"'camera' must be a CameraSpec, got {type(spec).__name__}.")
@@ -112,7 +112,7 @@ def _check_spec(spec) -> CameraSpec:
 
 
 def _check_lighting(lighting) -> Lighting:
-    from cracklib._validation import check_positive
+    from cracklib.check import check_positive
 
     if not isinstance(lighting, Lighting):
         raise TypeError(f"'lighting' must be a Lighting, got {type(lighting).__name__}.")
@@ -239,7 +239,7 @@ class Camera:
             ``(x, y) = (col, row)`` pixel-index coordinates (may lie outside
             the image).
         """
-        from cracklib._validation import check_points
+        from cracklib.check import check_points
 
         pts = check_points("xyz_m", xyz_m, dim=3)
         homo = np.column_stack([pts, np.ones(len(pts))])
@@ -268,7 +268,7 @@ class Camera:
         (N, 3) ndarray of float
             World points on the plane, m.
         """
-        from cracklib._validation import check_points
+        from cracklib.check import check_points
 
         pts = check_points("px", px, dim=2)
         z = float(z_m)

@@ -99,7 +99,7 @@ MIN_GAP_M = 0.2e-3
 # Parameters
 # ---------------------------------------------------------------------------
 def _check_fields(obj, *, positive=(), non_negative=(), tuples=()):
-    from cracklib._validation import check_positive
+    from cracklib.check import check_positive
 
     for name in positive:
         check_positive(name, getattr(obj, name))
@@ -365,7 +365,7 @@ class SetupParams:
     finger_overrides: tuple
 
     def __post_init__(self):
-        from cracklib._validation import check_option, check_positive
+        from cracklib.check import check_option, check_positive
 
         overrides = self.finger_overrides
         if isinstance(overrides, dict):
@@ -780,7 +780,7 @@ class FingerSensor:
     """
 
     def __init__(self, params: FingerParams, setup: SetupParams, *, rng):
-        from cracklib._validation import check_rng
+        from cracklib.check import check_rng
 
         if not isinstance(params, FingerParams):
             raise TypeError(f"'params' must be a FingerParams, got {type(params).__name__}.")
@@ -853,7 +853,7 @@ class FingerSensor:
         slope : (T, 2) ndarray of float
             Its gradient along u and v, dimensionless.
         """
-        from cracklib._validation import check_points
+        from cracklib.check import check_points
 
         _check_surface(surface)
         uv = check_points("tip_uv_m", tip_uv_m)
@@ -922,7 +922,7 @@ class FingerSensor:
         >>> round(float(np.median(out["normal_force_n"])), 2)  # 4000 N/m x 0.6 mm
         2.4
         """
-        from cracklib._validation import check_rng
+        from cracklib.check import check_rng
 
         t, uv, z = _check_trajectory(t_s, tip_uv_m, tip_z_m)
         _check_surface(surface)
@@ -1122,7 +1122,7 @@ def _first_heading(uv, threshold_m=5e-4):
 
 
 def _check_trajectory(t_s, tip_uv_m, tip_z_m):
-    from cracklib._validation import check_points
+    from cracklib.check import check_points
 
     t = np.asarray(t_s, dtype=float)
     if t.ndim != 1 or len(t) < 2:
@@ -1203,7 +1203,7 @@ def line_trajectory(
     >>> len(t), float(t[-1]), uv[-1].tolist()
     (801, 2.0, [0.01, 0.0])
     """
-    from cracklib._validation import check_positive
+    from cracklib.check import check_positive
 
     a = np.asarray(start_uv_m, float).reshape(2)
     b = np.asarray(end_uv_m, float).reshape(2)

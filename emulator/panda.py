@@ -205,7 +205,7 @@ class Trajectory:
 
     def select(self, phase: str) -> np.ndarray:
         """Boolean mask (T,) of the samples in ``phase``."""
-        from cracklib._validation import check_option
+        from cracklib.check import check_option
 
         check_option("phase", phase, PHASES)
         return self.phase == phase
@@ -589,7 +589,7 @@ class Panda:
         finger perpendicular to the surface, end-effector y parallel to the scan,
         start -> end -> start.
         """
-        from cracklib._validation import check_positive
+        from cracklib.check import check_positive
 
         approach = check_positive("approach_m", approach_m)
         start = _check_point("start_m", start_m)
@@ -659,7 +659,7 @@ class Panda:
         Trajectory
             Duration ``|to - from| / speed`` (last sample within one period).
         """
-        from cracklib._validation import check_positive
+        from cracklib.check import check_positive
 
         a = _check_point("from_m", from_m)
         b = _check_point("to_m", to_m)

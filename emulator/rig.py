@@ -1,14 +1,14 @@
 """The emulated rig: what the online loop sees of the robot, camera and finger.
 
-:class:`EmulatedRig` implements the interface :mod:`cracklib.online` documents
+:class:`EmulatedRig` implements the interface :mod:`cracklib.pipeline.online` documents
 (``render``, ``pixel_to_world``, ``px_per_m``, ``clock_s``, ``execute``), so
 the loop runs on the emulator here and on a real rig with the same five
 members. Ground truth stays on this side: :meth:`EmulatedRig.truth` scores a
 finished scan from the tile's geometry, after the fact.
 
 The emulator does not run the loop: :func:`open_rig` makes a rig for a
-surface, the pipeline (:func:`cracklib.datasets.explore_surface`) runs
-:func:`cracklib.online.explore_scene` on it, and :func:`label_scans` labels
+surface, the pipeline (:func:`cracklib.pipeline.datasets.explore_surface`) runs
+:func:`cracklib.pipeline.online.explore_scene` on it, and :func:`label_scans` labels
 the scans from the geometry. :func:`modality_runs` lists the surfaces of the
 paper's three online modalities.
 """
@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cracklib._validation import check_int, check_rng
+from cracklib.check import check_int, check_rng
 
 __all__ = [
     "MODALITIES",
@@ -228,8 +228,8 @@ class EmulatedRig:
 def open_rig(surface, tile_pose, *, rng=None, noise_scale: float = 1.0):
     """An :class:`EmulatedRig` on a fresh World with a newly mounted panda finger.
 
-    The pipeline runs its loop on it (:func:`cracklib.datasets.explore_surface`
-    passes it to :func:`cracklib.online.explore_scene`), then labels the scans
+    The pipeline runs its loop on it (:func:`cracklib.pipeline.datasets.explore_surface`
+    passes it to :func:`cracklib.pipeline.online.explore_scene`), then labels the scans
     with :func:`label_scans`; the World closes when the block ends.
 
     Parameters
@@ -283,7 +283,7 @@ def label_scans(rig, result, *, meta=None, paper_truth=None) -> list:
     ----------
     rig : EmulatedRig
         The rig the run used (still open: :func:`open_rig`).
-    result : cracklib.online.SceneResult
+    result : cracklib.pipeline.online.SceneResult
         What the loop returned.
     meta : dict, optional
         The run's metadata (its ``exploration`` names the acquisitions).
@@ -296,8 +296,8 @@ def label_scans(rig, result, *, meta=None, paper_truth=None) -> list:
     list of Recording
         Every completed scan, labelled.
     """
-    from cracklib.geometry import orientation_rad, polyline_length
-    from cracklib.recording import Recording
+    from cracklib.tactile.geometry import orientation_rad, polyline_length
+    from cracklib.types import Recording
 
     surface, tile_pose = rig.world.surface, rig.world.tile_pose
     labelled = []
@@ -351,7 +351,7 @@ def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M):
     graph : emulator.truth.TruthGraph
         The surface's true graph.
     tol_m : float
-        Coverage distance of :func:`cracklib.matching.match_branches`, m.
+        Coverage distance of :func:`cracklib.tactile.match_branches`, m.
 
     Returns
     -------
@@ -367,8 +367,8 @@ def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M):
         ``n_branches`` (that crack's groove edges), ``n_branches_drawn``
         (all its edges, paint included), ``n_topology_errors`` of the match.
     """
-    from cracklib.geometry import polyline_length
-    from cracklib.matching import match_branches
+    from cracklib.tactile.geometry import polyline_length
+    from cracklib.tactile.matching import match_branches
 
     edges = graph.edges
     m = match_branches(list(measured_uv), [e.points_m for e in edges], tol_m=tol_m)
@@ -444,7 +444,7 @@ def _paper_node_truth(uv, ground) -> dict:
     ``ground`` is :func:`plain_render_truth`'s list (tile frame, so the known
     rotation is already undone).
     """
-    from cracklib.geometry import orientation_rad, polyline_length
+    from cracklib.tactile.geometry import orientation_rad, polyline_length
 
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(uv, axis=0).T))])
     mid = np.array([np.interp(arc[-1] / 2, arc, uv[:, 0]), np.interp(arc[-1] / 2, arc, uv[:, 1])])
@@ -475,8 +475,8 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
         (the mask's median width through the camera's scale).
     """
     from cracklib import vision
-    from cracklib.detect import crops
-    from cracklib.online import suppress_nested
+    from cracklib.pipeline.online import suppress_nested
+    from cracklib.vision.detector import crops
     from emulator.surfaces import TilePose, crack_surface
     from emulator.world import World
 

@@ -144,7 +144,7 @@ def _check_weights(kind_weights) -> np.ndarray:
             f"'kind_weights' must be a mapping of scene kind to weight, "
             f"got {type(kind_weights).__name__}."
         )
-    from cracklib._validation import check_option, check_positive
+    from cracklib.check import check_option, check_positive
 
     for k, v in kind_weights.items():
         check_option("kind_weights", k, SCENE_KINDS)
@@ -420,7 +420,7 @@ def random_scene(
     >>> random_scene(rng=0, kind_weights={"blank": 1}, camera=small).n_boxes
     0
     """
-    from cracklib._validation import check_positive, check_rng
+    from cracklib.check import check_positive, check_rng
 
     if isinstance(rng, bool) or rng is None:
         raise TypeError(
@@ -516,7 +516,7 @@ def scene_dataset(
     >>> len(scenes), scenes[0].image.shape
     (2, (48, 64, 3))
     """
-    from cracklib._validation import check_int, check_rng
+    from cracklib.check import check_int, check_rng
 
     n = check_int("n", n, low=0)
     rng = check_rng(rng)

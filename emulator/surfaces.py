@@ -154,7 +154,7 @@ def procedural_crack(
     >>> bool(np.allclose(branches[0].points_m[-1], branches[1].points_m[0]))
     True
     """
-    from cracklib._validation import check_option, check_positive, check_rng
+    from cracklib.check import check_option, check_positive, check_rng
 
     check_option("kind", kind, CRACK_KINDS)
     size = check_positive("tile_size_m", tile_size_m)
@@ -249,7 +249,7 @@ def render_albedo(
     """
     import cv2
 
-    from cracklib._validation import check_positive, check_rng
+    from cracklib.check import check_positive, check_rng
 
     size = check_positive("tile_size_m", tile_size_m)
     res = check_positive("px_per_m", px_per_m)
@@ -318,7 +318,7 @@ class Surface:
     thickness_m: float = 0.005
 
     def __post_init__(self):
-        from cracklib._validation import check_option, check_positive
+        from cracklib.check import check_option, check_positive
 
         check_option("kind", self.kind, SURFACE_KINDS)
         check_positive("px_per_m", self.px_per_m)
@@ -562,7 +562,7 @@ def crack_surface(
     >>> float(p.height_m.min()), p.has_groove, bool(p.albedo.min() < 0.2)
     (0.0, False, True)
     """
-    from cracklib._validation import check_option, check_positive, check_rng
+    from cracklib.check import check_option, check_positive, check_rng
 
     check_option("kind", kind, ("crack", "painted", "occluded_screws", "occluded_textile"))
     check_positive("depth_m", depth_m)
@@ -649,8 +649,8 @@ def surface_from_mask(
     >>> len(s.cracks), round(s.cracks[0].width_m * 1000, 1)  # 5 mm, within half a pixel
     (1, 5.5)
     """
-    from cracklib._validation import check_mask, check_positive
-    from cracklib.vision import graph_from_mask
+    from cracklib.check import check_mask, check_positive
+    from cracklib.vision.graph import graph_from_mask
 
     mask = check_mask("mask", mask)
     check_positive("px_per_m", px_per_m)

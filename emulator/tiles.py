@@ -46,7 +46,7 @@ BUMPY_SIGMA_M = (3e-3, 8e-3)
 def _definitions() -> dict:
     import yaml
 
-    from cracklib import paths
+    from cracklib.pipeline import paths
 
     with open(paths.SAMPLES / "tiles.yaml", encoding="utf-8") as fh:
         return yaml.safe_load(fh)
@@ -54,7 +54,7 @@ def _definitions() -> dict:
 
 def tile_ids(setup: str | None = None) -> list[str]:
     """Tile identifiers of one setup (or of both, in file order)."""
-    from cracklib._validation import check_option
+    from cracklib.check import check_option
 
     defs = _definitions()
     setups = SETUPS if setup is None else (check_option("setup", setup, SETUPS),)

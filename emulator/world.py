@@ -186,7 +186,7 @@ class World:
         self.scene = SceneSpec() if scene is None else scene
         if not isinstance(self.scene, SceneSpec):
             raise TypeError(f"'scene' must be a SceneSpec, got {type(self.scene).__name__}.")
-        from cracklib._validation import check_positive
+        from cracklib.check import check_positive
 
         check_positive("heightfield_step_m", self.scene.heightfield_step_m)
         self.surface = surface
@@ -354,7 +354,7 @@ class World:
 
     def advance_clock(self, duration_s: float) -> float:
         """Advance the simulated clock by ``duration_s`` (>= 0) seconds; return the new time."""
-        from cracklib._validation import check_positive
+        from cracklib.check import check_positive
 
         self._clock_s += check_positive("duration_s", duration_s, allow_zero=True)
         return self._clock_s
@@ -387,7 +387,7 @@ class World:
         """
         import pybullet as p
 
-        from cracklib._validation import check_points
+        from cracklib.check import check_points
 
         uv = check_points("uv_m", uv_m, dim=2)
         lo, hi = self._height_range_m

@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cracklib import datasets, io
-from cracklib.planning import plan_exploration, raster_plan, scan_nodes
+from cracklib.pipeline import datasets, io
+from cracklib.planning.exploration import plan_exploration
+from cracklib.planning.nodes import scan_nodes
+from cracklib.planning.raster import raster_plan
 from emulator import acquire
 from emulator.finger import FingerSensor, load_params
 from emulator.surfaces import TilePose
@@ -77,7 +79,7 @@ def test_same_seed_same_stream_labels_do_not_matter(world, params):
 
 
 def test_exploration_and_raster_times(world, params):
-    from cracklib.vision import analyse
+    from cracklib.vision.graph import analyse
 
     sensor = FingerSensor(params[0], params[1]["panda"], rng=3)
     image = world.render()
@@ -149,7 +151,7 @@ def test_rig2020_slide_sticks_and_slips_at_the_groove(params):
 
 
 def test_cached_dataset(tmp_path, monkeypatch):
-    from cracklib import paths
+    from cracklib.pipeline import paths
 
     monkeypatch.setattr(paths, "RAW", tmp_path)
     a = datasets.load_or_make_dataset("rig2020", n_per_class=2, seed=0, px_per_m=2000)

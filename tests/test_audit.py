@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cracklib.planning import raster_plan
-from cracklib.recording import Recording
+from cracklib.planning.raster import raster_plan
+from cracklib.types import Recording
 from emulator import acquire, audit
 from emulator.finger import FingerSensor, line_trajectory, load_params
 from emulator.rig import EmulatedRig
@@ -58,7 +58,7 @@ def true_box(world):
 
 def true_plan(world):
     """The plan the online loop makes over the tile's crack (true box, vision, planner)."""
-    from cracklib.online import explore_scene
+    from cracklib.pipeline.online import explore_scene
 
     rig = EmulatedRig(world, FingerSensor(*load_params()[:1], load_params()[1]["panda"], rng=0))
     out = explore_scene(rig, detector=BoxDetector([true_box(world)]),
@@ -221,7 +221,7 @@ CALIBRATED = [
 
 def test_emulated_2020_rig_matches_the_real_recordings():
     """The calibration holds: a change of physics that breaks it fails here."""
-    from cracklib.io import read_palermo2020
+    from cracklib.pipeline.io import read_palermo2020
 
     real = audit.signal_statistics(read_palermo2020())
     emulated = audit.signal_statistics(acquire.emulate_palermo2020(n_repetitions=2, n_slides=3,

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from cracklib import batch
-from cracklib.__main__ import main
+from cracklib.pipeline import batch
+from cracklib.pipeline.cli import main
 from tests.test_suite import make_notebook
 
 PARAMS = 'seed: int = 1  # seed\nscale: float = 1.0  # a knob\nrun_dir: str = ""  # run folder'
@@ -151,7 +151,7 @@ def test_dask_cluster(tiny):
 @pytest.mark.slow
 def test_suite_points_and_cli(tiny, tmp_path, monkeypatch, capsys):
     nbs, reports = tiny
-    import cracklib.batch as b
+    import cracklib.pipeline.batch as b
 
     real = b.run_batch
     monkeypatch.setattr(b, "run_batch", lambda g, **kw: real(

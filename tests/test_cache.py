@@ -1,4 +1,4 @@
-"""cracklib.cache and cracklib.datasets: keys, read / write pairs, damaged and killed entries."""
+"""pipeline.cache and pipeline.datasets: keys, read / write pairs, damaged and killed entries."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cracklib import cache, datasets, io, paths
-from cracklib.recording import Recording
+from cracklib.pipeline import cache, datasets, io, paths
+from cracklib.types import Recording
 from emulator import acquire
 
 IDS = [f"panda-{i:04d}" for i in range(300)]
@@ -25,7 +25,7 @@ def _rec(name="a"):
 # Keys: the entries written before the cache module keep their names
 # ---------------------------------------------------------------------------
 def _old_key(params):
-    """cracklib.io.dataset_key as of version 0.13.0 (the keys of existing caches)."""
+    """cracklib.pipeline.io.dataset_key as of version 0.13.0 (the keys of existing caches)."""
     text = json.dumps(io._to_jsonable(params), sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -116,7 +116,7 @@ def test_exploration_keys_match_the_old_ones(detector):
 
 
 def test_model_key_tag_is_the_trained_nets_state_format():
-    from cracklib import models
+    from cracklib.tactile import models
 
     assert cache.MODEL_FORMAT == models._MODEL_FORMAT == "cracklib-models/1"
 
@@ -292,7 +292,8 @@ def test_core_and_emulator_touch_no_files():
     """The layering: no cache left in the core, no file access or loop in the emulator."""
     import ast
 
-    from cracklib import detect, features, models
+    from cracklib.tactile import features, models
+    from cracklib.vision import detector as detect
 
     for mod, gone in ((features, ("cached_table", "cache_params")),
                       (models, ("cached_fit", "model_params")),
@@ -304,6 +305,6 @@ def test_core_and_emulator_touch_no_files():
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and node.module:
                 imported |= {node.module} | {f"{node.module}.{a.name}" for a in node.names}
-        assert not imported & {"cracklib.io", "cracklib.paths"}, name
-        # helper A replaces rig's '_crop' import (and with it cracklib.online's last use here)
-        assert "cracklib.online.explore_scene" not in imported, name
+        assert not imported & {"cracklib.pipeline.io", "cracklib.pipeline.paths"}, name
+        # helper A replaces rig's '_crop' import (and with it cracklib.pipeline.online's last use here)
+        assert "cracklib.pipeline.online.explore_scene" not in imported, name

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from cracklib import cache, detect
+from cracklib import metrics, vision
+from cracklib.pipeline import cache
 from emulator.camera import CameraSpec
 from emulator.scenes import CRACK_LOOKS, SCENE_KINDS, random_scene, scene_dataset
 
@@ -40,7 +41,7 @@ FAR = [50.0, 50.0, 60.0, 60.0]
     ],
 )
 def test_average_precision_hand_built(pred_boxes, pred_scores, gt_boxes, expected):
-    r = detect.average_precision(pred_boxes, pred_scores, gt_boxes, score_threshold=0.5)
+    r = metrics.average_precision(pred_boxes, pred_scores, gt_boxes, score_threshold=0.5)
     got = (r["ap"], r["precision"], r["recall"])
     np.testing.assert_allclose(got, expected, equal_nan=True)
     assert r["n_gt"] == sum(len(g) for g in gt_boxes)
@@ -51,13 +52,13 @@ def test_average_precision_two_of_three_by_hand():
     # recalls 1/3, 1/3, 2/3; the envelope gives 1/3 * 1 + 1/3 * 2/3 = 5/9.
     gt = [[BOX, FAR], [BOX]]
     pred = [[BOX, [100, 100, 110, 110]], [BOX]]
-    r = detect.average_precision(pred, [[0.9, 0.8], [0.7]], gt, score_threshold=0.75)
+    r = metrics.average_precision(pred, [[0.9, 0.8], [0.7]], gt, score_threshold=0.75)
     assert r["ap"] == pytest.approx(5 / 9)
     assert (r["precision"], r["recall"], r["n_detections"]) == (0.5, pytest.approx(1 / 3), 2)
 
 
 def test_average_precision_without_ground_truth_is_nan():
-    r = detect.average_precision([[BOX]], [[0.9]], [[]])
+    r = metrics.average_precision([[BOX]], [[0.9]], [[]])
     assert math.isnan(r["ap"]) and r["precision"] == 0.0 and math.isnan(r["recall"])
 
 
@@ -72,11 +73,11 @@ def test_average_precision_without_ground_truth_is_nan():
 )
 def test_average_precision_rejects_bad_input(args, error, match):
     with pytest.raises(error, match=match):
-        detect.average_precision(*args)
+        metrics.average_precision(*args)
 
 
 def test_box_iou_exact():
-    iou = detect.box_iou([BOX, [0, 0, 0, 0]], [BOX, [5, 5, 15, 15], FAR])
+    iou = metrics.box_iou([BOX, [0, 0, 0, 0]], [BOX, [5, 5, 15, 15], FAR])
     np.testing.assert_allclose(iou, [[1.0, 25 / 175, 0.0], [0.0, 0.0, 0.0]])
 
 
@@ -84,7 +85,7 @@ def test_crops_offsets_map_back_to_the_image():
     img = np.arange(50 * 80, dtype=np.uint16).reshape(50, 80) % 251
     img = img.astype(np.uint8)
     before = img.copy()
-    parts, offsets = detect.crops(
+    parts, offsets = vision.crops(
         img, [[10.2, 5.0, 20.0, 9.4], [70.0, 40.0, 79.5, 49.5]], margin_px=2
     )
     assert offsets.tolist() == [[8, 3], [68, 38]]
@@ -93,10 +94,10 @@ def test_crops_offsets_map_back_to_the_image():
     np.testing.assert_array_equal(parts[0], img[r : r + 10, c : c + 15])
     parts[0][:] = 0  # a copy: the image is untouched
     np.testing.assert_array_equal(img, before)
-    empty, none = detect.crops(img, np.zeros((0, 4)))
+    empty, none = vision.crops(img, np.zeros((0, 4)))
     assert empty == [] and none.shape == (0, 2)
     with pytest.raises(ValueError, match="'margin_px' must be an integer >= 0"):
-        detect.crops(img, [BOX], margin_px=-1)
+        vision.crops(img, [BOX], margin_px=-1)
 
 
 def _online_crop(image, box, margin_px):
@@ -123,7 +124,7 @@ def test_crops_is_the_online_crop_and_holds_the_box():
         boxes[1, 2:] = boxes[1, :2]  # a point
         boxes[2] = np.round(boxes[2])  # integer corners
         margin = int(rng.integers(0, 12))
-        parts, offsets = detect.crops(img, boxes, margin_px=margin)
+        parts, offsets = vision.crops(img, boxes, margin_px=margin)
         assert offsets.dtype == np.int64 and offsets.shape == (len(boxes), 2)
         for box, part, offset in zip(boxes, parts, offsets, strict=True):
             ref, ref_offset = _online_crop(img, box, margin)
@@ -145,7 +146,7 @@ def test_crops_is_the_online_crop_and_holds_the_box():
 def test_crops_names_the_one_crop_of_the_product():
     import inspect
 
-    from cracklib import online
+    from cracklib.pipeline import online
     from emulator import rig
 
     assert not hasattr(online, "_crop")
@@ -253,7 +254,7 @@ def tiny_scenes():
 
 def _train(scenes, **kwargs):
     options = {"epochs": 1, "seed": 0, "image_size": 96, "batch_size": 2, "max_steps": 2}
-    return detect.train_detector(scenes, **{**options, **kwargs})
+    return vision.train_detector(scenes, **{**options, **kwargs})
 
 
 def test_tiny_detector_trains_and_detects(tiny_scenes):
@@ -267,7 +268,7 @@ def test_tiny_detector_trains_and_detects(tiny_scenes):
     assert none.shape == (0, 4) and no_scores.shape == (0,)
     grey = det.detect(tiny_scenes[0].image.mean(axis=2).astype(np.uint8), score_threshold=0.0)
     assert grey[0].shape[1] == 4
-    r = detect.evaluate_ap50(det, tiny_scenes)
+    r = vision.evaluate_ap50(det, tiny_scenes)
     assert {"ap50", "precision", "recall", "ms_per_image"} <= set(r) and r["n_images"] == 4
 
 
@@ -305,7 +306,7 @@ def test_train_detector_needs_boxes_and_scenes(tiny_scenes):
 
 def test_cache_reloads_instead_of_retraining(tiny_scenes, tmp_path, monkeypatch):
     calls = []
-    real = detect.train_detector
+    real = vision.train_detector
 
     def once(scenes, **kwargs):
         if calls:
@@ -313,7 +314,7 @@ def test_cache_reloads_instead_of_retraining(tiny_scenes, tmp_path, monkeypatch)
         calls.append(1)
         return real(scenes, **kwargs, max_steps=1)
 
-    monkeypatch.setattr(detect, "train_detector", once)
+    monkeypatch.setattr(vision.detector, "train_detector", once)
     options = {
         "dataset_params": {"n": 4, "seed": 0},
         "epochs": 1,
@@ -352,9 +353,9 @@ def _model_roi_inputs(dtype, seed):
     """
     import torch
 
-    config = detect.DetectorConfig()
-    width, height = config.image_size_px, detect._input_sizes(config)[0]
-    model = detect._build_model(config)
+    config = vision.DetectorConfig()
+    width, height = config.image_size_px, vision.detector._input_sizes(config)[0]
+    model = vision.detector._build_model(config)
     with torch.no_grad():
         shape = model.backbone(torch.zeros(1, 3, 256, width)).shape[1:]
     gen = torch.Generator().manual_seed(seed)

@@ -8,7 +8,7 @@ from importlib import metadata
 
 import pytest
 
-from cracklib import paths
+from cracklib.pipeline import paths
 
 REQUIRED = [
     "jupyterlab", "papermill", "opencv-python-headless", "plantcv", "sknw", "networkx",
@@ -63,7 +63,7 @@ def test_importing_cracklib_is_cheap():
     import subprocess
 
     code = (
-        "import sys, cracklib, cracklib.vision, cracklib.planning, cracklib.io; "
+        "import sys, cracklib, cracklib.vision, cracklib.planning, cracklib.pipeline.io; "
         "heavy = {'torch', 'cv2', 'plantcv', 'matplotlib', 'pybullet'} & set(sys.modules); "
         "print(sorted(heavy))"
     )

@@ -1,4 +1,4 @@
-"""Tests of cracklib.experiments' glue (the models themselves: test_models.py)."""
+"""Tests of cracklib.pipeline.experiments' glue (the models themselves: test_models.py)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cracklib import experiments
-from cracklib.recording import Recording
+from cracklib.pipeline import experiments
+from cracklib.types import Recording
 
 
 def _recording(name, group):

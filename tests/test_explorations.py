@@ -6,9 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cracklib import paths
-from cracklib.datasets import load_or_explore
-from cracklib.recording import Recording
+from cracklib.pipeline import paths
+from cracklib.pipeline.datasets import load_or_explore
+from cracklib.types import Recording
 from emulator.rig import MODALITIES, modality_runs
 
 

@@ -1,4 +1,4 @@
-"""cracklib.features: peak statistics, transforms, tables, CNN images, sweep, cache."""
+"""cracklib.tactile.features: peak statistics, transforms, tables, CNN images, sweep, cache."""
 
 from __future__ import annotations
 
@@ -7,29 +7,29 @@ import pandas as pd
 import pytest
 import pywt
 
-from cracklib import features as F
-from cracklib.cache import cache_params, cached_table
-from cracklib.features import (
+from cracklib.pipeline.cache import cache_params, cached_table
+from cracklib.tactile import transforms as F
+from cracklib.tactile.features import (
     PEAK_STATS,
     SENSOR_SUBSETS,
     TIME_STATS,
-    cnn_images,
-    cnn_images_many,
-    cwt_magnitude,
-    dwt_coefficients,
     feature_table,
-    fft_magnitude,
-    peak_stats,
     rf_features,
     select_sensors,
     sensor_channels,
-    spectrogram_image,
     time_features,
-    wavelet_list,
-    wavelet_sweep,
 )
-from cracklib.recording import CHANNELS, Recording
-from cracklib.signals import preprocess
+from cracklib.tactile.images import cnn_images, cnn_images_many
+from cracklib.tactile.selection import wavelet_list, wavelet_sweep
+from cracklib.tactile.signals import preprocess
+from cracklib.tactile.transforms import (
+    cwt_magnitude,
+    dwt_coefficients,
+    fft_magnitude,
+    peak_stats,
+    spectrogram_image,
+)
+from cracklib.types import CHANNELS, Recording
 
 
 def make(kind="flat", *, n=2000, name="a", seed=0, label=None, channels=CHANNELS):

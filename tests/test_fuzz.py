@@ -22,7 +22,8 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from cracklib import io, vision
+from cracklib import vision
+from cracklib.pipeline import io
 
 FOLDER_EXAMPLES = 120
 IMAGE_EXAMPLES = 120

@@ -1,4 +1,4 @@
-"""cracklib.geometry: widths from synthetic P profiles, lengths, orientations, MRE."""
+"""cracklib.tactile.geometry: widths from synthetic P profiles, lengths, orientations, MRE."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import re
 import numpy as np
 import pytest
 
-from cracklib import geometry as geo
-from cracklib.recording import Recording
+from cracklib import metrics, tactile
+from cracklib.types import Recording
 
 
 def dip_profile(width_m, *, speed=0.005, rate=800.0, depth=400.0, polarity=-1, noise=0.0,
@@ -30,27 +30,27 @@ def dip_profile(width_m, *, speed=0.005, rate=800.0, depth=400.0, polarity=-1, n
 def test_width_from_synthetic_profiles_with_noise(width_mm, polarity, subsample):
     from scipy.signal import sosfiltfilt
 
-    from cracklib.signals import butter_sos
+    from cracklib.tactile.signals import butter_sos
 
     t, p = dip_profile(width_mm / 1000, polarity=polarity, noise=3.0)
     # As in the pipeline, the edges are found on the 30 Hz low-passed signal.
     p = sosfiltfilt(butter_sos(cutoff_hz=30.0, sample_rate_hz=800.0, order=4), p)
     x = p if polarity < 0 else -p  # a bump is measured as the dip of the negated signal
-    w = geo.width_from_pass(t, x, speed_m_s=0.005, subsample=subsample)
+    w = tactile.width_from_pass(t, x, speed_m_s=0.005, subsample=subsample)
     assert w.width_m == pytest.approx(width_mm / 1000, rel=0.05)
 
 
 def test_no_clear_edges_gives_a_reason():
     t = np.arange(0, 4, 1 / 800)
     noise = np.random.default_rng(0).normal(600, 2, t.size)
-    w = geo.width_from_pass(t, noise, speed_m_s=0.005)
+    w = tactile.width_from_pass(t, noise, speed_m_s=0.005)
     assert w.width_m is None and "no clear edges" in w.reason
 
 
 def test_scan_too_fast_for_the_sample_rate():
     t = np.arange(0, 1, 1 / 50)
     with pytest.raises(ValueError, match="moves 2.00 mm between samples"):
-        geo.width_from_pass(t, np.sin(t), speed_m_s=0.1)
+        tactile.width_from_pass(t, np.sin(t), speed_m_s=0.1)
 
 
 def scan_recording(width_m, speed=0.005, rate=400.0):
@@ -66,10 +66,10 @@ def scan_recording(width_m, speed=0.005, rate=400.0):
     return Recording(t, chans, {"acquisition_id": "s", "speed_m_s": speed}, pose)
 
 
-@pytest.mark.parametrize("method", geo.WIDTH_METHODS)
+@pytest.mark.parametrize("method", tactile.WIDTH_METHODS)
 def test_estimate_width_mean_of_both_passes(method):
     rec = scan_recording(0.004)
-    est = geo.estimate_width(rec, method=method)
+    est = tactile.estimate_width(rec, method=method)
     assert len(est.passes) == 2 and all(p.width_m is not None for p in est.passes)
     assert est.width_m == pytest.approx(0.004, rel=0.05)
     assert est.width_m == pytest.approx(np.mean([p.width_m for p in est.passes]))
@@ -79,27 +79,29 @@ def test_estimate_width_errors():
     rec = scan_recording(0.004)
     bare = Recording(rec.t_s, rec.channels, {"acquisition_id": "b"}, rec.pose_m)
     with pytest.raises(ValueError, match="no 'speed_m_s'"):
-        geo.estimate_width(bare)
+        tactile.estimate_width(bare)
     with pytest.raises(ValueError, match="no pose"):
-        geo.estimate_width(Recording(rec.t_s, rec.channels, rec.meta))
+        tactile.estimate_width(Recording(rec.t_s, rec.channels, rec.meta))
     with pytest.raises(ValueError, match="'method' parameter"):
-        geo.estimate_width(rec, method="magic")
+        tactile.estimate_width(rec, method="magic")
 
 
 def test_length_orientation_and_mre():
-    assert geo.polyline_length([[0, 0], [3, 4]]) == 5.0
-    assert geo.polyline_length([[0, 0, 0], [0, 0, 2], [0, 3, 6]]) == 7.0
-    assert geo.polyline_length([[1, 1]]) == 0.0
-    assert geo.orientation_rad([0, 0], [1, 1]) == pytest.approx(np.pi / 4)
-    assert geo.orientation_rad([1, 1], [0, 0]) == pytest.approx(np.pi / 4)  # no direction
-    assert np.degrees(geo.orientation_error_rad(np.radians(5), np.radians(175))) == pytest.approx(
-        10
+    assert tactile.polyline_length([[0, 0], [3, 4]]) == 5.0
+    assert tactile.polyline_length([[0, 0, 0], [0, 0, 2], [0, 3, 6]]) == 7.0
+    assert tactile.polyline_length([[1, 1]]) == 0.0
+    assert tactile.orientation_rad([0, 0], [1, 1]) == pytest.approx(np.pi / 4)
+    assert tactile.orientation_rad([1, 1], [0, 0]) == pytest.approx(np.pi / 4)  # no direction
+    assert np.degrees(
+        metrics.orientation_error_rad(np.radians(5), np.radians(175))
+    ) == pytest.approx(10)
+    assert metrics.orientation_relative_error(np.pi / 2, 0.0, definition="of_90") == pytest.approx(
+        1.0
     )
-    assert geo.orientation_relative_error(np.pi / 2, 0.0, definition="of_90") == pytest.approx(1.0)
-    assert geo.mean_relative_error([110, 90], [100, 100]) == pytest.approx(0.1)
-    assert np.isnan(geo.mean_relative_error([None], [1.0]))
+    assert metrics.mean_relative_error([110, 90], [100, 100]) == pytest.approx(0.1)
+    assert np.isnan(metrics.mean_relative_error([None], [1.0]))
     with pytest.raises(ValueError, match="non-zero"):
-        geo.mean_relative_error([1.0], [0.0])
+        metrics.mean_relative_error([1.0], [0.0])
 
 
 def test_characterise_nodes_and_branch_counts():
@@ -113,14 +115,14 @@ def test_characterise_nodes_and_branch_counts():
         **crack.meta, "acquisition_id": "f", "label": "no_crack", "exploration": "e0",
         "truth": {}, "measured": {"length_m": 0.02, "orientation_rad": 0.0},
     }, crack.pose_m)  # fmt: skip
-    nodes = geo.characterise_nodes([crack, flat])
+    nodes = tactile.characterise_nodes([crack, flat])
     assert nodes.loc["c", "width_paper_m"] == pytest.approx(0.004, rel=0.05)
     assert nodes.loc["c", "rel_err_width_paper"] == pytest.approx(0.2, abs=0.01)
     assert nodes.loc["c", "rel_err_length"] == pytest.approx(0.1)
     assert nodes.loc["c", "orientation_err_deg"] == pytest.approx(np.degrees(0.2))
     assert np.isnan(nodes.loc["f", "width_paper_m"]) and nodes.loc["f", "width_paper_reason"]
     assert np.isnan(nodes.loc["f", "rel_err_length"])
-    counts = geo.branch_count_errors(nodes, [True, True], {"e0": 1, "e1": 0})
+    counts = metrics.branch_count_errors(nodes, [True, True], {"e0": 1, "e1": 0})
     assert counts.to_dict("records") == [
         {"exploration": "e0", "counted": 2, "true": 1, "rel_err": 1.0}
     ]
@@ -147,26 +149,26 @@ def test_both_protocols_matched_geometry_and_per_crack_counts():
         node("a", 0, merged, paper),
         node("b", 0, {**merged, "topology": "one-to-one", "group_true_length_m": 0.08}, paper),
     ]
-    nodes = geo.characterise_nodes(recs)
+    nodes = tactile.characterise_nodes(recs)
     assert nodes.loc["a", "rel_err_length"] == pytest.approx(1 / 9)  # the group's sums
     assert nodes.loc["b", "rel_err_length"] == pytest.approx(0.0)
     assert nodes.loc["a", "paper_rel_err_length"] == pytest.approx(0.2)
     assert nodes.loc["a", "rel_err_orientation"] == pytest.approx(0.1)  # 0.03 / 0.3 rad
     assert nodes.loc["a", "rel_err_orientation_of_90"] == pytest.approx(0.03 / (np.pi / 2))
     assert nodes.loc["a", "rel_err_width_half"] == pytest.approx(0.0, abs=0.05)
-    counts = geo.branch_count_per_crack(nodes, [True, False])
+    counts = metrics.branch_count_per_crack(nodes, [True, False])
     assert counts.to_dict("records") == [
         {"detection": "e0-d0", "counted": 1, "true": 3, "rel_err": pytest.approx(2 / 3)}
     ]
-    mre = geo.geometry_mre(nodes, [True, True])
+    mre = metrics.geometry_mre(nodes, [True, True])
     assert mre["branches"] == pytest.approx(100 / 3)
     assert mre["branches [paper protocol]"] == pytest.approx(0.0)
     assert mre["length"] == pytest.approx(100 / 18)
     with pytest.raises(ValueError, match="'is_crack'"):
-        geo.geometry_mre(nodes, [True])
+        metrics.geometry_mre(nodes, [True])
     with pytest.raises(ValueError, match="'definition'"):
-        geo.orientation_relative_error(0.1, 0.2, definition="relative")
-    assert np.isnan(geo.orientation_relative_error(0.1, 0.0))
+        metrics.orientation_relative_error(0.1, 0.2, definition="relative")
+    assert np.isnan(metrics.orientation_relative_error(0.1, 0.0))
 
 
 # ---------------------------------------------------------------------------
@@ -197,7 +199,7 @@ def skewed_dip(path_width_m, *, speed=0.005, rate=800.0, depth=400.0, edge_m=4e-
 def low_pass(p):
     from scipy.signal import sosfiltfilt
 
-    from cracklib.signals import butter_sos
+    from cracklib.tactile.signals import butter_sos
 
     return sosfiltfilt(butter_sos(cutoff_hz=30.0, sample_rate_hz=800.0, order=4), p)
 
@@ -207,8 +209,8 @@ def low_pass(p):
 def test_half_level_is_unbiased_where_the_steepest_slope_is_not(width_mm, noise):
     t, p = skewed_dip(width_mm / 1000, noise=noise)
     p = low_pass(p)
-    half = geo.width_half_level(t, p, speed_m_s=0.005)
-    paper = geo.width_from_pass(t, p, speed_m_s=0.005)
+    half = tactile.width_half_level(t, p, speed_m_s=0.005)
+    paper = tactile.width_from_pass(t, p, speed_m_s=0.005)
     assert half.reason == ""
     assert half.width_m == pytest.approx(width_mm / 1000, rel=0.02)
     # The steepest slopes sit at the rims' outer tops: ~0.3 mm too wide.
@@ -224,7 +226,7 @@ def test_half_level_edges_are_interpolated_between_samples():
     t = np.arange(0, 6, 1 / 50)
     u = 0.005 * t
     p = 600 - np.clip(400 - 400 * np.abs(u - 0.015) / 0.00403, 0, None)
-    w = geo.width_half_level(t, p, speed_m_s=0.005)
+    w = tactile.width_half_level(t, p, speed_m_s=0.005)
     assert w.width_m == pytest.approx(0.00403, rel=1e-9)
     assert w.edges_s[0] * 0.005 == pytest.approx(0.015 - 0.002015, rel=1e-9)
 
@@ -234,8 +236,8 @@ def test_oblique_crossing_is_corrected_by_the_cosine(angle_deg):
     a = np.radians(angle_deg)
     t, p = skewed_dip(0.005 / np.cos(a), noise=2.0)
     p = low_pass(p)
-    corrected = geo.width_half_level(t, p, speed_m_s=0.005, crossing_angle_rad=a)
-    along_path = geo.width_half_level(t, p, speed_m_s=0.005)
+    corrected = tactile.width_half_level(t, p, speed_m_s=0.005, crossing_angle_rad=a)
+    along_path = tactile.width_half_level(t, p, speed_m_s=0.005)
     assert corrected.width_m == pytest.approx(0.005, rel=0.02)
     assert along_path.width_m == pytest.approx(0.005 / np.cos(a), rel=0.02)
 
@@ -243,7 +245,7 @@ def test_oblique_crossing_is_corrected_by_the_cosine(angle_deg):
 def test_two_dips_give_no_width_and_say_where():
     t, p1 = skewed_dip(0.003, centre_m=0.011, noise=2.0)
     _, p2 = skewed_dip(0.003, centre_m=0.019, noise=2.0, rng=1)
-    w = geo.width_half_level(t, low_pass(p1 + p2 - 600), speed_m_s=0.005)
+    w = tactile.width_half_level(t, low_pass(p1 + p2 - 600), speed_m_s=0.005)
     assert w.width_m is None and w.edges_s is None
     assert w.reason.startswith("several dips: 2 dips")
     where = [float(s) for s in re.findall(r"\(([\d.]+) mm into the pass\)", w.reason)]
@@ -256,14 +258,14 @@ def test_a_dip_split_by_a_low_hump_is_two_dips(noise):
     # (400) but not to the plateau (600), as near a junction.
     t, p1 = skewed_dip(0.003, centre_m=0.013, edge_m=1e-4, noise=noise)
     _, p2 = skewed_dip(0.003, centre_m=0.017, edge_m=1e-4)
-    w = geo.width_half_level(t, low_pass(np.minimum(np.minimum(p1, p2), 450.0)),
+    w = tactile.width_half_level(t, low_pass(np.minimum(np.minimum(p1, p2), 450.0)),
                              speed_m_s=0.005)  # fmt: skip
     assert w.reason.startswith("several dips: 2 dips")
 
 
 def test_the_low_pass_ringing_of_a_sharp_noiseless_dip_is_no_second_dip():
     t, p = skewed_dip(0.004, edge_m=2e-5)
-    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    w = tactile.width_half_level(t, low_pass(p), speed_m_s=0.005)
     assert w.reason == "" and w.width_m == pytest.approx(0.004, rel=0.02)
 
 
@@ -272,7 +274,7 @@ def test_noise_on_a_slow_edge_does_not_make_a_second_dip(seed):
     # Slow edges, a shallow dip and noise: the signal wanders across the
     # detection and half levels on each edge; the hysteresis keeps one dip.
     t, p = skewed_dip(0.008, edge_m=1e-3, depth=60.0, noise=4.0, rng=seed)
-    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    w = tactile.width_half_level(t, low_pass(p), speed_m_s=0.005)
     assert w.reason == "" and w.width_m == pytest.approx(0.008, rel=0.1)
 
 
@@ -282,15 +284,15 @@ def test_a_level_step_is_not_a_groove():
     step = 1 / (1 + np.exp(-(0.005 * t - 0.015) / 2e-4))
     for sign in (-1, 1):
         p = low_pass(400 + sign * 150 * step + np.random.default_rng(0).normal(0, 2, t.size))
-        w = geo.width_half_level(t, p, speed_m_s=0.005)
+        w = tactile.width_half_level(t, p, speed_m_s=0.005)
         assert w.width_m is None and w.reason.startswith("unequal plateaus: ")
     # A groove beside a cloth edge: the plateaus differ by more than a quarter
     # of the dip's depth.
     _, dip = skewed_dip(0.004)
-    w = geo.width_half_level(t, low_pass(dip - 120 * step), speed_m_s=0.005)
+    w = tactile.width_half_level(t, low_pass(dip - 120 * step), speed_m_s=0.005)
     assert w.reason.startswith("unequal plateaus: ")
     # Tilted plateaus well within the limit still give the width.
-    w = geo.width_half_level(t, low_pass(dip - 40 * step), speed_m_s=0.005)
+    w = tactile.width_half_level(t, low_pass(dip - 40 * step), speed_m_s=0.005)
     assert w.reason == "" and w.width_m == pytest.approx(0.004, rel=0.03)
 
 
@@ -300,7 +302,7 @@ def test_no_dip_gives_a_reason(kind):
     noise = np.random.default_rng(0).normal(0, 2, t.size)
     p = {"constant": np.full(t.size, 600.0), "noise": 600 + noise,
          "shallow": skewed_dip(0.005, depth=1.0)[1] + noise}[kind]  # fmt: skip
-    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    w = tactile.width_half_level(t, low_pass(p), speed_m_s=0.005)
     assert w.width_m is None and w.reason.startswith("no dip: ")
 
 
@@ -309,7 +311,7 @@ def test_a_dip_cut_by_the_pass_end_gives_no_width(centre_mm):
     # The dip covers less than half of the end's plateau window: that side's
     # level is still the plateau, and the cut edge is reported.
     t, p = skewed_dip(0.002, centre_m=centre_mm / 1000, noise=2.0)
-    w = geo.width_half_level(t, low_pass(p), speed_m_s=0.005)
+    w = tactile.width_half_level(t, low_pass(p), speed_m_s=0.005)
     side = "start" if centre_mm < 15 else "end"
     assert w.width_m is None
     assert w.reason.startswith("dip at the pass end: ") and f"pass's {side}" in w.reason
@@ -319,7 +321,7 @@ def test_the_dip_at_the_crossing_point_is_measured():
     t, p = skewed_dip(0.004, centre_m=0.02, noise=2.0)
     p = low_pass(p)
     for crossing in (None, 1.0, 4.0, t[-1]):
-        w = geo.width_half_level(t, p, speed_m_s=0.005, crossing_s=crossing)
+        w = tactile.width_half_level(t, p, speed_m_s=0.005, crossing_s=crossing)
         assert w.width_m == pytest.approx(0.004, rel=0.02)
 
 
@@ -327,10 +329,10 @@ def test_half_level_does_not_modify_its_input_and_is_affine_invariant():
     t, p = skewed_dip(0.005, noise=2.0)
     p = low_pass(p)
     before = p.copy()
-    w = geo.width_half_level(t, p, speed_m_s=0.005)
+    w = tactile.width_half_level(t, p, speed_m_s=0.005)
     np.testing.assert_array_equal(p, before)
     # A mounting's gain and offset, and a clock offset, change nothing.
-    w2 = geo.width_half_level(t + 12.5, 1.7 * p + 40, speed_m_s=0.005)
+    w2 = tactile.width_half_level(t + 12.5, 1.7 * p + 40, speed_m_s=0.005)
     assert w2.width_m == pytest.approx(w.width_m, rel=1e-9)
 
 
@@ -352,17 +354,17 @@ def test_half_level_does_not_modify_its_input_and_is_affine_invariant():
 def test_width_half_level_rejects_bad_input(kwargs, error, match):
     t, p = skewed_dip(0.004)
     with pytest.raises(error, match=match):
-        geo.width_half_level(t, p, **{"speed_m_s": 0.005, **kwargs})
+        tactile.width_half_level(t, p, **{"speed_m_s": 0.005, **kwargs})
 
 
 def test_width_half_level_rejects_bad_arrays():
     t, p = skewed_dip(0.004)
     with pytest.raises(ValueError, match="must be finite, got NaN"):
-        geo.width_half_level(t, np.where(t > 1, p, np.nan), speed_m_s=0.005)
+        tactile.width_half_level(t, np.where(t > 1, p, np.nan), speed_m_s=0.005)
     with pytest.raises(ValueError, match="one length >= 5"):
-        geo.width_half_level(t, p[:-1], speed_m_s=0.005)
+        tactile.width_half_level(t, p[:-1], speed_m_s=0.005)
     with pytest.raises(ValueError, match="strictly increasing"):
-        geo.width_half_level(t[::-1], p, speed_m_s=0.005)
+        tactile.width_half_level(t[::-1], p, speed_m_s=0.005)
 
 
 def oblique_scan_recording(width_m, angle_rad, *, meta_angle=True):
@@ -375,20 +377,20 @@ def oblique_scan_recording(width_m, angle_rad, *, meta_angle=True):
 def test_estimate_width_half_takes_the_angle_from_the_metadata():
     a = np.radians(35.0)
     rec = oblique_scan_recording(0.004, a)
-    est = geo.estimate_width(rec, method="half")
+    est = tactile.estimate_width(rec, method="half")
     assert est.method == "half" and len(est.passes) == 2
     assert est.width_m == pytest.approx(0.004, rel=0.03)
     assert est.width_m == pytest.approx(np.mean([p.width_m for p in est.passes]))
     # The argument wins over the metadata; without either the crossing is perpendicular.
-    assert geo.estimate_width(rec, method="half", crossing_angle_rad=0.0).width_m == (
+    assert tactile.estimate_width(rec, method="half", crossing_angle_rad=0.0).width_m == (
         pytest.approx(0.004 / np.cos(a), rel=0.03)
     )
     bare = oblique_scan_recording(0.004, a, meta_angle=False)
-    assert geo.estimate_width(bare, method="half").width_m == pytest.approx(
+    assert tactile.estimate_width(bare, method="half").width_m == pytest.approx(
         0.004 / np.cos(a), rel=0.03
     )
     # The paper's rule reads the path: w / cos(angle).
-    assert geo.estimate_width(rec, method="paper").width_m == pytest.approx(
+    assert tactile.estimate_width(rec, method="paper").width_m == pytest.approx(
         0.004 / np.cos(a), rel=0.03
     )
 
@@ -397,16 +399,16 @@ def test_estimate_width_half_reasons_and_angle_errors():
     rec = scan_recording(0.004)
     flat = Recording(rec.t_s, {**rec.channels, "P": np.full(rec.n_samples, 600.0)}, rec.meta,
                      rec.pose_m)  # fmt: skip
-    est = geo.estimate_width(flat, method="half")
+    est = tactile.estimate_width(flat, method="half")
     assert est.width_m is None
     assert [r.startswith("no dip: ") for r in est.reason.split("; ")] == [True, True]
     with pytest.raises(ValueError, match="'crossing_angle_rad' must be finite with"):
-        geo.estimate_width(rec, method="half", crossing_angle_rad=np.radians(85))
+        tactile.estimate_width(rec, method="half", crossing_angle_rad=np.radians(85))
     bad = Recording(rec.t_s, rec.channels, {**rec.meta, "crossing_angle_rad": 1.5}, rec.pose_m)
     with pytest.raises(ValueError, match="'crossing_angle_rad' must be finite with"):
-        geo.estimate_width(bad, method="half")
+        tactile.estimate_width(bad, method="half")
     with pytest.raises(ValueError, match="applies to method='half' only"):
-        geo.estimate_width(rec, method="paper", crossing_angle_rad=0.1)
+        tactile.estimate_width(rec, method="paper", crossing_angle_rad=0.1)
 
 
 # ---------------------------------------------------------------------------
@@ -464,11 +466,11 @@ def test_half_level_on_the_panda_finger_across_rig_grooves(rig_groove_scans):
         if true < 2e-3:
             # Narrower than P's spot at its stand-off (the fibres' aperture opens it to
             # ~3.8 mm): a blurred dip; the width is either refused or overestimated.
-            est = geo.estimate_width(rec, method="half")
+            est = tactile.estimate_width(rec, method="half")
             assert est.width_m is None or est.width_m > true, (rec.name, est.width_m)
             continue
         for method in errors:
-            est = geo.estimate_width(rec, method=method)
+            est = tactile.estimate_width(rec, method=method)
             assert est.width_m is not None, (rec.name, method, est.reason)
             errors[method].append((est.width_m - true) / true)
         # The spot's blur adds about a millimetre: within 15 % from 5 mm on.
@@ -504,7 +506,7 @@ def test_mre_by_classifier_equals_notebook_70s_loop():
         for sensors in subsets:
             is_crack = decision[(model, sensors)]
             old_decisions[(model, sensors)] = is_crack
-            mre = geo.geometry_mre(nodes, is_crack, true_branches=true_branches)
+            mre = metrics.geometry_mre(nodes, is_crack, true_branches=true_branches)
             rows.append({"model": model, "sensors": sensors, **mre})
     old = pd.DataFrame(rows)
 
@@ -515,11 +517,11 @@ def test_mre_by_classifier_equals_notebook_70s_loop():
         return decision[(model, sensors)]
 
     pairs = [(m, s) for m in models for s in subsets]
-    mre, decisions = geo.mre_by_classifier(nodes, decide, pairs, true_branches=true_branches)
+    mre, decisions = metrics.mre_by_classifier(nodes, decide, pairs, true_branches=true_branches)
     pd.testing.assert_frame_equal(mre, old, check_exact=True)
     assert calls == pairs and list(decisions) == pairs
     assert all(decisions[k] is old_decisions[k] for k in pairs)
     # a classifier that confirms more nodes has the count of the nodes it confirmed
     assert mre["confirmed"].tolist() == [int(decision[k].sum()) for k in pairs]
     with pytest.raises(ValueError, match="'is_crack'"):
-        geo.mre_by_classifier(nodes, lambda m, s: [True], [("RF", "P")])
+        metrics.mre_by_classifier(nodes, lambda m, s: [True], [("RF", "P")])

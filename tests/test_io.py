@@ -1,4 +1,4 @@
-"""cracklib.io: atomic writes, results round trip, images."""
+"""cracklib.pipeline.io: atomic writes, results round trip, images."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cracklib import io
+from cracklib.pipeline import io
 
 
 def test_results_round_trip_converts_numpy(tmp_path):
@@ -74,12 +74,12 @@ def test_bad_image_paths(tmp_path):
 
 def test_import_leaves_the_umask_alone():
     # os.umask can only be read by setting it: a process-wide side effect (and a
-    # race with other threads), so importing cracklib.io must not call it.
+    # race with other threads), so importing cracklib.pipeline.io must not call it.
     code = (
         "import os\n"
         "def refuse(mask): raise AssertionError('os.umask called at import')\n"
         "os.umask = refuse\n"
-        "import cracklib.io\n"
+        "import cracklib.pipeline.io\n"
     )
     root = str(Path(io.__file__).resolve().parents[1])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}

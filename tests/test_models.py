@@ -1,4 +1,4 @@
-"""Tests of cracklib.models and the classification scores of cracklib.evaluate."""
+"""Tests of cracklib.tactile.models and the classification scores of cracklib.evaluate."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cracklib import cache, models
-from cracklib import evaluate as ev
+from cracklib import metrics, tactile
+from cracklib.pipeline import cache, evaluate
 
 torch = pytest.importorskip("torch")
 
@@ -40,14 +40,17 @@ def one_thread():
 @pytest.fixture(scope="module")
 def tiny_net(one_thread):
     x, y = toy_images(4)
-    return models.fit_cnn(x, y, epochs=2, batch_size=4, seed=0, device="cpu"), x
+    return tactile.fit_cnn(x, y, epochs=2, batch_size=4, seed=0, device="cpu"), x
 
 
 # ---------------------------------------------------------------------------
 # Import and shapes
 # ---------------------------------------------------------------------------
 def test_import_does_not_load_torch():
-    code = "import sys, cracklib.models, cracklib.evaluate; print('torch' in sys.modules)"
+    code = (
+        "import sys, cracklib.tactile.models, cracklib.pipeline.evaluate; "
+        "print('torch' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
@@ -56,7 +59,7 @@ def test_import_does_not_load_torch():
 @pytest.mark.parametrize("n_features", [0, 5])
 @pytest.mark.parametrize("n_channels", [2, 8])
 def test_network_output_shape(n_channels, n_features):
-    net = models.torch_modules().CrackCNN(
+    net = tactile.torch_modules().CrackCNN(
         n_channels,
         n_features=n_features,
         image_shape=(SIZE, SIZE + 4),
@@ -67,7 +70,7 @@ def test_network_output_shape(n_channels, n_features):
 
 
 def test_paper_architecture():
-    net = models.torch_modules().CrackCNN(2, generator=torch.Generator())
+    net = tactile.torch_modules().CrackCNN(2, generator=torch.Generator())
     kinds = [type(m).__name__ for m in net.blocks]
     assert kinds == ["Conv2d", "ReLU", "BatchNorm2d", "BitDropout", "MaxPool2d"] * 3
     convs = [m for m in net.blocks if isinstance(m, torch.nn.Conv2d)]
@@ -78,7 +81,7 @@ def test_paper_architecture():
 
 def test_stack_images_order():
     img = np.arange(2 * 3 * 2 * 8 * 8, dtype=np.float32).reshape(2, 3, 2, 8, 8)
-    out = models.stack_images(img)
+    out = tactile.stack_images(img)
     assert out.shape == (2, 6, 8, 8)
     np.testing.assert_array_equal(out[1, 3], img[1, 1, 1])  # sensor 1, spectrogram
 
@@ -95,8 +98,8 @@ def test_fit_predict_shapes(tiny_net):
 
 def test_flop_count():
     # 150*150*16*2*9 + 75*75*32*16*9 + 37*37*64*32*9 multiply-accumulates
-    assert models.conv_macs(2) == 6_480_000 + 25_920_000 + 25_233_408
-    assert models.train_flops(2) == 6 * models.conv_macs(2)
+    assert tactile.conv_macs(2) == 6_480_000 + 25_920_000 + 25_233_408
+    assert tactile.train_flops(2) == 6 * tactile.conv_macs(2)
 
 
 # ---------------------------------------------------------------------------
@@ -106,9 +109,9 @@ def test_same_seed_same_numbers_and_global_rng_untouched():
     x, y = toy_images(4)
     state = torch.get_rng_state()
     kw = dict(epochs=2, batch_size=4, device="cpu", val=(x, y))
-    a = models.fit_cnn(x, y, seed=3, **kw)
-    b = models.fit_cnn(x, y, seed=3, **kw)
-    c = models.fit_cnn(x, y, seed=4, **kw)
+    a = tactile.fit_cnn(x, y, seed=3, **kw)
+    b = tactile.fit_cnn(x, y, seed=3, **kw)
+    c = tactile.fit_cnn(x, y, seed=4, **kw)
     assert torch.equal(state, torch.get_rng_state())
     np.testing.assert_array_equal(a.predict_proba(x), b.predict_proba(x))
     assert a.history == b.history
@@ -122,7 +125,7 @@ def test_same_seed_same_numbers_and_global_rng_untouched():
 # The bit dropout
 # ---------------------------------------------------------------------------
 def drop(x, seed=0):
-    return models.bit_dropout(x, generator=torch.Generator().manual_seed(seed))
+    return tactile.bit_dropout(x, generator=torch.Generator().manual_seed(seed))
 
 
 @pytest.mark.parametrize("n", [64, 1000, 100_003])
@@ -161,10 +164,10 @@ def test_dropout_non_dense_input():
 
 
 def test_dropout_eval_is_identity():
-    mod = models.torch_modules().BitDropout(torch.Generator()).eval()
+    mod = tactile.torch_modules().BitDropout(torch.Generator()).eval()
     x = torch.rand(3, 4)
     assert mod(x) is x
-    assert models.bit_dropout(x, generator=torch.Generator(), training=False) is x
+    assert tactile.bit_dropout(x, generator=torch.Generator(), training=False) is x
 
 
 def test_dropout_is_element_wise():
@@ -192,7 +195,7 @@ def test_dropout_matches_torch_dropout_in_expectation():
 # ---------------------------------------------------------------------------
 def test_mcnn_uses_the_features():
     net = (
-        models.torch_modules()
+        tactile.torch_modules()
         .CrackCNN(2, n_features=4, image_shape=(SIZE, SIZE), generator=torch.Generator())
         .eval()
     )
@@ -205,7 +208,7 @@ def test_mcnn_uses_the_features():
 def test_mcnn_fit_standardises_features_from_training_only():
     x, y = toy_images(3)
     feats = np.random.default_rng(0).normal(5.0, 2.0, size=(6, 4))
-    net = models.fit_cnn(x, y, features=feats, epochs=1, batch_size=3, seed=0, device="cpu")
+    net = tactile.fit_cnn(x, y, features=feats, epochs=1, batch_size=3, seed=0, device="cpu")
     np.testing.assert_allclose(net.feature_mean, feats.mean(0))
     assert net.params["model"] == "mcnn" and net.params["n_features"] == 4
     p1 = net.predict_proba(x, feats)
@@ -219,9 +222,9 @@ def test_tiny_cnn_learns_a_separable_task():
     x, y = toy_images(12)
     # Keras' batch-norm momentum (0.99) needs a few hundred steps before the running
     # statistics used in evaluation mode settle: 40 epochs of 12 steps.
-    net = models.fit_cnn(x, y, epochs=40, batch_size=2, seed=0, device="cpu")
+    net = tactile.fit_cnn(x, y, epochs=40, batch_size=2, seed=0, device="cpu")
     xt, yt = toy_images(6, seed=1)
-    m = ev.classification_metrics(yt, net.predict_proba(xt))
+    m = metrics.classification_metrics(yt, net.predict_proba(xt))
     assert m["accuracy"] == 100.0
     assert net.history["loss"][-1] < net.history["loss"][0]
 
@@ -238,7 +241,7 @@ def test_cached_fit_reloads_cnn(tmp_path, tiny_net):
     first = cache.cached_fit(key, fit, folder=tmp_path)
     again = cache.cached_fit(key, fit, folder=tmp_path)
     assert len(calls) == 1 and first is net
-    assert isinstance(again, models.TrainedNet) and again is not net
+    assert isinstance(again, tactile.TrainedNet) and again is not net
     np.testing.assert_array_equal(again.predict_proba(x), net.predict_proba(x))
     assert again.history == net.history and again.params == net.params
     assert [p.suffix for p in tmp_path.iterdir()] == [".pt"]
@@ -251,7 +254,7 @@ def test_cached_fit_reloads_rf_and_checks_type(tmp_path):
     X = np.r_[np.zeros((5, 2)), np.ones((5, 2))]
     y = [0] * 5 + [1] * 5
     key = cache.model_params("rf_P", train_ids=list("abcdefghij"), seed=0)
-    rf = cache.cached_fit(key, lambda: models.fit_rf(X, y, seed=0), folder=tmp_path)
+    rf = cache.cached_fit(key, lambda: tactile.fit_rf(X, y, seed=0), folder=tmp_path)
     back = cache.cached_fit(key, lambda: 1 / 0, folder=tmp_path)
     np.testing.assert_array_equal(back.predict_proba(X), rf.predict_proba(X))
     with pytest.raises(TypeError, match="must return a TrainedNet or a TrainedRF"):
@@ -265,8 +268,8 @@ def test_rf_deterministic_and_table_columns():
     rng = np.random.default_rng(0)
     table = pd.DataFrame(rng.normal(size=(30, 3)), columns=["a", "b", "c"])
     table["label"] = np.where(table["a"] > 0, "crack", "no_crack")
-    a = models.fit_rf(table, table["label"], seed=1)
-    b = models.fit_rf(table, table["label"], seed=1)
+    a = tactile.fit_rf(table, table["label"], seed=1)
+    b = tactile.fit_rf(table, table["label"], seed=1)
     np.testing.assert_array_equal(a.predict_proba(table), b.predict_proba(table))
     shuffled = table[["c", "label", "b", "a"]]  # reordered to the training columns
     np.testing.assert_array_equal(a.predict_proba(shuffled), a.predict_proba(table))
@@ -289,17 +292,17 @@ def test_fit_cnn_rejects_bad_options(kwargs, error, match):
     x, y = toy_images(2)
     kw = {"seed": 0, "epochs": 1} | kwargs
     with pytest.raises(error, match=match):
-        models.fit_cnn(x, y, **kw)
+        tactile.fit_cnn(x, y, **kw)
 
 
 def test_fit_cnn_rejects_bad_data():
     x, y = toy_images(2)
     with pytest.raises(ValueError, match="one label per image"):
-        models.fit_cnn(x, y[:3], seed=0)
+        tactile.fit_cnn(x, y[:3], seed=0)
     with pytest.raises(ValueError, match=r"must be \(N, C, H, W\)"):
-        models.fit_cnn(x[:, 0], y, seed=0)
+        tactile.fit_cnn(x[:, 0], y, seed=0)
     with pytest.raises(ValueError, match="Invalid value for the 'labels' parameter"):
-        models.encode_labels(["crack", "maybe"])
+        tactile.encode_labels(["crack", "maybe"])
 
 
 # ---------------------------------------------------------------------------
@@ -307,28 +310,28 @@ def test_fit_cnn_rejects_bad_data():
 # ---------------------------------------------------------------------------
 def test_metrics_hand_case():
     # tp=2, fp=1, fn=1, tn=2
-    m = ev.classification_metrics([1, 1, 1, 0, 0, 0], [0.9, 0.6, 0.4, 0.7, 0.2, 0.1])
+    m = metrics.classification_metrics([1, 1, 1, 0, 0, 0], [0.9, 0.6, 0.4, 0.7, 0.2, 0.1])
     assert m == pytest.approx(
         {"accuracy": 400 / 6, "precision": 200 / 3, "recall": 200 / 3, "f1": 200 / 3}
     )
-    assert tuple(m) == ev.METRICS
+    assert tuple(m) == metrics.METRICS
 
 
 def test_metrics_all_negative_predictions_no_warning():
-    m = ev.classification_metrics(["crack", "no_crack", "no_crack"], [0.1, 0.2, 0.3])
+    m = metrics.classification_metrics(["crack", "no_crack", "no_crack"], [0.1, 0.2, 0.3])
     assert m == pytest.approx({"accuracy": 200 / 3, "precision": 0.0, "recall": 0.0, "f1": 0.0})
 
 
 def test_metrics_threshold_and_errors():
-    assert ev.classification_metrics([1, 0], [0.3, 0.1], threshold=0.3)["recall"] == 100.0
+    assert metrics.classification_metrics([1, 0], [0.3, 0.1], threshold=0.3)["recall"] == 100.0
     with pytest.raises(ValueError, match=r"must have shape \(2,\)"):
-        ev.classification_metrics([1, 0], [0.3])
+        metrics.classification_metrics([1, 0], [0.3])
     with pytest.raises(ValueError, match=r"probabilities in \[0, 1\]"):
-        ev.classification_metrics([1, 0], [1.3, 0.0])
+        metrics.classification_metrics([1, 0], [1.3, 0.0])
 
 
 def _count_metrics(y, pred):
-    """The former hand-written scores (counts), kept as the reference of :func:`ev._metrics`."""
+    """The former hand-written scores (counts): the reference of :func:`metrics._metrics`."""
     tp = int(np.sum(pred & (y == 1)))
     fp = int(np.sum(pred & (y == 0)))
     fn = int(np.sum(~pred & (y == 1)))
@@ -367,13 +370,15 @@ def test_metrics_match_the_count_reference_bit_for_bit():
         y = (rng.random(n) < rng.random()).astype(np.int64)
         cases.append((y, rng.random(n) < rng.random()))
     for i, (y, pred) in enumerate(cases):
-        new, ref = ev._metrics(y, pred), _count_metrics(y, pred)
+        new, ref = metrics._metrics(y, pred), _count_metrics(y, pred)
         assert _same(new, ref), (y, pred, new, ref)
         if i % 10:
             continue
         proba = pred.astype(float)
-        assert _same(ev.classification_metrics(y, proba), ref)
-        assert _same(ev.classification_metrics(np.where(y == 1, "crack", "no_crack"), proba), ref)
+        assert _same(metrics.classification_metrics(y, proba), ref)
+        assert _same(
+            metrics.classification_metrics(np.where(y == 1, "crack", "no_crack"), proba), ref
+        )
 
 
 def test_metrics_f1_is_sklearns_up_to_rounding():
@@ -384,23 +389,25 @@ def test_metrics_f1_is_sklearns_up_to_rounding():
         n = int(rng.integers(1, 60))
         y, pred = (rng.random(n) < 0.5).astype(np.int64), rng.random(n) < 0.5
         ref = 100.0 * f1_score(y, pred.astype(np.int64), zero_division=np.nan)
-        assert np.allclose(ev._metrics(y, pred)["f1"], ref, rtol=1e-14, atol=0, equal_nan=True)
+        assert np.allclose(
+            metrics._metrics(y, pred)["f1"], ref, rtol=1e-14, atol=0, equal_nan=True
+        )
 
 
 def test_metrics_empty_labels_refused():
     with pytest.raises(ValueError, match="'y_true' is empty"):
-        ev.classification_metrics([], [])
+        metrics.classification_metrics([], [])
 
 
 def test_recall_first_threshold_hand_case():
     y = [1, 1, 1, 1, 1, 0, 0, 0]
     p = [0.95, 0.9, 0.7, 0.3, 0.2, 0.6, 0.25, 0.1]
-    assert ev.recall_first_threshold(y, p, min_recall=0.6) == 0.7  # 3 of 5
-    assert ev.recall_first_threshold(y, p, min_recall=0.8) == 0.3  # 4 of 5
-    t = ev.recall_first_threshold(y, p, min_recall=0.95)  # all 5
-    assert t == 0.2 and ev.classification_metrics(y, p, threshold=t)["recall"] == 100.0
+    assert metrics.recall_first_threshold(y, p, min_recall=0.6) == 0.7  # 3 of 5
+    assert metrics.recall_first_threshold(y, p, min_recall=0.8) == 0.3  # 4 of 5
+    t = metrics.recall_first_threshold(y, p, min_recall=0.95)  # all 5
+    assert t == 0.2 and metrics.classification_metrics(y, p, threshold=t)["recall"] == 100.0
     with pytest.raises(ValueError, match="'min_recall' must be a fraction"):
-        ev.recall_first_threshold(y, p, min_recall=1.5)
+        metrics.recall_first_threshold(y, p, min_recall=1.5)
 
 
 @settings(max_examples=40, deadline=None)
@@ -412,28 +419,28 @@ def test_recall_first_threshold_hand_case():
 )
 def test_split_is_stratified_and_disjoint(n0, n1, seed, fractions):
     y = np.r_[np.zeros(n0, int), np.ones(n1, int)]
-    parts = ev.split_indices(y, fractions=fractions, seed=seed)
+    parts = evaluate.split_indices(y, fractions=fractions, seed=seed)
     joined = np.concatenate(parts)
     assert np.array_equal(np.sort(joined), np.arange(y.size))  # disjoint, complete
     for part, f in zip(parts, fractions, strict=True):
         for cls, n in ((0, n0), (1, n1)):
             assert abs(np.sum(y[part] == cls) - f * n) < 1.0  # per-class share
-    again = ev.split_indices(y, fractions=fractions, seed=seed)
+    again = evaluate.split_indices(y, fractions=fractions, seed=seed)
     assert all(np.array_equal(a, b) for a, b in zip(parts, again, strict=True))
 
 
 def test_split_rejects_bad_fractions():
     with pytest.raises(ValueError, match="'fractions' must be 3 non-negative shares"):
-        ev.split_indices([0, 1], fractions=(0.5, 0.2, 0.2), seed=0)
+        evaluate.split_indices([0, 1], fractions=(0.5, 0.2, 0.2), seed=0)
 
 
 def test_mean_std():
     rows = [{"f1": 80.0, "recall": 90.0}, {"f1": 90.0, "recall": 100.0}]
-    s = ev.mean_std(rows)
+    s = evaluate.mean_std(rows)
     assert s["f1"] == {"mean": 85.0, "std": 5.0, "n": 2}
-    assert ev.mean_std(rows, keys=["recall"], ddof=1)["recall"]["std"] == pytest.approx(
+    assert evaluate.mean_std(rows, keys=["recall"], ddof=1)["recall"]["std"] == pytest.approx(
         np.sqrt(50)
     )
-    assert ev.format_mean_std(s["recall"], digits=1) == "95.0 ± 5.0"
+    assert evaluate.format_mean_std(s["recall"], digits=1) == "95.0 ± 5.0"
     with pytest.raises(ValueError, match="at least one row"):
-        ev.mean_std([])
+        evaluate.mean_std([])

@@ -8,8 +8,8 @@ import re
 import nbformat
 import pytest
 
-from cracklib import paths
-from cracklib.suite import REPORT_NOTEBOOK, list_notebooks
+from cracklib.pipeline import paths
+from cracklib.pipeline.suite import REPORT_NOTEBOOK, list_notebooks
 
 NOTEBOOKS = list_notebooks()
 
@@ -69,7 +69,7 @@ def test_analysis_notebooks_take_a_data_source(name):
 
 @pytest.mark.parametrize("path", sorted((paths.NOTEBOOKS / "grids").glob("*.yaml")), ids=str)
 def test_example_grids_are_valid(path):
-    from cracklib.batch import expand_grid, load_grid
+    from cracklib.pipeline.batch import expand_grid, load_grid
 
     spec = load_grid(path)
     assert expand_grid(spec["grid"])

@@ -1,12 +1,12 @@
-"""cracklib.online: the closed loop on a fake rig and on the emulator."""
+"""cracklib.pipeline.online: the closed loop on a fake rig and on the emulator."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from cracklib.online import explore_scene
-from cracklib.recording import CHANNELS, Recording
+from cracklib.pipeline.online import explore_scene
+from cracklib.types import CHANNELS, Recording
 
 
 class FakeRig:
@@ -132,7 +132,7 @@ def test_on_the_emulator_with_ground_truth_boxes():
 
 
 def test_explore_surface_labels_from_geometry():
-    from cracklib.datasets import explore_surface
+    from cracklib.pipeline.datasets import explore_surface
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile
 
@@ -169,8 +169,8 @@ class DarkBoxDetector:
 
 def test_explore_surface_labels_and_matches_follow_the_geometry():
     """Physical invariants on the product's path: labels from the map, matches on the truth."""
-    from cracklib.datasets import explore_surface
-    from cracklib.matching import match_branches
+    from cracklib.pipeline.datasets import explore_surface
+    from cracklib.tactile.matching import match_branches
     from emulator.rig import plain_render_truth
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile

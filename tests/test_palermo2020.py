@@ -1,4 +1,4 @@
-"""cracklib.io.read_palermo2020: the authors' 2020 recordings, and clear errors for other files."""
+"""pipeline.io.read_palermo2020: the authors' 2020 recordings; clear errors for other files."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.io import savemat
 
-from cracklib import io, paths
+from cracklib.pipeline import io, paths
 
 
 @pytest.fixture(scope="module")

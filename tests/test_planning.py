@@ -9,20 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cracklib._graph_types import Branch, CrackGraph
-from cracklib.planning import (
-    BRUTE_FORCE_MAX_N,
-    DEFAULT_OFFSET_PX,
-    EXACT_MAX_N,
-    ExplorationPlan,
-    ScanNode,
-    TimeModel,
-    mst_length,
-    plan_exploration,
-    plan_path,
-    raster_plan,
-    scan_nodes,
-)
+from cracklib.planning.exploration import ExplorationPlan, plan_exploration
+from cracklib.planning.nodes import DEFAULT_OFFSET_PX, ScanNode, scan_nodes
+from cracklib.planning.raster import raster_plan
+from cracklib.planning.route import BRUTE_FORCE_MAX_N, EXACT_MAX_N, mst_length, plan_path
+from cracklib.planning.timing import TimeModel
+from cracklib.types import Branch, CrackGraph
 
 SETTINGS = settings(max_examples=40, deadline=None)
 
@@ -606,7 +598,7 @@ def _old_scan_across(pts):
 
 
 def test_scan_line_across_a_polyline_matches_the_old_notebook_code():
-    from cracklib.planning import SCAN_OFFSET_M, midpoint_normal, scan_line
+    from cracklib.planning.nodes import SCAN_OFFSET_M, midpoint_normal, scan_line
 
     rng = np.random.default_rng(0)
     for _ in range(500):
@@ -622,7 +614,7 @@ def test_scan_line_across_a_polyline_matches_the_old_notebook_code():
 
 
 def test_midpoint_normal_and_scan_line_check_their_inputs():
-    from cracklib.planning import midpoint_normal, scan_line
+    from cracklib.planning.nodes import midpoint_normal, scan_line
 
     centre, normal = midpoint_normal([[0.0, 0.0], [0.0, 0.02]])  # two vertices: the only segment
     assert centre.tolist() == [0.0, 0.0] and normal.tolist() == [-1.0, 0.0]
@@ -652,7 +644,7 @@ def _old_solver_table(seed):
 
 @pytest.mark.parametrize("seed", [0, 1, 7])
 def test_time_planners_matches_the_old_notebook_loop(seed):
-    from cracklib.planning import time_planners
+    from cracklib.planning.route import time_planners
 
     table = time_planners((4, 6, 8, 9), methods=("exact", "brute_force"), extent=250, rng=seed)
     assert list(table.columns) == ["n", "exact cost px", "brute-force cost px", "exact ms",
@@ -665,7 +657,7 @@ def test_time_planners_matches_the_old_notebook_loop(seed):
 
 
 def test_time_planners_checks_its_inputs():
-    from cracklib.planning import time_planners
+    from cracklib.planning.route import time_planners
 
     t = time_planners((5, 20), methods=("heuristic", "auto"), rng=3)
     assert list(t.columns) == ["n", "heuristic cost px", "auto cost px", "heuristic ms", "auto ms"]

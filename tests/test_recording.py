@@ -1,4 +1,4 @@
-"""cracklib.recording and the data set / CSV formats of cracklib.io."""
+"""cracklib.tactile.recordings and the data set / CSV formats of cracklib.io."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cracklib import io
-from cracklib.recording import CHANNELS, Recording
+from cracklib.pipeline import io
+from cracklib.types import CHANNELS, Recording
 
 
 def make(n=50, name="a", **meta):

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import yaml
 
-from cracklib import io, paths
-from cracklib.recording import CHANNELS, Recording
+from cracklib.pipeline import io, paths
+from cracklib.types import CHANNELS, Recording
 
 
 def make_recordings(n=3, rate=400.0, with_pose=True):

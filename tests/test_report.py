@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from cracklib import io, report
+from cracklib.pipeline import io, report
 
 SUBSETS = ("P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
 

@@ -6,8 +6,10 @@ import cv2
 import numpy as np
 import pytest
 
-from cracklib import io, paths, segmenter, vision
-from cracklib._skeleton_metrics import skeleton_prf
+from cracklib import vision
+from cracklib.metrics import skeleton_prf
+from cracklib.pipeline import io, paths
+from cracklib.vision import segmenter
 
 
 def _bar(shape=(96, 160), width=4, level=60, background=180):
@@ -198,7 +200,7 @@ def test_scale_tells_the_segmenter_how_wide_cracks_are():
 
 
 def test_train_segmenter_command_reports_bad_folders(tmp_path, capsys):
-    from cracklib.__main__ import main
+    from cracklib.pipeline.cli import main
 
     assert (
         main(["train-segmenter", "--data", f"x={tmp_path}", "--out", str(tmp_path / "w.pt")]) == 2
@@ -208,7 +210,7 @@ def test_train_segmenter_command_reports_bad_folders(tmp_path, capsys):
 
 # --- held-out scoring ---------------------------------------------------------------
 def test_score_held_out_per_source_and_crops_pooled():
-    from cracklib import evaluate
+    from cracklib.pipeline import evaluate
 
     sets = {
         "CrackForest": _rows(2, 1, source="CrackForest", seed=1),

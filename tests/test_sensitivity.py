@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cracklib import batch, datasets, io, paths, report, sensitivity
+from cracklib.pipeline import batch, datasets, io, paths, report, sensitivity
 from emulator import acquire
 
 SUBSETS = ("P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")

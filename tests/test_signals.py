@@ -1,4 +1,4 @@
-"""cracklib.signals: resampling, Butterworth filtering, derivative, bad inputs."""
+"""cracklib.tactile.signals: resampling, Butterworth filtering, derivative, bad inputs."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cracklib.recording import CHANNELS, Recording
-from cracklib.signals import ProcessedRecording, butter_sos, preprocess, preprocess_many
+from cracklib.tactile.signals import ProcessedRecording, butter_sos, preprocess, preprocess_many
+from cracklib.types import CHANNELS, Recording
 
 
 def make(signal=None, *, n=2000, rate_hz=400.0, name="rec-1", jitter_s=0.0, seed=0, **meta):

@@ -8,9 +8,9 @@ import re
 import nbformat
 import pytest
 
-from cracklib import io, paths, report
-from cracklib.__main__ import main
-from cracklib.suite import NotebookFailed, list_notebooks, notebook_parameters, run_suite
+from cracklib.pipeline import io, paths, report
+from cracklib.pipeline.cli import main
+from cracklib.pipeline.suite import NotebookFailed, list_notebooks, notebook_parameters, run_suite
 
 
 def make_notebook(path, parameters: str, body: str):
@@ -100,7 +100,7 @@ def test_a_misspelled_parameter_is_refused(tiny_suite, monkeypatch, capsys):
         run_suite("quick", only=["10_first_step"], overrides={"sed": 3}, notebooks_dir=nbs,
                   reports_dir=reports)  # fmt: skip
     assert not reports.exists()  # refused before anything ran or was written
-    import cracklib.suite as s
+    import cracklib.pipeline.suite as s
 
     real = s.run_suite
     monkeypatch.setattr(s, "run_suite", lambda p, **kw: real(
@@ -167,7 +167,7 @@ def test_whole_suite_quick_profile(tmp_path):
 
 
 def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
-    import cracklib.suite as suite
+    import cracklib.pipeline.suite as suite
 
     nbs, reports = tiny_suite
     profiles = {"quick": {"all": {"seed": 0}, "10_first_step": {"sed": 3}}, "paper": {}}
@@ -266,7 +266,7 @@ def test_same_seed_same_results_files(tmp_path):
 
 
 def test_cli_resolves_a_relative_data_source(tmp_path, monkeypatch):
-    from cracklib.__main__ import _resolve_data_source
+    from cracklib.pipeline.cli import _resolve_data_source
 
     monkeypatch.chdir(tmp_path)
     params = {"data_source": "recs", "seed": 1}
@@ -279,7 +279,7 @@ def test_cli_resolves_a_relative_data_source(tmp_path, monkeypatch):
 
 def test_notebook_names_have_one_home():
     """suite.py names every notebook; notebooks and library agree with it."""
-    from cracklib import suite
+    from cracklib.pipeline import suite
 
     assert [p.stem for p in list_notebooks()] == list(suite.NOTEBOOK_NAMES)
     for nb_path in list_notebooks():
@@ -296,4 +296,6 @@ def test_notebook_names_have_one_home():
             if line.lstrip().startswith((">>>", "...")):  # examples may spell a results key
                 continue
             spelled = [n for n in suite.NOTEBOOK_NAMES if f'"{n}"' in line]
-            assert not spelled, f"{module.name}:{k} spells {spelled} (use cracklib.suite's names)"
+            assert not spelled, (
+                f"{module.name}:{k} spells {spelled} (use cracklib.pipeline.suite's names)"
+            )

@@ -10,7 +10,14 @@ from hypothesis import strategies as st
 from shapes import arm_mask, bar_mask
 
 # every front end, the learned one included
-from cracklib.vision import METHODS, analyse, graph_from_mask, segment, segment_stages, to_grey
+from cracklib.vision.graph import (
+    METHODS,
+    analyse,
+    graph_from_mask,
+    segment,
+    segment_stages,
+    to_grey,
+)
 
 
 def angle_diff_deg(a, b):
@@ -282,7 +289,7 @@ def test_real_images_run(real_cracks, method):
 
 
 def test_robust_beats_paper_on_real_images(real_cracks):
-    from cracklib.evaluate import skeleton_prf
+    from cracklib.metrics import skeleton_prf
 
     f1 = {m: [] for m in METHODS}
     for image, truth in real_cracks.values():
@@ -294,7 +301,7 @@ def test_robust_beats_paper_on_real_images(real_cracks):
 
 
 def test_as_uint8_rounds_every_convention_to_the_nearest_8_bit_level():
-    from cracklib._validation import as_uint8, image_white
+    from cracklib.check import as_uint8, image_white
 
     x16 = np.arange(65536, dtype=np.uint16)  # every 16-bit level
     ref16 = np.rint(x16 / (image_white(np.uint16) / image_white(np.uint8)))  # no ties: 257 odd

@@ -1,10 +1,10 @@
 # Do the paper's findings hold over the emulator's plausible physics? One constant at a time
 # over its plausible range, every other one as documented (emulator/finger.yaml); notebook 50
-# with Random Forest rows only (n_seeds_cnn: 0), judged by cracklib.sensitivity.rf_verdicts.
+# with Random Forest rows only (n_seeds_cnn: 0), judged by cracklib.pipeline.sensitivity.rf_verdicts.
 # emulator_physics is an emulator.finger.apply_overrides string; "" is the nominal point.
 #   make sensitivity    (python -m cracklib batch notebooks/grids/sensitivity.yaml)
 # Output: reports/batch-sensitivity/table.csv (columns 50_model_training.rf_verdicts.*);
-# cracklib.sensitivity.load_sweep() summarises it, notebook 90 shows it (column over_range).
+# cracklib.pipeline.sensitivity.load_sweep() summarises it, notebook 90 shows it (column over_range).
 # Noise is swept apart, in noise_levels.yaml.
 name: sensitivity
 notebook: 50_model_training

@@ -1,0 +1,281 @@
+"""Evaluation helpers of the pipeline: vision scores, splits, summaries.
+
+Scoring (and timing) the vision front ends on photographs, seeded splits,
+mean +- std summaries.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+
+from cracklib.check import check_int, check_option, check_positive
+from cracklib.metrics import skeleton_prf
+
+__all__ = ["score_vision", "split_indices", "mean_std", "format_mean_std", "score_held_out"]
+
+
+def score_vision(
+    images: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    *,
+    methods: Iterable[str] = ("paper", "robust"),
+    n_repeats: int = 1,
+    tol_px: float = 5.0,
+    scale: float = 1.0,
+    progress: bool = False,
+) -> list[dict]:
+    """Skeleton F1 and time per image of each vision front end.
+
+    Parameters
+    ----------
+    images : mapping of str to (image, true_mask)
+        Image id -> ((M, N, 3) or (M, N) image, (M, N) bool ground-truth mask).
+    methods : iterable of {'paper', 'robust', 'learned'}
+        Front ends to score.
+    n_repeats : int
+        Timing repeats per image; the median is reported.
+    tol_px : float
+        Matching tolerance of :func:`skeleton_prf`, pixels.
+    scale : float
+        ``scale`` of the ``'learned'`` front end (the others ignore it).
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    list of dict
+        One row per (image, method): ``image``, ``method``, ``precision``,
+        ``recall``, ``f1``, ``ms`` (median wall time of
+        :func:`cracklib.vision.analyse`, milliseconds), ``n_branches``.
+
+    Examples
+    --------
+    >>> from cracklib.pipeline.io import load_real_crack
+    >>> rows = score_vision({"001": load_real_crack("001")}, methods=["robust"])
+    >>> sorted(rows[0])
+    ['f1', 'image', 'method', 'ms', 'n_branches', 'precision', 'recall']
+    """
+    from cracklib.vision.graph import METHODS, analyse
+
+    methods = [check_option("methods", m, METHODS) for m in methods]
+    n_repeats = check_int("n_repeats", n_repeats, low=1)
+    tol_px = check_positive("tol_px", tol_px, allow_zero=True)
+    from cracklib.progress import progress_bar as tqdm
+
+    rows = []
+    jobs = [(i, m) for i in images for m in methods]
+    for image_id, method in tqdm(jobs, desc="vision", disable=not progress):
+        image, truth = images[image_id]
+        times = []
+        for _ in range(n_repeats):
+            t0 = time.perf_counter()
+            graph = analyse(image, method=method, scale=scale if method == "learned" else 1.0)
+            times.append(time.perf_counter() - t0)
+        p, r, f = skeleton_prf(graph.skeleton, truth, tol_px=tol_px)
+        rows.append(
+            {
+                "image": image_id,
+                "method": method,
+                "precision": p,
+                "recall": r,
+                "f1": f,
+                "ms": 1000.0 * float(np.median(times)),
+                "n_branches": graph.n_branches,
+            }
+        )
+    return rows
+
+
+def split_indices(y, *, fractions=(0.6, 0.2, 0.2), seed) -> tuple:
+    """Stratified train / validation / test indices.
+
+    Parameters
+    ----------
+    y : (N,) array_like
+        Labels (any hashable values); each class is split in the same
+        proportions.
+    fractions : (3,) tuple of float
+        Train, validation and test shares, summing to 1 (the paper: 60/20/20);
+        validation or test may be 0.
+    seed : int or numpy.random.Generator
+        Shuffles each class.
+
+    Returns
+    -------
+    train, val, test : ndarray of int
+        Disjoint, sorted, together every index once. Per class, the counts
+        are rounded by largest remainder (the training share first on ties).
+
+    Examples
+    --------
+    >>> tr, va, te = split_indices([0] * 5 + [1] * 5, seed=0)
+    >>> len(tr), len(va), len(te)
+    (6, 2, 2)
+    """
+    from cracklib.check import check_rng
+
+    labels = np.asarray(y)
+    if labels.ndim != 1 or labels.size == 0:
+        raise ValueError(f"'y' must be a non-empty 1D array, got shape {labels.shape}.")
+    fr = np.asarray(fractions, dtype=float)
+    if fr.shape != (3,) or np.any(fr < 0) or not np.isclose(fr.sum(), 1.0) or fr[0] <= 0:
+        raise ValueError(
+            f"'fractions' must be 3 non-negative shares summing to 1 with a positive "
+            f"training share, got {tuple(fractions)}."
+        )
+    rng = check_rng(seed)
+    parts = ([], [], [])
+    for cls in sorted(set(labels.tolist()), key=str):
+        idx = np.flatnonzero(labels == cls)
+        idx = idx[rng.permutation(idx.size)]
+        exact = fr * idx.size
+        counts = np.floor(exact).astype(int)
+        order = np.argsort(-(exact - counts), kind="stable")
+        counts[order[: idx.size - counts.sum()]] += 1
+        bounds = np.cumsum(counts)[:-1]
+        for part, chunk in zip(parts, np.split(idx, bounds), strict=True):
+            part.append(chunk)
+    return tuple(np.sort(np.concatenate(p)).astype(np.int64) for p in parts)
+
+
+def mean_std(rows: Iterable[Mapping], *, keys=None, ddof: int = 0) -> dict:
+    """Mean and standard deviation of each metric over rows (e.g. seeds).
+
+    Parameters
+    ----------
+    rows : iterable of mapping
+        One mapping of numbers per run (:func:`classification_metrics`).
+    keys : iterable of str, optional
+        Metrics to summarise; default every numeric key of the first row.
+    ddof : int
+        Delta degrees of freedom of the std (0: population, numpy's default).
+
+    Returns
+    -------
+    dict
+        ``key -> {'mean': float, 'std': float, 'n': int}``.
+
+    Examples
+    --------
+    >>> s = mean_std([{"f1": 80.0}, {"f1": 90.0}])
+    >>> s["f1"]
+    {'mean': 85.0, 'std': 5.0, 'n': 2}
+    >>> format_mean_std(s["f1"])
+    '85.00 ± 5.00'
+    """
+    rows = list(rows)
+    if not rows:
+        raise ValueError("'rows' must hold at least one row, got none.")
+    if keys is None:
+        keys = [k for k, v in rows[0].items() if isinstance(v, int | float | np.number)]
+    out = {}
+    for k in keys:
+        try:
+            vals = np.array([float(r[k]) for r in rows])
+        except KeyError:
+            raise ValueError(f"every row must hold {k!r}.") from None
+        std = float(np.std(vals, ddof=ddof)) if vals.size > ddof else float("nan")
+        out[k] = {"mean": float(np.mean(vals)), "std": std, "n": int(vals.size)}
+    return out
+
+
+def format_mean_std(summary: Mapping, *, digits: int = 2) -> str:
+    """``'mean ± std'`` of one entry of :func:`mean_std`, as the paper's tables.
+
+    Examples
+    --------
+    >>> format_mean_std({"mean": 88.564, "std": 0.831})
+    '88.56 ± 0.83'
+    """
+    return f"{summary['mean']:.{digits}f} ± {summary['std']:.{digits}f}"
+
+
+def score_held_out(
+    sets: Mapping[str, Iterable[Mapping]],
+    *,
+    methods: Iterable[str] = ("paper", "robust", "learned"),
+    tol_px: Mapping[str, float] | None = None,
+    default_tol_px: float = 3.0,
+    photographs: Iterable[str] = ("CrackForest",),
+) -> dict:
+    """Skeleton scores of held-out image sets: per source, and pooled over the crop sets.
+
+    Parameters
+    ----------
+    sets : mapping of str to iterable of dict
+        Source name -> its images, dicts with ``name``, ``photo``, ``grey``
+        and ``mask`` (e.g. :func:`cracklib.vision.segmenter.held_out` of
+        :func:`cracklib.vision.segmenter.load_folder`), scored in this order.
+    methods : iterable of {'paper', 'robust', 'learned'}
+        Front ends to score.
+    tol_px : mapping of str to float, optional
+        Matching tolerance of a source, pixels (:func:`skeleton_prf`).
+    default_tol_px : float
+        Tolerance of the sources not in ``tol_px``, pixels.
+    photographs : iterable of str
+        Sources of whole photographs; every other source is a crop set, and
+        the crop sets are also scored together (``crops_pooled``).
+
+    Returns
+    -------
+    dict
+        ``rows``: :func:`score_vision`'s rows with ``source`` added;
+        ``per_source``: ``{source: {method: {'precision', 'recall', 'f1'}}}``,
+        the means over the source's images (sources sorted by name);
+        ``crops_pooled``: ``{method: {'precision', 'recall', 'f1'}}``, the
+        means over every image of the crop sets together (``{}`` without
+        any); ``counts``: ``{source: {'images': n, 'photos': n}}``.
+
+    Examples
+    --------
+    >>> from cracklib.pipeline.io import load_real_crack
+    >>> grey, mask = load_real_crack("001")
+    >>> crop = {"name": "c", "photo": "c", "grey": grey[100:200, 100:300],
+    ...         "mask": mask[100:200, 100:300]}
+    >>> full = {"name": "001", "photo": "001", "grey": grey, "mask": mask}
+    >>> s = score_held_out({"CrackForest": [full], "crops": [crop]}, methods=["robust"],
+    ...                    tol_px={"CrackForest": 5.0})
+    >>> sorted(s["per_source"]), sorted(s["crops_pooled"]["robust"])
+    (['CrackForest', 'crops'], ['f1', 'precision', 'recall'])
+    >>> s["crops_pooled"] == s["per_source"]["crops"], s["counts"]["crops"]
+    (True, {'images': 1, 'photos': 1})
+    """
+    import pandas as pd
+
+    from cracklib.vision.graph import METHODS
+
+    methods = [check_option("methods", m, METHODS) for m in methods]
+    tol_px = dict(tol_px or {})
+    photographs = set(photographs)
+    sets = {source: list(images) for source, images in sets.items()}
+    rows, counts = [], {}
+    for source, images in sets.items():
+        scored = score_vision(
+            {r["name"]: (r["grey"], r["mask"]) for r in images},
+            methods=methods,
+            tol_px=tol_px.get(source, default_tol_px),
+        )
+        for x in scored:
+            x["source"] = source
+        rows += scored
+        counts[source] = {"images": len(images), "photos": len({r["photo"] for r in images})}
+    keys = ["precision", "recall", "f1"]
+    table = pd.DataFrame(rows, columns=["image", "method", *keys, "ms", "n_branches", "source"])
+
+    def means(frame, by) -> dict:
+        out = {}
+        for key, row in frame.groupby(by)[keys].mean().iterrows():
+            *outer, method = key if isinstance(key, tuple) else (key,)
+            target = out.setdefault(outer[0], {}) if outer else out
+            target[method] = {k: float(row[k]) for k in keys}
+        return out
+
+    crops = table[~table["source"].isin(photographs)]
+    return {
+        "rows": rows,
+        "per_source": means(table, ["source", "method"]),
+        "crops_pooled": means(crops, "method") if len(crops) else {},
+        "counts": counts,
+    }

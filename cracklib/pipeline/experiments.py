@@ -1,0 +1,417 @@
+"""The offline experiments: three models x six sensor subsets, within and across setups.
+
+The paper's table "tb:offline_true": train on the Panda data, test on the
+2020 rig's. Here every training also yields the within-setup figures (the
+held-out 20 % of the Panda data), and the time-domain baseline runs beside
+the frequency features. Models are cached by their parameters and the data's
+fingerprint (:func:`cracklib.pipeline.cache.cached_fit`), so a second run retrains
+nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from cracklib.check import check_option
+
+__all__ = [
+    "MODELS",
+    "SetupData",
+    "offline_experiment",
+    "predict",
+    "real_rows",
+    "prepare_setup",
+    "score_groups",
+    "score_models",
+    "summarise",
+    "trained_model",
+]
+
+MODELS = ("RF", "CNN", "M-CNN", "RF-time")
+
+
+@dataclass(frozen=True, eq=False)
+class SetupData:
+    """One setup's features, computed once for every model and sensor subset.
+
+    Attributes
+    ----------
+    name : str
+        Setup name.
+    ids : tuple of str
+        Acquisition ids, in order.
+    y : (N,) ndarray of int
+        crack = 1.
+    table : pandas.DataFrame
+        FFT + DWT peak statistics of all four channels (RF, M-CNN).
+    time_table : pandas.DataFrame
+        The time-domain baseline's features of all four channels.
+    images : (N, 4, 2, 150, 150) ndarray of float32 or None
+        CWT and spectrogram images per channel (CNN, M-CNN).
+    fingerprint : str
+        Hash of the features: part of every cached model's key.
+    """
+
+    name: str
+    ids: tuple
+    y: np.ndarray
+    table: object
+    time_table: object
+    images: np.ndarray | None
+    fingerprint: str
+
+
+def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=False):
+    """Preprocess a setup's recordings and compute every feature once.
+
+    Parameters
+    ----------
+    name : str
+        Setup name (``'panda'``, ``'rig2020'``, ...).
+    recordings : list of Recording
+        Labelled acquisitions.
+    with_images : bool
+        Also compute the CNN images (the slow part: ~8 ms per acquisition).
+    progress : bool
+        Progress bar over the images.
+
+    Returns
+    -------
+    SetupData
+    """
+    from cracklib import tactile, types
+    from cracklib.progress import progress_bar as tqdm
+    from cracklib.tactile.signals import preprocess_many
+
+    processed = preprocess_many(recordings)
+    table = tactile.feature_table(processed)
+    time_table = tactile.time_features(processed, sensors="D1,2,3+P")
+    # Unlabelled acquisitions (the online loop deciding) get y = -1.
+    y = tactile.encode_labels(table["label"]) if "label" in table else np.full(len(table), -1)
+    images = None
+    if with_images:
+        chunks = []
+        for i in tqdm(range(0, len(processed), 50), desc=f"{name} images", disable=not progress):
+            batch = processed[i : i + 50]
+            chunks.append(tactile.cnn_images_many(batch, channels=types.CHANNELS))
+        images = np.concatenate(chunks).astype(np.float32)
+    digest = hashlib.sha256(table.drop(columns="label", errors="ignore").to_numpy(float).tobytes())
+    digest.update("|".join(table.index.astype(str)).encode())
+    return SetupData(name, tuple(table.index.astype(str)), y, table, time_table, images,
+                     digest.hexdigest()[:16])  # fmt: skip
+
+
+def _channel_index(sensors):
+    from cracklib.tactile.features import sensor_channels
+    from cracklib.types import CHANNELS
+
+    return [CHANNELS.index(c) for c in sensor_channels(sensors)]
+
+
+def _xy(table, sensors, rows):
+    from cracklib import tactile
+
+    sub = tactile.select_sensors(table, sensors)
+    return sub.drop(columns="label", errors="ignore").to_numpy(float)[rows]
+
+
+def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, cache):
+    from cracklib import tactile
+    from cracklib.pipeline.cache import cached_fit, model_params
+
+    name = {"RF": "rf", "CNN": "cnn", "M-CNN": "mcnn", "RF-time": "rftime"}[model]
+    name += "_" + "".join(ch for ch in sensors if ch.isalnum())
+    settings = {"model": model, "sensors": sensors, "seed": int(seed), "data": train.fingerprint}
+    if model in ("CNN", "M-CNN"):
+        settings.update(epochs=int(epochs), batch_size=int(batch_size))
+    ids = [train.ids[i] for i in tr]
+    params = model_params(name, train_ids=ids, **settings)
+
+    def fit():
+        if model == "RF":
+            return tactile.fit_rf(_xy(train.table, sensors, tr), train.y[tr], seed=seed)
+        if model == "RF-time":
+            return tactile.fit_rf(_xy(train.time_table, sensors, tr), train.y[tr], seed=seed)
+        ch = _channel_index(sensors)
+        img = tactile.stack_images(train.images[:, ch])
+        feats = _xy(train.table, sensors, slice(None)) if model == "M-CNN" else None
+        val = (img[va], train.y[va]) + ((feats[va],) if feats is not None else ())
+        return tactile.fit_cnn(
+            img[tr], train.y[tr], features=None if feats is None else feats[tr],
+            epochs=epochs, batch_size=batch_size, seed=seed, val=val,
+        )  # fmt: skip
+
+    if not cache:
+        return fit()
+    return cached_fit(params, fit)
+
+
+def _proba(model, net, sensors, data: SetupData, rows):
+    from cracklib import tactile
+
+    if model == "RF":
+        return net.predict_proba(_xy(data.table, sensors, rows))
+    if model == "RF-time":
+        return net.predict_proba(_xy(data.time_table, sensors, rows))
+    img = tactile.stack_images(data.images[:, _channel_index(sensors)][rows])
+    if model == "M-CNN":
+        return net.predict_proba(img, _xy(data.table, sensors, rows))
+    return net.predict_proba(img)
+
+
+def offline_experiment(
+    train: SetupData,
+    test: SetupData,
+    *,
+    models=MODELS,
+    subsets=None,
+    seeds_rf=range(10),
+    seeds_cnn=range(3),
+    epochs: int = 50,
+    batch_size: int = 16,
+    min_recall: float = 0.95,
+    cache: bool = True,
+    progress: bool = False,
+    tests=None,
+):
+    """Train every model on every sensor subset and seed; score within and across setups.
+
+    For each seed the training setup is split 60/20/20 (stratified); the model
+    trains on the 60 %, the 20 % validation part picks the recall-first
+    threshold (:func:`cracklib.metrics.recall_first_threshold`), the last
+    20 % is the within-setup test, and the whole test setup is the
+    cross-setup test.
+
+    Parameters
+    ----------
+    train, test : SetupData
+        From :func:`prepare_setup` (the test setup may lack images when no
+        CNN runs).
+    models : sequence of {'RF', 'CNN', 'M-CNN', 'RF-time'}
+        ``'RF-time'`` is the Random Forest on the time-domain baseline.
+    subsets : sequence of str, optional
+        Sensor subsets (default the paper's six).
+    seeds_rf, seeds_cnn : iterable of int
+        Seeds of the forests and of the networks.
+    epochs, batch_size : int
+        CNN training (the paper: 50 epochs).
+    min_recall : float
+        Recall target of the recall-first operating point.
+    cache : bool
+        Reuse trained models from ``data/processed/models/``.
+    progress : bool
+        Progress bar over the trainings.
+    tests : mapping of str to SetupData, optional
+        Further test sets scored by the same models, each under its own
+        ``evaluation`` name (e.g. ``{'real': ...}``: the authors' real 2020
+        recordings; nothing of them reaches the training).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (model, sensors, seed, evaluation, operating point) with
+        ``accuracy``, ``precision``, ``recall``, ``f1`` (percent) and the
+        ``threshold``; ``evaluation`` is ``'within'``, ``'cross'`` or a key
+        of ``tests``, ``operating`` ``'0.5'`` or ``'recall-first'``.
+    """
+    import pandas as pd
+
+    from cracklib.metrics import classification_metrics, recall_first_threshold
+    from cracklib.pipeline.evaluate import split_indices
+    from cracklib.progress import progress_bar as tqdm
+    from cracklib.tactile.features import SENSOR_SUBSETS
+
+    for m in models:
+        check_option("models", m, MODELS)
+    tests = dict(tests or {})
+    for name in tests:
+        if name in ("within", "cross"):
+            raise ValueError(f"'tests' keys must differ from 'within' and 'cross', got {name!r}.")
+    subsets = list(SENSOR_SUBSETS) if subsets is None else list(subsets)
+    jobs = [(m, s, seed) for m in models for s in subsets
+            for seed in (seeds_cnn if m in ("CNN", "M-CNN") else seeds_rf)]  # fmt: skip
+    rows = []
+    for model, sensors, seed in tqdm(jobs, desc="trainings", disable=not progress):
+        tr, va, te = split_indices(train.y, fractions=(0.6, 0.2, 0.2), seed=int(seed))
+        net = _fit(model, sensors, seed, train, tr, va, epochs=epochs, batch_size=batch_size,
+                   cache=cache)  # fmt: skip
+        threshold = recall_first_threshold(
+            train.y[va], _proba(model, net, sensors, train, va), min_recall=min_recall
+        )
+        evaluations = [("within", train, te), ("cross", test, slice(None))]
+        evaluations += [(name, data, slice(None)) for name, data in tests.items()]
+        for evaluation, data, idx in evaluations:
+            proba = _proba(model, net, sensors, data, idx)
+            for operating, thr in (("0.5", 0.5), ("recall-first", threshold)):
+                scores = classification_metrics(data.y[idx], proba, threshold=thr)
+                rows.append({"model": model, "sensors": sensors, "seed": int(seed),
+                             "evaluation": evaluation, "operating": operating,
+                             "threshold": float(thr), **scores})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def summarise(results, *, evaluation: str = "cross", operating: str = "0.5"):
+    """Mean and standard deviation over seeds, one row per (model, sensors).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``model``, ``sensors``, ``n_seeds`` and ``<metric>_mean`` /
+        ``<metric>_std`` for accuracy, precision, recall and F1 (percent).
+    """
+    sel = results[(results["evaluation"] == evaluation) & (results["operating"] == operating)]
+    g = sel.groupby(["model", "sensors"], sort=False)
+    out = g[["accuracy", "precision", "recall", "f1"]].agg(["mean", "std"])
+    out.columns = [f"{a}_{b}" for a, b in out.columns]
+    out = out.fillna(0.0)
+    out.insert(0, "n_seeds", g.size())
+    return out.reset_index()
+
+
+def real_rows(summary) -> list[dict]:
+    """The ``sim_to_real`` rows of a results file, from :func:`summarise`.
+
+    Returns
+    -------
+    list of dict
+        ``{model, sensors, accuracy, precision, recall, f1, f1_std, n_seeds}``,
+        percent, means over seeds.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> s = pd.DataFrame([{"model": "RF", "sensors": "P", "n_seeds": 2, "accuracy_mean": 90.0,
+    ...                    "precision_mean": 80.0, "recall_mean": 100.0, "f1_mean": 88.9,
+    ...                    "f1_std": 0.5}])
+    >>> real_rows(s)[0]["f1"], real_rows(s)[0]["n_seeds"]
+    (88.9, 2)
+    """
+    return [
+        {"model": r["model"], "sensors": r["sensors"], "accuracy": float(r["accuracy_mean"]),
+         "precision": float(r["precision_mean"]), "recall": float(r["recall_mean"]),
+         "f1": float(r["f1_mean"]), "f1_std": float(r["f1_std"]), "n_seeds": int(r["n_seeds"])}
+        for _, r in summary.iterrows()
+    ]  # fmt: skip
+
+
+def trained_model(model: str, sensors: str, seed: int, train: SetupData, *, epochs: int = 50,
+                  batch_size: int = 16, cache: bool = True):  # fmt: skip
+    """The model :func:`offline_experiment` trains for (model, sensors, seed), from the cache.
+
+    Returns
+    -------
+    model : TrainedRF or TrainedNet
+        (``.history`` holds a network's training curves.)
+    split : (train, val, test) tuple of index arrays
+        The split of the training setup it was trained on.
+    """
+    from cracklib.pipeline.evaluate import split_indices
+
+    check_option("model", model, MODELS)
+    tr, va, te = split_indices(train.y, fractions=(0.6, 0.2, 0.2), seed=int(seed))
+    net = _fit(model, sensors, seed, train, tr, va, epochs=epochs, batch_size=batch_size,
+               cache=cache)  # fmt: skip
+    return net, (tr, va, te)
+
+
+def predict(model: str, net, sensors: str, data: SetupData, rows=slice(None)) -> np.ndarray:
+    """P(crack) of a trained model on (rows of) a setup's data."""
+    check_option("model", model, MODELS)
+    return _proba(model, net, sensors, data, rows)
+
+
+def score_models(
+    test: SetupData,
+    train: SetupData,
+    *,
+    models=("RF", "CNN", "M-CNN"),
+    subsets=None,
+    seeds=(0,),
+    epochs: int = 50,
+    batch_size: int = 16,
+    threshold: float = 0.5,
+):
+    """Score the trained models of :func:`offline_experiment` on new acquisitions.
+
+    The online experiments reuse the models trained on the panda data (from
+    the cache) to classify the nodes the robot scanned.
+
+    Parameters
+    ----------
+    test : SetupData
+        The new acquisitions, labelled from their ground truth.
+    train : SetupData
+        The training setup the models were trained on.
+    models, subsets, seeds : sequences
+        What to score (default subsets: the paper's six).
+    epochs, batch_size : int
+        As in the training (they are part of the models' cache keys).
+    threshold : float
+        Decision threshold on P(crack).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (model, sensors, seed): accuracy, precision, recall, F1
+        (percent) and ``n`` (nodes scored).
+    """
+    import pandas as pd
+
+    from cracklib.metrics import classification_metrics
+    from cracklib.tactile.features import SENSOR_SUBSETS
+
+    subsets = list(SENSOR_SUBSETS) if subsets is None else list(subsets)
+    rows = []
+    for model in models:
+        for sensors in subsets:
+            for seed in seeds:
+                net, _ = trained_model(model, sensors, seed, train, epochs=epochs,
+                                       batch_size=batch_size)  # fmt: skip
+                proba = predict(model, net, sensors, test)
+                scores = classification_metrics(test.y, proba, threshold=threshold)
+                rows.append({"model": model, "sensors": sensors, "seed": int(seed),
+                             "n": len(test.y), **scores})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def score_groups(recordings, group, train: SetupData, *, column: str = "group", **kwargs):
+    """:func:`score_models` on each group of recordings, one table.
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        Labelled acquisitions (e.g. the online scans).
+    group : callable
+        ``group(recording) -> str``: the group a recording belongs to (its
+        modality, its occluder...).
+    train : SetupData
+        The training setup the models were trained on.
+    column : str
+        Name of the groups' column, placed first.
+    **kwargs
+        Passed to :func:`score_models` (``models``, ``subsets``, ``seeds``,
+        ``epochs``...).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of :func:`score_models` for every group, groups in sorted
+        order, with the group in ``column``.
+    """
+    import pandas as pd
+
+    recordings = list(recordings)
+    if not recordings:
+        raise ValueError("'recordings' is empty: there is nothing to score.")
+    groups: dict = {}
+    for rec in recordings:
+        groups.setdefault(str(group(rec)), []).append(rec)
+    frames = []
+    for name in sorted(groups):
+        scores = score_models(prepare_setup(name, groups[name]), train, **kwargs)
+        scores.insert(0, column, name)
+        frames.append(scores)
+    return pd.concat(frames, ignore_index=True)

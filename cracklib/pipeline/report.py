@@ -1,0 +1,844 @@
+"""The report: the paper's findings, checked against a run's results files.
+
+Notebook ``90_report`` calls this module. It reads nothing but the results
+files the notebooks wrote (``reports/<run>/results/<notebook>.json``, read by
+:func:`cracklib.pipeline.io.read_run`) and the runner's record (``suite.json``), and
+turns them into
+
+- :func:`findings`: one row per claim of the paper, with the paper's figure,
+  the measured one, the rule that decides ``reproduced`` and the verdict
+  (and, when the sensitivity sweep ran, ``over_range``: whether that verdict
+  holds over the emulator's plausible physics, :mod:`cracklib.pipeline.sensitivity`);
+- :func:`summary`: the findings, profile, seed and
+  package versions, for ``reports/<run>/results/summary.json``;
+- :func:`comparison_tables`: every reproduced table beside the paper's numbers;
+- :func:`online_comparison`: the online experiment's figures beside the
+  paper's (notebook ``60_online_experiment`` shows and stores it).
+
+A finding whose notebook did not run has ``measured`` and ``reproduced`` set
+to ``None``: the report says "not run" rather than guessing.
+
+Tolerances
+----------
+Where the paper gives a level ("F1 ~93.5", "length MRE ~18 %"), a finding is
+*reproduced* when the emulator does at least as well within a tolerance:
+scores at least the paper's minus :data:`SCORE_TOLERANCE` points, errors at
+most the paper's plus :data:`ERROR_TOLERANCE` points. Both are stated in
+each finding's ``criterion``. Doing much better than the paper counts as
+reproduced (the method works at least as claimed) but the report shows both
+numbers, so an emulator that is easier than the real rig is visible.
+
+Examples
+--------
+>>> rows = findings({})  # nothing ran yet
+>>> rows[0]["id"], rows[0]["reproduced"]
+('planning_speed', None)
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from cracklib.pipeline.suite import (
+    FEATURE_EXTRACTION,
+    GEOMETRY_MRE,
+    IMAGE_PROCESSING,
+    MODEL_TRAINING,
+    ONLINE_EXPERIMENT,
+    PATH_PLANNING,
+)
+
+__all__ = [
+    "ERROR_TOLERANCE",
+    "FINDING_IDS",
+    "SCORE_TOLERANCE",
+    "comparison_tables",
+    "findings",
+    "findings_frame",
+    "offline_findings",
+    "online_comparison",
+    "parameters_table",
+    "sim_to_real_finding",
+    "summary",
+    "timings",
+]
+
+#: How a table shows a score that is undefined (recall over scans with no crack).
+UNDEFINED = "undefined: no crack"
+SCORE_TOLERANCE = 5.0  # percentage points below the paper's F1 / recall still reproduce it
+ERROR_TOLERANCE = 5.0  # percentage points above the paper's MRE still reproduce it
+WITH_P = ("P", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
+D_PLUS_P = ("D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
+_MODELS = ("RF", "CNN", "M-CNN")
+_ONLINE = ("RF", "D1,2+P")  # the paper's online classifier (and notebook 60's default)
+
+FINDING_IDS = (
+    "planning_speed",
+    "rf_most_balanced",
+    "d_only_generalise_worst",
+    "p_fixes_d_only",
+    "time_features_degrade",
+    "sim_to_real",
+    "online_f1",
+    "online_recall",
+    "occluded_found",
+    "painted_fool_p",
+    "mre_length",
+    "mre_width",
+    "mre_orientation",
+    "mre_branches",
+    "mre_length_physical",
+    "mre_width_physical",
+    "mre_orientation_physical",
+    "mre_branches_physical",
+)
+
+
+def _frame(records):
+    import pandas as pd
+
+    if isinstance(records, pd.DataFrame):
+        return records
+    return pd.DataFrame(records if records is not None else [])
+
+
+def _finding(id_, claim, source, paper, criterion, measured=None, reproduced=None):
+    return {
+        "id": id_,
+        "claim": claim,
+        "source": source,
+        "paper": paper,
+        "measured": measured,
+        "criterion": criterion,
+        "reproduced": None if reproduced is None else bool(reproduced),
+    }
+
+
+# ---------------------------------------------------------------------------
+# The offline table's findings (notebook 50): shared with that notebook
+# ---------------------------------------------------------------------------
+def offline_findings(cross, *, models=_MODELS) -> list[dict]:
+    """The four findings of the cross-setup table (train panda, test rig 2020).
+
+    Parameters
+    ----------
+    cross : pandas.DataFrame or list of dict
+        :func:`cracklib.pipeline.experiments.summarise` of the cross-setup evaluation:
+        columns ``model``, ``sensors``, ``f1_mean``, ``f1_std``; rows for
+        RF, CNN and M-CNN over the six subsets and RF-time over the subsets
+        with P.
+    models : sequence of str
+        The models "every model" means (default RF, CNN and M-CNN: the
+        paper's). With fewer, the findings are judged on those alone
+        (``('RF',)``: :func:`cracklib.pipeline.sensitivity.rf_verdicts`);
+        ``rf_most_balanced``, a comparison, then needs RF and another model,
+        else its verdict is None. Missing rows of one of them: every verdict
+        None.
+
+    Returns
+    -------
+    list of dict
+        Findings ``rf_most_balanced``, ``d_only_generalise_worst``,
+        ``p_fixes_d_only``, ``time_features_degrade`` (see :func:`findings`).
+
+    Examples
+    --------
+    >>> rows = []
+    >>> for m, base in (("RF", 86), ("CNN", 75), ("M-CNN", 80), ("RF-time", 60)):
+    ...     for s in ("P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P"):
+    ...         rows.append({"model": m, "sensors": s, "f1_std": 1.0 if m == "RF" else 4.0,
+    ...                      "f1_mean": 10.0 if s == "D1,2,3" else float(base)})
+    >>> [f["reproduced"] for f in offline_findings(rows)]
+    [True, True, True, True]
+    >>> rf_only = [r for r in rows if r["model"] in ("RF", "RF-time")]
+    >>> [f["reproduced"] for f in offline_findings(rf_only)]
+    [None, None, None, None]
+    >>> [f["reproduced"] for f in offline_findings(rf_only, models=("RF",))]
+    [None, True, True, True]
+    """
+    cross = _frame(cross)
+    out = []
+    claim = {
+        "rf_most_balanced": "RF with DWT + FFT features is the most balanced model across setups "
+        "(highest mean F1 and lowest spread over seeds, subsets with P)",
+        "d_only_generalise_worst": "deformation-only sensors (D1,2,3) generalise worst across "
+        "setups, for every model",
+        "p_fixes_d_only": "adding P fixes it: every D+P subset beats D1,2,3 by more than 10 F1 "
+        "points, for every model",
+        "time_features_degrade": "time-domain features degrade across setups where the frequency "
+        "features hold (RF, mean F1 over subsets with P, at least 5 points lower)",
+    }
+    paper = {
+        "rf_most_balanced": "RF F1 88.0-88.3 (std <= 1.0); CNN 68.7-77.2; M-CNN 62.0-80.3",
+        "d_only_generalise_worst": "D1,2,3 F1: RF 39.8, CNN 44.7, M-CNN 47.0",
+        "p_fixes_d_only": "D+P F1: RF >= 88.0, CNN >= 68.7, M-CNN >= 73.2",
+        "time_features_degrade": "the authors' earlier time-domain features did not transfer",
+    }
+    criterion = {
+        "rf_most_balanced": "RF's mean F1 over subsets with P is the highest and its mean seed "
+        "std the lowest of the three models",
+        "d_only_generalise_worst": "each model's D1,2,3 F1 is at most its lowest F1 with P",
+        "p_fixes_d_only": "each model's lowest D+P F1 > its D1,2,3 F1 + 10",
+        "time_features_degrade": "RF-time mean F1 (subsets with P) < RF mean F1 - 5",
+    }
+    models = tuple(models)
+    for m in models:
+        if m not in _MODELS:
+            raise ValueError(f"'models' must be among {', '.join(_MODELS)}, got {m!r}.")
+    if not models:
+        raise ValueError("'models' must name at least one model.")
+    needed = {"model", "sensors", "f1_mean", "f1_std"}
+    have = set(cross["model"]) if "model" in cross else set()
+    if not needed <= set(cross.columns) or not set(models) <= have:
+        return [_finding(k, claim[k], MODEL_TRAINING, paper[k], criterion[k]) for k in claim]
+    f1 = cross.set_index(["model", "sensors"])["f1_mean"]
+    std = cross.set_index(["model", "sensors"])["f1_std"]
+
+    def subset(series, model, sensors):
+        return series[model].reindex(list(sensors)).dropna()
+
+    balance = {
+        m: (float(subset(f1, m, WITH_P).mean()), float(subset(std, m, WITH_P).mean()))
+        for m in dict.fromkeys(("RF", *models))
+        if m in have
+    }
+    rf_best = None
+    if "RF" in models and len(models) > 1:
+        top_f1 = max(b[0] for b in balance.values())
+        low_std = min(b[1] for b in balance.values())
+        rf_best = balance["RF"][0] >= top_f1 and balance["RF"][1] <= low_std
+    out.append(
+        _finding(
+            "rf_most_balanced",
+            claim["rf_most_balanced"],
+            MODEL_TRAINING,
+            paper["rf_most_balanced"],
+            criterion["rf_most_balanced"],
+            "; ".join(f"{m}: F1 {b[0]:.1f}, seed std {b[1]:.1f}" for m, b in balance.items()),
+            rf_best,
+        )  # fmt: skip
+    )
+    d_only = {m: float(f1.get((m, "D1,2,3"), np.nan)) for m in models}
+    worst = all(d_only[m] <= subset(f1, m, WITH_P).min() for m in models)
+    out.append(
+        _finding(
+            "d_only_generalise_worst",
+            claim["d_only_generalise_worst"],
+            MODEL_TRAINING,
+            paper["d_only_generalise_worst"],
+            criterion["d_only_generalise_worst"],
+            "D1,2,3 F1: " + ", ".join(f"{m} {d_only[m]:.1f}" for m in models),
+            worst,
+        )  # fmt: skip
+    )
+    dp_min = {m: float(subset(f1, m, D_PLUS_P).min()) for m in models}
+    fixes = all(dp_min[m] > d_only[m] + 10 for m in models)
+    out.append(
+        _finding(
+            "p_fixes_d_only",
+            claim["p_fixes_d_only"],
+            MODEL_TRAINING,
+            paper["p_fixes_d_only"],
+            criterion["p_fixes_d_only"],
+            "lowest D+P F1: " + ", ".join(f"{m} {dp_min[m]:.1f}" for m in models),
+            fixes,
+        )  # fmt: skip
+    )
+    if "RF-time" in have and "RF" in balance:
+        t_mean = float(subset(f1, "RF-time", WITH_P).mean())
+        measured = f"RF-time {t_mean:.1f} vs RF {balance['RF'][0]:.1f}"
+        degrades = t_mean < balance["RF"][0] - 5
+    else:
+        measured = degrades = None
+    out.append(
+        _finding(
+            "time_features_degrade",
+            claim["time_features_degrade"],
+            MODEL_TRAINING,
+            paper["time_features_degrade"],
+            criterion["time_features_degrade"],
+            measured,
+            degrades,
+        )  # fmt: skip
+    )
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Every finding
+# ---------------------------------------------------------------------------
+def sim_to_real_finding(rows) -> dict:
+    """The paper's cross-setup result, tested on the authors' real 2020 recordings.
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame, list of dict or None
+        Notebook 50's ``sim_to_real`` rows (``model``, ``sensors``, ``f1``,
+        ``recall``...; percent, means over seeds): models trained on emulated
+        Panda data only, tested on the real recordings.
+
+    Returns
+    -------
+    dict
+        The finding ``sim_to_real``: reproduced when the paper's best row
+        (RF, D2,3+P) reaches the paper's F1 minus :data:`SCORE_TOLERANCE`.
+
+    Examples
+    --------
+    >>> sim_to_real_finding([{"model": "RF", "sensors": "D2,3+P", "f1": 85.0, "recall": 99.0,
+    ...                       "precision": 74.0, "accuracy": 90.0}])["reproduced"]
+    True
+    >>> sim_to_real_finding(None)["reproduced"] is None
+    True
+    """
+    claim = ("a model trained on the Panda's data classifies the 2020 rig's real recordings "
+             "(RF, DWT + FFT, D2,3+P)")  # fmt: skip
+    paper = "F1 88.27, recall 99.2 (trained on the real Panda data)"
+    criterion = (
+        f"F1 of RF D2,3+P, trained on emulated Panda data only, >= 88.27 - {SCORE_TOLERANCE:g}"
+    )
+    frame = _frame(rows) if rows is not None else None
+    if frame is None or frame.empty or "f1" not in frame:
+        return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion)
+    best = frame[(frame["model"] == "RF") & (frame["sensors"] == "D2,3+P")]
+    if best.empty:
+        return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion)
+    r = best.iloc[0]
+    top = frame.sort_values("f1", ascending=False).iloc[0]
+    measured = (f"RF D2,3+P F1 {r['f1']:.1f} (recall {r['recall']:.1f}, precision "
+                f"{r['precision']:.1f}); best row {top['model']} {top['sensors']} "
+                f"F1 {top['f1']:.1f}")  # fmt: skip
+    return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion, measured,
+                    bool(r["f1"] >= 88.27 - SCORE_TOLERANCE))  # fmt: skip
+
+
+def _planning(results, paper):
+    claim = (
+        "planned exploration is much faster than the raster scan (~30 s per branch against "
+        "~5 min per tile)"
+    )
+    p = paper.get("timing", {})
+    paper_text = (
+        f"raster {p.get('raster_scan_s', 300)} s; planned "
+        f"{p.get('planned_per_branch_s', 30)} s per branch"
+    )
+    crit = "planned time per branch within 30 % of 30 s and at least 2x faster than the raster"
+    s = results.get(PATH_PLANNING, {}).get("summary")
+    if not s:
+        return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit)
+    per_branch = float(s["planned_s_per_branch_mean"])
+    ref = float(p.get("planned_per_branch_s", 30))
+    ok = abs(per_branch - ref) / ref <= 0.3 and float(s["speedup_mean"]) >= 2
+    measured = (
+        f"raster {s['raster_s']:.0f} s; planned {per_branch:.1f} s per branch, "
+        f"{s['planned_s_mean']:.0f} s per tile (x{s['speedup_mean']:.1f} faster)"
+    )
+    return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit, measured, ok)
+
+
+def _online_row(scores, modality, model, sensors):
+    if scores.empty or "modality" not in scores:
+        return None
+    sel = scores[
+        (scores["modality"].str.startswith(modality))
+        & (scores["model"] == model)
+        & (scores["sensors"] == sensors)
+    ]
+    return None if sel.empty else sel.iloc[0]
+
+
+def _painted_accuracy(m3):
+    """Mean accuracy of the D1,2,3 models and of the models with P on the painted nodes."""
+    d_only = m3[m3["sensors"] == "D1,2,3"]["accuracy"].mean()
+    with_p = m3[m3["sensors"].str.contains("P")]["accuracy"].mean()
+    return d_only, with_p
+
+
+def _modality(scores, prefix: str):
+    """The rows of the modality whose name starts with ``prefix`` (index 0..), or None."""
+    if scores.empty or "modality" not in scores:
+        return None
+    for name, rows in scores.groupby("modality"):
+        if str(name).startswith(prefix):
+            return rows.reset_index(drop=True)
+    return None
+
+
+def online_comparison(scores, *, n_nodes: Mapping[str, int], paper: Mapping | None = None):
+    """The online experiment's figures beside the paper's, one row per quantity.
+
+    The table notebook ``60_online_experiment`` shows and stores as
+    ``comparison`` (and :func:`comparison_tables` shows as ``online``); the
+    findings ``online_f1``, ``online_recall``, ``occluded_found`` and
+    ``painted_fool_p`` judge the same rows.
+
+    Parameters
+    ----------
+    scores : pandas.DataFrame or list of dict
+        :func:`cracklib.pipeline.experiments.score_groups` of the scanned nodes grouped
+        by ``modality`` (names starting ``1``, ``2``, ``3``): columns
+        ``modality``, ``model``, ``sensors``, ``f1``, ``recall``, ``accuracy``.
+    n_nodes : mapping of str to int
+        Nodes explored per modality name.
+    paper : mapping, optional
+        :func:`cracklib.pipeline.io.paper_results` (read when not given).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``quantity``, ``paper``, ``here``; rows for the modalities
+        present in ``scores``: modality 1 (nodes, RF D1,2+P F1, M-CNN
+        D1,2,3+P recall, the best F1 and recall here), modality 2 (RF D1,2,3+P
+        accuracy / F1), modality 3 (mean accuracy of the D-only models and of
+        the models with P).
+
+    Examples
+    --------
+    >>> rows = [{"modality": "3 painted", "model": "RF", "sensors": s, "f1": 0.0,
+    ...          "recall": float("nan"), "accuracy": a}
+    ...         for s, a in (("D1,2,3", 100.0), ("P", 40.0), ("D1,2+P", 60.0))]
+    >>> online_comparison(rows, n_nodes={"3 painted": 5})["here"].tolist()
+    [100.0, 50.0]
+    """
+    import pandas as pd
+
+    if paper is None:
+        from cracklib.pipeline.io import paper_results
+
+        paper = paper_results()
+    paper = paper["online"]
+    scores = _frame(scores)
+    rows = []
+    m1 = _modality(scores, "1")
+    if m1 is not None:
+        best_f1 = m1.loc[m1["f1"].idxmax()]
+        best_rec = m1.sort_values(["recall", "f1"], ascending=False).iloc[0]
+        rf_d12p = m1[(m1.model == "RF") & (m1.sensors == "D1,2+P")].iloc[0]
+        mcnn = m1[(m1.model == "M-CNN") & (m1.sensors == "D1,2,3+P")].iloc[0]
+        rows += [
+            {"quantity": "modality 1: nodes explored", "paper": paper["modality1"]["nodes"],
+             "here": n_nodes[m1["modality"].iloc[0]]},
+            {"quantity": "modality 1: RF D1,2+P F1", "paper": paper["modality1"]["best_f1"]["f1"],
+             "here": round(float(rf_d12p.f1), 2)},
+            {"quantity": "modality 1: M-CNN D1,2,3+P recall",
+             "paper": paper["modality1"]["best_recall"]["recall"],
+             "here": round(float(mcnn.recall), 2)},
+            {"quantity": "modality 1: best F1 here", "paper": "RF D1,2+P",
+             "here": f"{best_f1.model} {best_f1.sensors}: {best_f1.f1:.2f}"},
+            {"quantity": "modality 1: best recall here", "paper": "M-CNN D1,2,3+P",
+             "here": f"{best_rec.model} {best_rec.sensors}: {best_rec.recall:.2f}"},
+        ]  # fmt: skip
+    m2 = _modality(scores, "2")
+    if m2 is not None:
+        r = m2[(m2.model == "RF") & (m2.sensors == "D1,2,3+P")].iloc[0]
+        rows.append({"quantity": "modality 2: RF D1,2,3+P accuracy / F1", "paper": "100 / 100",
+                     "here": f"{r.accuracy:.1f} / {r.f1:.1f}"})  # fmt: skip
+    m3 = _modality(scores, "3")
+    if m3 is not None:
+        d_only, with_p = _painted_accuracy(m3)
+        rows.append({"quantity": "modality 3: accuracy, D-only models", "paper": 100,
+                     "here": round(float(d_only), 1)})  # fmt: skip
+        rows.append({"quantity": "modality 3: accuracy, models with P",
+                     "paper": "< 100 (false positives)",
+                     "here": round(float(with_p), 1)})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def _by_cover(table) -> str:
+    """'' or ' (recall: screws 100.0, textile 82.4)' for RF D1,2,3+P per occluder."""
+    if table.empty or "cover" not in table:
+        return ""
+    sel = table[(table["model"] == "RF") & (table["sensors"] == "D1,2,3+P")]
+    parts = [f"{c} {float(v):.1f}" for c, v in zip(sel["cover"], sel["recall"], strict=True)]
+    return f" (recall: {', '.join(parts)})" if parts else ""
+
+
+def _online(results, paper):
+    res = results.get(ONLINE_EXPERIMENT, {})
+    scores = _frame(res.get("scores"))
+    p = paper.get("online", {})
+    m1 = p.get("modality1", {})
+    out = []
+    for id_, claim, model, sensors, metric, ref in (
+        ("online_f1", "online, on single and multiple cracks (modality 1), RF on D1,2+P "
+         "reaches F1 ~93.5", "RF", "D1,2+P", "f1", m1.get("best_f1", {}).get("f1", 93.5)),
+        ("online_recall", "online (modality 1), the M-CNN on D1,2,3+P reaches recall ~99.3",
+         "M-CNN", "D1,2,3+P", "recall", m1.get("best_recall", {}).get("recall", 99.3)),
+    ):  # fmt: skip
+        r = _online_row(scores, "1", model, sensors)
+        name = "F1" if metric == "f1" else metric
+        measured = None
+        if r is not None:
+            measured = (f"F1 {r['f1']:.1f}, recall {r['recall']:.1f}, precision "
+                        f"{r['precision']:.1f} on {int(r['n'])} nodes")  # fmt: skip
+        out.append(
+            _finding(
+                id_,
+                claim,
+                ONLINE_EXPERIMENT,
+                f"{name} {float(ref):.1f}",
+                f"{name} >= {float(ref) - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
+                measured,
+                None if r is None else r[metric] >= float(ref) - SCORE_TOLERANCE,
+            )  # fmt: skip
+        )
+    r = _online_row(scores, "2", "RF", "D1,2,3+P")
+    out.append(
+        _finding(
+            "occluded_found",
+            "occluded cracks (screws, textile over the crack) are still found (modality 2)",
+            ONLINE_EXPERIMENT,
+            "RF D1,2,3+P: accuracy 100, F1 100 on 54 nodes",
+            "RF D1,2,3+P recall >= 90 on the occluded tiles' nodes",
+            None
+            if r is None
+            else (
+                f"RF D1,2,3+P recall {r['recall']:.1f}, F1 {r['f1']:.1f} on {int(r['n'])} nodes"
+                + _by_cover(_frame(res.get("occluded_by_cover")))
+            ),
+            None if r is None else r["recall"] >= 90,
+        )  # fmt: skip
+    )
+    m3 = scores[scores["modality"].str.startswith("3")] if "modality" in scores else scores
+    crit = "D1,2,3 models' mean accuracy >= 90 and at least 10 points above the models with P"
+    claim = "painted cracks (no groove) fool the models with P but not the deformation-only models"
+    paper_text = "D-only models 100 % accuracy; models with P give false positives"
+    if m3.empty:
+        out.append(_finding("painted_fool_p", claim, ONLINE_EXPERIMENT, paper_text, crit))
+    else:
+        n_nodes = int(m3["n"].iloc[0])
+        d_only, with_p = (float(a) for a in _painted_accuracy(m3))
+        out.append(
+            _finding(
+                "painted_fool_p",
+                claim,
+                ONLINE_EXPERIMENT,
+                paper_text,
+                crit,
+                f"accuracy: D-only {d_only:.1f}, with P {with_p:.1f} ({n_nodes} nodes)",
+                d_only >= 90 and with_p <= d_only - 10,
+            )  # fmt: skip
+        )
+    return out
+
+
+def _geometry(results, paper):
+    """The four MRE claims, under the paper's protocol and under the physical one.
+
+    The paper's protocol (truth from the same vision on a plain render) is
+    the one its figures were measured with; the physical protocol (the
+    emulator's true graph, one-to-one matching) says how well the method
+    measures the geometry itself. Notebook 70 explains both.
+    """
+    mre = _frame(results.get(GEOMETRY_MRE, {}).get("mre_percent"))
+    p = paper.get("geometry_mre_percent", {"length": 18, "width": [20, 30], "orientation": 15,
+                                            "branches": 9})  # fmt: skip
+    row = None
+    if not mre.empty:
+        sel = mre[(mre["model"] == _ONLINE[0]) & (mre["sensors"] == _ONLINE[1])]
+        row = None if sel.empty else sel.iloc[0]
+    out = []
+    for suffix, column_suffix, protocol in (
+        ("", " [paper protocol]", "the paper's protocol: truth from vision on a plain render"),
+        ("_physical", "", "physical protocol: the true graph, one-to-one matching"),
+    ):
+        for key, column, what in (
+            ("length", "length", "branch length"),
+            ("width", "width (paper)", "crack width (the paper's P-derivative rule)"),
+            ("orientation", "orientation", "branch orientation"),
+            ("branches", "branches", "number of branches"),
+        ):
+            ref = p[key]
+            top = float(max(ref) if isinstance(ref, list) else ref)
+            paper_text = f"{ref[0]}-{ref[1]} %" if isinstance(ref, list) else f"{ref} %"
+            value = None if row is None else row.get(column + column_suffix)
+            measured = None if value is None or value != value else f"{value:.1f} % (RF D1,2+P)"
+            limit = top + ERROR_TOLERANCE
+            out.append(
+                _finding(
+                    f"mre_{key}{suffix}",
+                    f"the {what} is measured with a mean relative error of ~{paper_text} "
+                    f"({protocol})",
+                    GEOMETRY_MRE,
+                    paper_text,
+                    f"MRE of RF D1,2+P <= {limit:g} % (paper + {ERROR_TOLERANCE:g})",
+                    measured,
+                    None if measured is None else value <= limit,
+                )  # fmt: skip
+            )
+    return out
+
+
+def findings(results: Mapping, paper: Mapping | None = None, *, sweep=None) -> list[dict]:
+    """Every finding of the paper, measured from a run's results.
+
+    Parameters
+    ----------
+    results : mapping of str to dict
+        Notebook name -> its results (:func:`cracklib.pipeline.io.read_run`'s
+        ``results``). Missing notebooks give findings with ``measured`` and
+        ``reproduced`` set to None.
+    paper : mapping, optional
+        The paper's figures; default :func:`cracklib.pipeline.io.paper_results`.
+    sweep : pandas.DataFrame, optional
+        The sensitivity sweep's summary (:func:`cracklib.pipeline.sensitivity.summarise_sweep`
+        or :func:`~cracklib.pipeline.sensitivity.load_sweep`): columns ``finding`` and
+        ``over_range``. None: no sweep ran.
+
+    Returns
+    -------
+    list of dict
+        In :data:`FINDING_IDS` order, each with ``id``, ``claim``, ``source``
+        (the notebook that measured it), ``paper``, ``measured``,
+        ``criterion``, ``reproduced`` (True, False or None) and
+        ``over_range``: whether the verdict holds over the emulator's
+        plausible physics (the sweep's words), None without a sweep or for a
+        finding the sweep does not judge.
+
+    Examples
+    --------
+    >>> res = {"20_path_planning": {"summary": {"planned_s_per_branch_mean": 30.2,
+    ...        "planned_s_mean": 70.6, "raster_s": 290.5, "speedup_mean": 5.4}}}
+    >>> f = findings(res)[0]
+    >>> f["measured"], f["reproduced"], f["over_range"]
+    ('raster 290 s; planned 30.2 s per branch, 71 s per tile (x5.4 faster)', True, None)
+    >>> import pandas as pd
+    >>> sweep = pd.DataFrame([{"finding": "p_fixes_d_only", "over_range": "depends on x"}])
+    >>> {f["id"]: f["over_range"] for f in findings(res, sweep=sweep)}["p_fixes_d_only"]
+    'depends on x'
+    """
+    if not isinstance(results, Mapping):
+        raise TypeError(f"'results' must be a mapping of notebook -> results, got "
+                        f"{type(results).__name__}.")  # fmt: skip
+    if paper is None:
+        from cracklib.pipeline.io import paper_results
+
+        paper = paper_results()
+    cross = results.get(MODEL_TRAINING, {}).get("cross_setup")
+    real = results.get(MODEL_TRAINING, {}).get("sim_to_real")
+    out = [_planning(results, paper), *offline_findings(cross), sim_to_real_finding(real),
+           *_online(results, paper)]  # fmt: skip
+    out += _geometry(results, paper)
+    assert tuple(f["id"] for f in out) == FINDING_IDS
+    ranges = _over_range(sweep)
+    for f in out:
+        f["over_range"] = ranges.get(f["id"])
+    return out
+
+
+def _over_range(sweep) -> dict:
+    """Finding id -> the sweep's ``over_range`` words ({} without a sweep)."""
+    if sweep is None:
+        return {}
+    frame = _frame(sweep)
+    if frame.empty:
+        return {}
+    missing = {"finding", "over_range"} - set(frame.columns)
+    if missing:
+        raise ValueError(f"'sweep' needs the columns finding and over_range; missing "
+                         f"{', '.join(sorted(missing))}.")  # fmt: skip
+    return {
+        str(k): v for k, v in frame.groupby("finding", sort=False)["over_range"].first().items()
+    }
+
+
+def findings_frame(rows):
+    """Findings as a table for display: a verdict column in words.
+
+    Examples
+    --------
+    >>> findings_frame(findings({}))["verdict"].unique().tolist()
+    ['not run']
+    """
+    import pandas as pd
+
+    frame = pd.DataFrame(rows)
+    verdict = {True: "reproduced", False: "not reproduced", None: "not run"}
+    frame["verdict"] = [verdict[v] for v in frame["reproduced"]]
+    columns = ["id", "claim", "paper", "measured", "verdict", "criterion", "source"]
+    if "over_range" in frame:  # the sensitivity sweep's words, beside the verdict
+        frame["over_range"] = frame["over_range"].where(frame["over_range"].notna(), None)
+        columns.insert(5, "over_range")
+    return frame[columns]
+
+
+def parameters_table(parameters: Mapping):
+    """The run's parameters as a long table: one row per notebook and parameter.
+
+    Values are shown as typed (``0``, not ``0.0``); paths inside the project
+    are shown relative to it and other absolute paths by their last two
+    parts, so the table carries no machine's folder layout.
+
+    Parameters
+    ----------
+    parameters : mapping
+        Notebook name -> {parameter: value} (``summary(...)["parameters"]``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``notebook``, ``parameter``, ``value`` (text).
+
+    Examples
+    --------
+    >>> parameters_table({"10_a": {"seed": 0, "scale": 1.5, "run_dir": "/x/y"},
+    ...                   "40_b": {"data_source": "/home/me/scans/lab"}}).values.tolist()
+    [['10_a', 'scale', '1.5'], ['10_a', 'seed', '0'], ['40_b', 'data_source', '.../scans/lab']]
+    """
+    import pandas as pd
+
+    from cracklib.pipeline import paths
+
+    def show(v):
+        if isinstance(v, str) and v.startswith("/"):
+            path = Path(v)
+            if path.is_relative_to(paths.ROOT):
+                return str(path.relative_to(paths.ROOT)) or "."
+            return ".../" + "/".join(path.parts[-2:])
+        return json.dumps(v) if not isinstance(v, str) else v
+
+    rows = [{"notebook": nb, "parameter": k, "value": show(v)}
+            for nb, params in parameters.items() for k, v in sorted(params.items())
+            if k != "run_dir"]  # fmt: skip
+    return pd.DataFrame(rows, columns=["notebook", "parameter", "value"])
+
+
+def timings(suite_record: Mapping | None) -> dict:
+    """Seconds per notebook (those that finished) and their total, from ``suite.json``.
+
+    Examples
+    --------
+    >>> timings({"notebooks": [{"name": "10_a", "status": "ok", "seconds": 2.0},
+    ...                        {"name": "20_b", "status": "running", "seconds": None}]})
+    {'notebooks': {'10_a': 2.0}, 'total': 2.0}
+    """
+    per = {
+        n["name"]: float(n["seconds"])
+        for n in (suite_record or {}).get("notebooks", [])
+        if n.get("status") == "ok" and n.get("seconds") is not None
+    }
+    return {"notebooks": per, "total": round(sum(per.values()), 2)}
+
+
+def summary(run: Mapping, *, profile: str, seed: int, sweep=None) -> dict:
+    """The contents of ``results/summary.json`` for a run.
+
+    Parameters
+    ----------
+    run : mapping
+        :func:`cracklib.pipeline.io.read_run`'s output: ``results`` and ``suite``.
+    profile : str
+        The suite profile the report was made for.
+    seed : int
+        The run's seed.
+    sweep : pandas.DataFrame, optional
+        The sensitivity sweep's summary (:func:`cracklib.pipeline.sensitivity.load_sweep`),
+        which fills the findings' ``over_range``; None: no sweep.
+
+    Returns
+    -------
+    dict
+        ``findings``, ``n_reproduced``, ``n_findings``, ``profile``,
+        ``seed``, ``versions``, ``parameters`` (per notebook, without the
+        run folder), ``notebooks`` (those with results) and ``sensitivity``
+        (the sweep's rows, or None). Results only, so the same run twice
+        gives the same summary: the timings are :func:`timings` of the
+        runner's record.
+    """
+    from cracklib.pipeline.suite import package_versions
+
+    record = run.get("suite") or {}
+    rows = findings(run["results"], sweep=sweep)
+    return {
+        "findings": rows,
+        "n_findings": len(rows),
+        "n_reproduced": sum(bool(f["reproduced"]) for f in rows),
+        "n_not_run": sum(f["reproduced"] is None for f in rows),
+        "profile": profile,
+        "seed": seed,
+        "versions": record.get("versions") or package_versions(),
+        "parameters": {
+            n["name"]: {k: v for k, v in n.get("parameters", {}).items() if k != "run_dir"}
+            for n in record.get("notebooks", [])
+        },
+        "notebooks": sorted(run["results"]),
+        "sensitivity": None if sweep is None else _frame(sweep).to_dict("records"),
+    }
+
+
+# ---------------------------------------------------------------------------
+# Tables beside the paper's
+# ---------------------------------------------------------------------------
+def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
+    """Each notebook's reproduced tables, with the paper's figures beside them.
+
+    Returns
+    -------
+    dict of str to pandas.DataFrame
+        Keys present only for the notebooks that ran: ``vision``,
+        ``planning``, ``wavelets``, ``features_cross_setup``,
+        ``cross_setup``, ``online``, ``online_scores``, ``detector``,
+        ``geometry``, ``geometry_goals``.
+
+    Examples
+    --------
+    >>> comparison_tables({})
+    {}
+    """
+    import pandas as pd
+
+    if paper is None:
+        from cracklib.pipeline.io import paper_results
+
+        paper = paper_results()
+    out = {}
+    r10 = results.get(IMAGE_PROCESSING)
+    if r10:
+        out["vision"] = _frame(r10["real_images"]["mean"]).rename(columns={"ms": "ms per image"})
+        if r10.get("held_out"):
+            import pandas as pd
+
+            held = pd.DataFrame(r10["held_out"]["f1"]).T
+            if r10["held_out"].get("crops_pooled_f1"):  # the crop sets' goal is on the pooled mean
+                held.loc["crops pooled"] = pd.Series(r10["held_out"]["crops_pooled_f1"])
+            held.index.name = "held-out source"
+            out["vision_held_out"] = held
+    r20 = results.get(PATH_PLANNING)
+    if r20:
+        t = _frame(r20["tiles"])
+        t["paper raster s"] = paper["timing"]["raster_scan_s"]
+        t["paper planned s"] = t["branches"] * paper["timing"]["planned_per_branch_s"]
+        out["planning"] = t
+    r40 = results.get(FEATURE_EXTRACTION)
+    if r40:
+        out["wavelets"] = pd.DataFrame([
+            {"kind": "discrete", "paper's choice": "db11", "its rank": r40["db11_rank"],
+             "of": r40["n_discrete"], "best here": r40["best_discrete"]},
+            {"kind": "continuous", "paper's choice": "cgau1", "its rank": r40["cgau1_rank"],
+             "of": r40["n_continuous"], "best here": r40["best_continuous"]},
+        ])  # fmt: skip
+        out["features_cross_setup"] = _frame(r40["cross_setup_f1"])
+    r50 = results.get(MODEL_TRAINING)
+    if r50:
+        t = _frame(r50["table"])
+        out["cross_setup"] = t[t["model"] != "RF-time"].reset_index(drop=True)
+        if r50.get("sim_to_real_table") is not None:
+            out["sim_to_real"] = _frame(r50["sim_to_real_table"])
+    r60 = results.get(ONLINE_EXPERIMENT)
+    if r60:
+        out["online"] = _frame(r60["comparison"]).astype({"paper": str, "here": str})
+        s = _frame(r60["scores"])
+        scores = (s.groupby(["model", "sensors", "modality"], sort=False)[
+            ["accuracy", "f1", "recall"]].mean().unstack("modality").round(1))  # fmt: skip
+        # Recall (and F1 without a false alarm) is undefined on a modality with no crack.
+        out["online_scores"] = scores.astype(object).where(scores.notna(), UNDEFINED)
+        out["detector"] = pd.DataFrame([r60["detector_ap50"]])
+    r70 = results.get(GEOMETRY_MRE)
+    if r70:
+        out["geometry"] = _frame(r70["mre_percent"])
+        out["geometry_goals"] = _frame(r70["goals"])
+    return out

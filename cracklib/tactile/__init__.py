@@ -1,0 +1,157 @@
+"""Tactile: from a scan's streams to crack or not, and its geometry.
+
+Signal conditioning, transforms, features, CNN images, models, geometry
+(width, length, orientation, branches) and branch matching.
+
+Modules
+-------
+features
+    Tactile features: FFT, wavelets, spectrograms, peak statistics, CNN images.
+geometry
+    Crack characterisation: width, length, orientation, branch count, and their errors.
+images
+    The CNN's input images: a CWT scalogram and a spectrogram per channel.
+matching
+    One-to-one matching of measured crack branches to true crack branches.
+models
+    Tactile crack classifiers: Random Forest, CNN and M-CNN (fusion).
+recordings
+    Grouping and picking recordings (by setup, one example per kind).
+selection
+    Model selection for the features: which wavelet.
+signals
+    Tactile signal conditioning: the paper's chain before any feature.
+transforms
+    Frequency-domain transforms of the conditioned tactile channels.
+"""
+
+from __future__ import annotations
+
+from cracklib.tactile import (
+    features,
+    geometry,
+    images,
+    matching,
+    models,
+    recordings,
+    selection,
+    signals,
+    transforms,
+)
+from cracklib.tactile.features import (
+    PEAK_STATS,
+    SENSOR_SUBSETS,
+    TIME_STATS,
+    feature_table,
+    rf_features,
+    select_sensors,
+    sensor_channels,
+    time_features,
+)
+from cracklib.tactile.geometry import (
+    WIDTH_METHODS,
+    PassWidth,
+    WidthEstimate,
+    characterise_nodes,
+    estimate_width,
+    orientation_rad,
+    polyline_length,
+    split_passes,
+    width_from_pass,
+    width_half_level,
+)
+from cracklib.tactile.images import cnn_images, cnn_images_many
+from cracklib.tactile.matching import BranchMatch, match_branches
+from cracklib.tactile.models import (
+    BLOCK_FILTERS,
+    FUSION_HIDDEN,
+    TrainedNet,
+    TrainedRF,
+    bit_dropout,
+    conv_macs,
+    encode_labels,
+    fit_cnn,
+    fit_rf,
+    make_rf,
+    stack_images,
+    table_xy,
+    torch_modules,
+    train_flops,
+)
+from cracklib.tactile.recordings import by_setup, pick_examples
+from cracklib.tactile.selection import wavelet_list, wavelet_sweep
+from cracklib.tactile.signals import ProcessedRecording, butter_sos, preprocess, preprocess_many
+from cracklib.tactile.transforms import (
+    CONTINUOUS_FAMILIES,
+    CONTINUOUS_PARAMETRISED,
+    DISCRETE_FAMILIES,
+    cwt_magnitude,
+    dwt_coefficients,
+    fft_magnitude,
+    peak_stats,
+    spectrogram_image,
+)
+
+__all__ = [
+    "SENSOR_SUBSETS",
+    "PEAK_STATS",
+    "TIME_STATS",
+    "sensor_channels",
+    "feature_table",
+    "select_sensors",
+    "rf_features",
+    "time_features",
+    "WIDTH_METHODS",
+    "PassWidth",
+    "WidthEstimate",
+    "width_from_pass",
+    "width_half_level",
+    "split_passes",
+    "estimate_width",
+    "polyline_length",
+    "orientation_rad",
+    "characterise_nodes",
+    "cnn_images",
+    "cnn_images_many",
+    "BranchMatch",
+    "match_branches",
+    "BLOCK_FILTERS",
+    "FUSION_HIDDEN",
+    "encode_labels",
+    "table_xy",
+    "make_rf",
+    "TrainedRF",
+    "fit_rf",
+    "bit_dropout",
+    "torch_modules",
+    "conv_macs",
+    "train_flops",
+    "stack_images",
+    "TrainedNet",
+    "fit_cnn",
+    "by_setup",
+    "pick_examples",
+    "wavelet_list",
+    "wavelet_sweep",
+    "ProcessedRecording",
+    "butter_sos",
+    "preprocess",
+    "preprocess_many",
+    "DISCRETE_FAMILIES",
+    "CONTINUOUS_FAMILIES",
+    "CONTINUOUS_PARAMETRISED",
+    "peak_stats",
+    "fft_magnitude",
+    "dwt_coefficients",
+    "cwt_magnitude",
+    "spectrogram_image",
+    "features",
+    "geometry",
+    "images",
+    "matching",
+    "models",
+    "recordings",
+    "selection",
+    "signals",
+    "transforms",
+]

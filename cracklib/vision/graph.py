@@ -1,0 +1,702 @@
+"""Vision stage: crack image -> mask -> pruned skeleton -> skeleton graph.
+
+Two segmentation front ends share one skeleton-and-graph back end:
+
+``method="paper"``
+    The paper's chain, step by step: pad with the image's mean colour,
+    greyscale, Gaussian 3x3, Otsu + binary threshold, dilate, Canny with
+    thresholds from the mean intensity, dilate, external contours with the
+    outliers (area below the mean) removed, filled mask, PlantCV skeleton and
+    prune, sknw graph. Made for high-contrast 3D-printed tiles.
+``method="robust"``
+    A ridge front end for real road-crack photographs (illumination
+    flattening, multi-scale dark-ridge response, hysteresis, elongated
+    components; see :mod:`cracklib.vision._robust`), then the same back end with a
+    fast graph-based spur pruning. Constants fitted to one camera.
+``method="learned"``
+    A small segmentation network trained from scratch on real photographs
+    of three data sets (:mod:`cracklib.vision.segmenter`), then the same back end
+    as ``"robust"``. The one for photographs of other pavements and
+    cameras; ``scale`` tells it the image's scale.
+
+The graph back end (:func:`graph_from_mask`) is public so that a
+collaborator's own masks go through the same geometry.
+
+References
+----------
+Palermo et al., "Robotic surface exploration with vision and tactile sensing
+for cracks detection and characterisation", section "Experimental Methods for
+Motion Planning" and its figure of processing stages.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cracklib.check import as_uint8, check_image, check_mask, check_option, check_positive
+from cracklib.types import Branch, CrackGraph
+
+__all__ = [
+    "Branch",
+    "CrackGraph",
+    "METHODS",
+    "analyse",
+    "graph_from_mask",
+    "segment",
+    "segment_stages",
+    "to_grey",
+]
+
+METHODS = ("paper", "robust", "learned")
+
+#: Padding added around the image by the paper's method, in pixels.
+PAD_PX = 10
+#: Canny thresholds are (1 -/+ sigma) x the mean grey level (the usual
+#: "automatic Canny" rule; the paper says only "from the mean intensity").
+CANNY_SIGMA = 0.33
+#: Below this difference (grey levels, 0-255) between the mean grey level of
+#: Otsu's two classes the image is taken as blank: Otsu always splits an
+#: image in two, even a uniform one with sensor noise.
+MIN_CONTRAST = 12.0
+#: Default spur length removed from the skeleton, in pixels.
+PRUNE_PX = 10
+
+
+# ---------------------------------------------------------------------------
+# Input handling
+# ---------------------------------------------------------------------------
+def to_grey(image: np.ndarray) -> np.ndarray:
+    """Convert an RGB or grey image to an 8-bit greyscale image.
+
+    Parameters
+    ----------
+    image : (M, N) or (M, N, 3) ndarray
+        uint8 (0-255), uint16 (0-65535), other integers (0-255) or float
+        (0-1); values outside the dtype's range are refused, not clipped.
+        Colour images are RGB.
+
+    Returns
+    -------
+    grey : (M, N) ndarray of uint8
+        A new array; the input is not modified.
+
+    Examples
+    --------
+    >>> to_grey(np.full((2, 3, 3), 0.5)).tolist()
+    [[128, 128, 128], [128, 128, 128]]
+    """
+    image = check_image("image", image)
+    return _to_grey(image)
+
+
+def _to_grey(image: np.ndarray) -> np.ndarray:
+    import cv2
+
+    img = as_uint8(image)
+    if img.ndim == 3:
+        return cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_RGB2GRAY)
+    return img.copy()
+
+
+# ---------------------------------------------------------------------------
+# Front ends
+# ---------------------------------------------------------------------------
+def segment_stages(
+    image: np.ndarray, *, method: str = "paper", scale: float = 1.0
+) -> dict[str, np.ndarray]:
+    """Run a segmentation front end and return every intermediate image.
+
+    Parameters
+    ----------
+    image : (M, N) or (M, N, 3) ndarray
+        Crack image (RGB or grey; uint8 or float in 0-1).
+    method : {'paper', 'robust', 'learned'}
+        Front end (see the module docstring).
+    scale : float
+        Only for ``'learned'``: resampling factor before the network, 1 for
+        cracks 2-6 px wide (a 480 x 320 road photograph), 0.5 when they are
+        twice as wide in pixels, 2 when half as wide (see
+        :func:`cracklib.vision.segmenter.predict_proba`).
+
+    Returns
+    -------
+    stages : dict of str to ndarray
+        Ordered stages, ending with ``'mask'`` ((M, N) bool). For ``'paper'``:
+        ``padded``, ``grey``, ``blur``, ``binary``, ``dilated``, ``canny``,
+        ``canny_dilated``, ``contours``, ``mask``; all but ``mask`` keep the
+        padding. For ``'robust'``: ``grey``, ``response``, ``mask``; for
+        ``'learned'``: ``grey``, ``probability``, ``mask``.
+
+    Examples
+    --------
+    >>> img = np.full((40, 60), 200, np.uint8)
+    >>> img[18:22, 5:55] = 40
+    >>> stages = segment_stages(img)
+    >>> list(stages)[-1], stages["mask"].shape, bool(stages["mask"][20, 30])
+    ('mask', (40, 60), True)
+    """
+    image = check_image("image", image)
+    check_option("method", method, METHODS)
+    return _segment_stages(image, method, _check_scale(scale, method))
+
+
+def _segment_stages(image: np.ndarray, method: str, scale: float) -> dict[str, np.ndarray]:
+    """:func:`segment_stages` on checked arguments."""
+    if method == "paper":
+        return _paper_stages(image)
+    if method == "learned":
+        from cracklib.vision import segmenter
+
+        return segmenter._segment(image, scale, None)
+    return _robust_stages(image)
+
+
+def _check_scale(scale, method: str) -> float:
+    scale = check_positive("scale", scale)
+    if scale != 1.0 and method != "learned":
+        raise ValueError(
+            f"'scale' is a parameter of method='learned' only, got scale={scale!r} "
+            f"with method={method!r}."
+        )
+    return scale
+
+
+def segment(image: np.ndarray, *, method: str = "paper", scale: float = 1.0) -> np.ndarray:
+    """Segment the crack pixels of an image.
+
+    Parameters
+    ----------
+    image : (M, N) or (M, N, 3) ndarray
+        Crack image (RGB or grey; uint8 or float in 0-1).
+    method : {'paper', 'robust', 'learned'}
+        Front end (see the module docstring).
+    scale : float
+        Only for ``'learned'``: resampling factor before the network, 1 for
+        cracks 2-6 px wide (a 480 x 320 road photograph), 0.5 when they are
+        twice as wide in pixels, 2 when half as wide (see
+        :func:`cracklib.vision.segmenter.predict_proba`).
+
+    Returns
+    -------
+    mask : (M, N) ndarray of bool
+        Crack pixels. A blank image gives an all-False mask.
+
+    Examples
+    --------
+    >>> img = np.full((40, 60), 200, np.uint8)
+    >>> img[18:22, 5:55] = 40
+    >>> mask = segment(img)
+    >>> bool(mask[20, 30]), bool(mask[5, 5])
+    (True, False)
+    >>> bool(segment(np.full((40, 60), 128, np.uint8)).any())
+    False
+    """
+    return segment_stages(image, method=method, scale=scale)["mask"]
+
+
+def _paper_stages(image: np.ndarray) -> dict[str, np.ndarray]:
+    import cv2
+
+    img = as_uint8(image)
+    rgb = img if img.ndim == 3 else np.repeat(img[..., None], 3, axis=2)
+    rgb = np.ascontiguousarray(rgb)
+    mean_colour = [float(c) for c in rgb.reshape(-1, 3).mean(axis=0)]
+    padded = cv2.copyMakeBorder(
+        rgb, PAD_PX, PAD_PX, PAD_PX, PAD_PX, cv2.BORDER_CONSTANT, value=mean_colour
+    )
+    grey = cv2.cvtColor(padded, cv2.COLOR_RGB2GRAY)
+    blur = cv2.GaussianBlur(grey, (3, 3), 0)
+    thresh, binary = cv2.threshold(blur, 0, 255, cv2.THRESH_BINARY_INV + cv2.THRESH_OTSU)
+    kernel = np.ones((3, 3), np.uint8)
+    dilated = cv2.dilate(binary, kernel, iterations=1)
+    mean = float(blur.mean())
+    lower = int(max(0.0, (1.0 - CANNY_SIGMA) * mean))
+    upper = int(min(255.0, (1.0 + CANNY_SIGMA) * mean))
+    canny = cv2.Canny(dilated, lower, upper)
+    canny_dilated = cv2.dilate(canny, kernel, iterations=1)
+    contours, _ = cv2.findContours(canny_dilated, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    filled = np.zeros_like(grey)
+    drawn = cv2.cvtColor(grey, cv2.COLOR_GRAY2RGB)
+    dark, light = blur[blur <= thresh], blur[blur > thresh]
+    contrast = float(light.mean() - dark.mean()) if dark.size and light.size else 0.0
+    if contours and contrast >= MIN_CONTRAST:
+        areas = np.array([cv2.contourArea(c) for c in contours])
+        kept = [c for c, a in zip(contours, areas, strict=True) if a >= areas.mean()]
+        cv2.drawContours(filled, kept, -1, 255, thickness=cv2.FILLED)
+        cv2.drawContours(drawn, kept, -1, (255, 0, 0), 1)
+    mask = filled[PAD_PX:-PAD_PX, PAD_PX:-PAD_PX] > 0
+    return {
+        "padded": padded,
+        "grey": grey,
+        "blur": blur,
+        "binary": binary,
+        "dilated": dilated,
+        "canny": canny,
+        "canny_dilated": canny_dilated,
+        "contours": drawn,
+        "mask": mask,
+    }
+
+
+def _robust_stages(image: np.ndarray) -> dict[str, np.ndarray]:
+    from cracklib.vision._robust import ridge_response, robust_mask
+
+    grey = _to_grey(image)
+    return {"grey": grey, "response": ridge_response(grey), "mask": robust_mask(grey)}
+
+
+# ---------------------------------------------------------------------------
+# Back end: skeleton and graph
+# ---------------------------------------------------------------------------
+def analyse(
+    image: np.ndarray, *, method: str = "paper", prune_px: float = PRUNE_PX, scale: float = 1.0
+) -> CrackGraph:
+    """Turn a crack image into its skeleton graph.
+
+    Parameters
+    ----------
+    image : (M, N) or (M, N, 3) ndarray
+        Crack image or crop (RGB or grey; uint8 or float in 0-1).
+    method : {'paper', 'robust', 'learned'}
+        Segmentation front end (see the module docstring).
+    prune_px : float
+        Spurs (branches ending in an end point) this long or shorter are
+        pruned from the skeleton, in pixels.
+    scale : float
+        Only for ``'learned'``: resampling factor before the network, 1 for
+        cracks 2-6 px wide (a 480 x 320 road photograph), 0.5 when they are
+        twice as wide in pixels, 2 when half as wide (see
+        :func:`cracklib.vision.segmenter.predict_proba`).
+
+    Returns
+    -------
+    CrackGraph
+        Mask, pruned skeleton, branches (with length, orientation, midpoint
+        and normal), vertices, and the intermediate stages in ``.stages``.
+        A blank image gives an empty graph ("no crack found").
+
+    Examples
+    --------
+    A dark bar 100 px long and 5 px wide:
+
+    >>> img = np.full((60, 120), 210, np.uint8)
+    >>> img[28:33, 10:110] = 30
+    >>> g = analyse(img, method="robust")
+    >>> g.n_branches
+    1
+    >>> b = g.branches[0]
+    >>> round(b.length_px), round(float(np.degrees(b.orientation_rad))), round(b.width_px)
+    (101, 0, 6)
+
+    The paper's chain dilates twice before taking the contours, so its mask,
+    and the branch, grow by a few pixels at each edge:
+
+    >>> b = analyse(img, method="paper").branches[0]
+    >>> round(b.length_px), round(b.width_px)
+    (106, 10)
+    """
+    image = check_image("image", image)
+    check_option("method", method, METHODS)
+    prune_px = check_positive("prune_px", prune_px, allow_zero=True)
+    scale = _check_scale(scale, method)
+    stages = _segment_stages(image, method, scale)
+    graph = _graph_from_mask(
+        stages["mask"], prune_px=prune_px, pruner="plantcv" if method == "paper" else "graph"
+    )
+    return CrackGraph(
+        mask=graph.mask,
+        skeleton=graph.skeleton,
+        branches=graph.branches,
+        nodes_px=graph.nodes_px,
+        node_degree=graph.node_degree,
+        method=method,
+        stages=stages,
+    )
+
+
+def graph_from_mask(
+    mask: np.ndarray, *, prune_px: float = PRUNE_PX, end_caps: bool = True
+) -> CrackGraph:
+    """Skeletonise a crack mask, prune it and build its graph.
+
+    Parameters
+    ----------
+    mask : (M, N) ndarray of bool
+        Crack pixels (from :func:`segment` or a collaborator's own mask).
+    prune_px : float
+        Spurs of this length or shorter are removed, in pixels.
+    end_caps : bool
+        Extend each branch that ends in an end point by the mask's local
+        half-width there: a skeleton stops about half a width short of the
+        crack's tip, which would bias lengths low.
+
+    Returns
+    -------
+    CrackGraph
+        With ``method='mask'``.
+
+    Examples
+    --------
+    >>> mask = np.zeros((50, 50), bool)
+    >>> mask[24:27, 5:45] = True       # a horizontal bar
+    >>> mask[5:25, 24:27] = True       # and a vertical one meeting it: a T
+    >>> g = graph_from_mask(mask)
+    >>> g.n_branches, len(g.junctions_px), len(g.endpoints_px)
+    (3, 1, 3)
+    """
+    mask = check_mask("mask", mask)
+    prune_px = check_positive("prune_px", prune_px, allow_zero=True)
+    return _graph_from_mask(mask, prune_px=prune_px, pruner="graph", end_caps=end_caps)
+
+
+def _graph_from_mask(
+    mask: np.ndarray, *, prune_px: float, pruner: str, end_caps: bool = True, crop: bool = True
+) -> CrackGraph:
+    from cracklib._ndimage import edt
+
+    mask = np.ascontiguousarray(mask, dtype=bool)
+    # Skeleton and distance map on the mask's bounding box (plus a 2-px margin of
+    # background), put back in place: both are exact there (thinning is local; the
+    # nearest background pixel of a mask pixel is never beyond the margin), and a crack
+    # covers a third of a photograph's box or less, so this saves most of their time.
+    box = _bounding_box(mask, margin=2) if crop else (slice(None), slice(None))
+    skeleton = np.zeros_like(mask)
+    if box is not None:
+        skeleton[box] = _skeletonize(mask[box])
+    graph_prune = prune_px
+    if pruner == "plantcv" and prune_px > 0 and skeleton.any():
+        skeleton = _prune_plantcv(skeleton, prune_px)
+        graph_prune = 0.0
+    dist = np.zeros(mask.shape)
+    if skeleton.any():
+        dist[box] = edt(mask[box])
+    nodes, edges = _clean_graph(*_skeleton_graph(skeleton), prune_px=graph_prune)
+    # sknw adds each vertex's centre to its edges, which need not be a skeleton pixel.
+    skeleton = _render(nodes, edges, mask.shape) & skeleton
+    nodes_px, degree, branches = _branches(nodes, edges, dist, end_caps=end_caps)
+    return CrackGraph(
+        mask=mask,
+        skeleton=skeleton,
+        branches=branches,
+        nodes_px=nodes_px,
+        node_degree=degree,
+        method="mask",
+    )
+
+
+def _bounding_box(mask: np.ndarray, *, margin: int):
+    """Slices of the box around the True pixels, ``margin`` wider (clipped), or None."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if len(rows) == 0:
+        return None
+    cols = np.flatnonzero(mask.any(axis=0))
+    h, w = mask.shape
+    return (slice(max(rows[0] - margin, 0), min(rows[-1] + margin + 1, h)),
+            slice(max(cols[0] - margin, 0), min(cols[-1] + margin + 1, w)))  # fmt: skip
+
+
+def _skeletonize(mask: np.ndarray) -> np.ndarray:
+    from skimage.morphology import skeletonize, thin
+
+    skel = skeletonize(mask)
+    # Zhang's skeleton can keep 2x2 blocks where strokes cross; thinning
+    # removes those it can without changing the topology.
+    if _has_2x2(skel):
+        skel = thin(skel)
+    if _has_2x2(skel):
+        skel = _break_2x2(skel)
+    return skel
+
+
+def _break_2x2(skel: np.ndarray) -> np.ndarray:
+    """Remove one pixel of each remaining 2x2 block.
+
+    A block left by thinning joins four diagonal strokes (an X crossing); no
+    pixel can go without cutting one stroke off, so the pixel whose removal
+    leaves the fewest pieces in its neighbourhood goes.
+    """
+    from scipy import ndimage as ndi
+
+    skel = skel.copy()
+    eight = np.ones((3, 3), bool)
+    while True:
+        blocks = np.argwhere(skel[:-1, :-1] & skel[1:, :-1] & skel[:-1, 1:] & skel[1:, 1:])
+        if len(blocks) == 0:
+            return skel
+        r, c = blocks[0]
+        best, best_n = None, None
+        for dr, dc in ((0, 0), (0, 1), (1, 0), (1, 1)):
+            rr, cc = r + dr, c + dc
+            r0, c0 = max(rr - 2, 0), max(cc - 2, 0)
+            window = skel[r0 : rr + 3, c0 : cc + 3].copy()
+            window[rr - r0, cc - c0] = False
+            n = ndi.label(window, structure=eight)[1]
+            if best_n is None or n < best_n:
+                best, best_n = (rr, cc), n
+        skel[best] = False
+
+
+def _has_2x2(skel: np.ndarray) -> bool:
+    s = skel
+    return bool(np.any(s[:-1, :-1] & s[1:, :-1] & s[:-1, 1:] & s[1:, 1:]))
+
+
+def _prune_plantcv(skeleton: np.ndarray, prune_px: float) -> np.ndarray:
+    from plantcv import plantcv as pcv
+
+    previous = pcv.params.debug
+    pcv.params.debug = None
+    try:
+        pruned, _, _ = pcv.morphology.prune(
+            skel_img=skeleton.astype(np.uint8) * 255, size=int(round(prune_px))
+        )
+    finally:
+        pcv.params.debug = previous
+    pruned = pruned > 0
+    return _skeletonize(pruned) if _has_2x2(pruned) else pruned
+
+
+# A graph here is ``nodes``: {id: (pixels (K, 2) int rows/cols, centre (2,) float
+# row/col)} and ``edges``: [[u, v, pixels (L, 2) int rows/cols ordered u -> v]].
+_MERGE_PX = 3.0  # junctions closer than this along the skeleton are one junction
+_MIN_LOOP_PX = 6.0  # closed loops shorter than this are skeleton artefacts
+
+
+def _skeleton_graph(skeleton: np.ndarray):
+    import sknw
+
+    if not skeleton.any():
+        return {}, []
+    g = sknw.build_sknw(skeleton.astype(np.uint16), multi=True, iso=False, ring=True, full=True)
+    nodes = {n: (np.asarray(g.nodes[n]["pts"]), np.asarray(g.nodes[n]["o"], float)) for n in g}
+    edges = []
+    for u, v, _k, data in sorted(g.edges(keys=True, data=True), key=lambda t: t[:3]):
+        pts = np.asarray(data["pts"]).reshape(-1, 2)
+        if len(pts) == 0:
+            continue
+        # sknw's edge pixels run between the two vertices; orient them u -> v.
+        if u != v and _d(pts[0], nodes[v][1]) < _d(pts[0], nodes[u][1]):
+            pts = pts[::-1]
+        edges.append([u, v, pts])
+    return nodes, edges
+
+
+def _d(a, b) -> float:
+    return float(np.hypot(*(np.asarray(a, float) - np.asarray(b, float))))
+
+
+def _arc_length(pts: np.ndarray) -> float:
+    if len(pts) < 2:
+        return 0.0
+    return float(np.sum(np.hypot(*np.diff(pts.astype(float), axis=0).T)))
+
+
+def _degrees(nodes, edges) -> dict:
+    deg = dict.fromkeys(nodes, 0)
+    for u, v, _ in edges:
+        deg[u] += 1
+        deg[v] += 1
+    return deg
+
+
+def _clean_graph(nodes, edges, *, prune_px: float):
+    """Prune spurs and remove skeleton artefacts until nothing changes.
+
+    In turn: terminal branches no longer than ``prune_px`` are removed (a
+    component that is one short stroke goes too: at the pruning scale it is
+    noise, as in PlantCV's ``prune``); closed loops shorter than a few pixels
+    are dropped; junctions a pixel or two apart are merged; vertices left with
+    two branches are spliced through, so a vertex is always an end point
+    (degree 1), a junction (degree >= 3) or the anchor of a ring.
+    """
+    nodes, edges = dict(nodes), [list(e) for e in edges]
+    for _ in range(100):
+        changed = False
+        deg = _degrees(nodes, edges)
+        if prune_px > 0:
+            keep = [
+                e
+                for e in edges
+                if e[0] == e[1]
+                or (deg[e[0]] > 1 and deg[e[1]] > 1)
+                or _arc_length(e[2]) > prune_px
+            ]
+            if len(keep) < len(edges):
+                edges, changed = keep, True
+        keep = [e for e in edges if e[0] != e[1] or _arc_length(e[2]) >= _MIN_LOOP_PX]
+        if len(keep) < len(edges):
+            edges, changed = keep, True
+        deg = _degrees(nodes, edges)
+        for e in edges:
+            u, v, pts = e
+            if u != v and deg[u] >= 3 and deg[v] >= 3 and _arc_length(pts) <= _MERGE_PX:
+                edges = [f for f in edges if f is not e]
+                nodes[u] = (np.vstack([nodes[u][0], nodes[v][0]]), (nodes[u][1] + nodes[v][1]) / 2)
+                del nodes[v]
+                for f in edges:
+                    f[0] = u if f[0] == v else f[0]
+                    f[1] = u if f[1] == v else f[1]
+                changed = True
+                break
+        deg = _degrees(nodes, edges)
+        for n in list(nodes):
+            if deg[n] == 0:
+                del nodes[n]
+                changed = True
+            elif deg[n] == 2:
+                ends = [e for e in edges if n in (e[0], e[1])]
+                if len(ends) != 2:  # the anchor of a ring
+                    continue
+                e1, e2 = ends
+                p1 = e1[2] if e1[1] == n else e1[2][::-1]  # ... -> n
+                p2 = e2[2] if e2[0] == n else e2[2][::-1]  # n -> ...
+                a = e1[0] if e1[1] == n else e1[1]
+                b = e2[1] if e2[0] == n else e2[0]
+                edges = [e for e in edges if e is not e1 and e is not e2]
+                edges.append([a, b, np.vstack([p1, p2[1:]])])
+                del nodes[n]
+                changed = True
+                break
+        if not changed:
+            break
+    return nodes, edges
+
+
+def _render(nodes, edges, shape) -> np.ndarray:
+    skel = np.zeros(shape, bool)
+    for u, v, pts in edges:
+        skel[pts[:, 0], pts[:, 1]] = True
+        for n in (u, v):
+            skel[nodes[n][0][:, 0], nodes[n][0][:, 1]] = True
+    return skel
+
+
+def _simplify(points: np.ndarray, epsilon_px: float = 1.0) -> np.ndarray:
+    import cv2
+
+    if len(points) <= 2:
+        return points
+    if _d(points[0], points[-1]) < 2.0:
+        # A closed curve: Douglas-Peucker needs a chord, so split it in two.
+        k = int(np.argmax(np.hypot(*(points - points[0]).T)))
+        if 0 < k < len(points) - 1:
+            a, b = _simplify(points[: k + 1], epsilon_px), _simplify(points[k:], epsilon_px)
+            return np.vstack([a, b[1:]])
+    approx = cv2.approxPolyDP(points.astype(np.float32).reshape(-1, 1, 2), epsilon_px, False)
+    return approx.reshape(-1, 2).astype(float)
+
+
+def _point_at(poly: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
+    # min/max on scalars: what np.clip gives, without its per-call overhead
+    s = min(max(float(s), 0.0), float(cum[-1]))
+    i = min(max(int(np.searchsorted(cum, s, side="right")) - 1, 0), len(poly) - 2)
+    seg = cum[i + 1] - cum[i]
+    t = 0.0 if seg <= 0 else (s - cum[i]) / seg
+    return poly[i] + t * (poly[i + 1] - poly[i])
+
+
+def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
+    if not nodes:
+        return np.zeros((0, 2)), np.zeros(0, dtype=int), ()
+    order = sorted(nodes)
+    index = {n: i for i, n in enumerate(order)}
+    nodes_px = np.array([nodes[n][1][::-1] for n in order], float).reshape(-1, 2)
+    deg = _degrees(nodes, edges)
+    degree = np.array([deg[n] for n in order], dtype=int)
+    branches = []
+    for u, v, pts_rc in sorted(edges, key=lambda e: (index[e[0]], index[e[1]], len(e[2]))):
+        pts = pts_rc[:, ::-1].astype(float)
+        # The distance to the nearest background pixel centre is w/2 + 1/2 across
+        # an axis-aligned stroke of w pixels and about w/2 across an oblique one:
+        # 2 d - 1/2 is within half a pixel of the width either way.
+        widths = 2.0 * dist[pts_rc[:, 0], pts_rc[:, 1]] - 0.5
+        if end_caps and u != v:
+            pts = _add_end_caps(pts, dist, cap_start=deg[u] == 1, cap_end=deg[v] == 1)
+        width = float(np.median(widths)) if len(widths) else float("nan")
+        branches.append(_make_branch(pts, index[u], index[v], width))
+    return nodes_px, degree, tuple(branches)
+
+
+def _add_end_caps(pts: np.ndarray, dist: np.ndarray, *, cap_start: bool, cap_end: bool):
+    """Extend the branch at its free ends to where the mask ends.
+
+    The skeleton stops about a half-width short of the crack's tip and its
+    last half-width bends towards a corner of the tip, so the tip's direction
+    is fitted on the stretch just before it and the bent stretch is replaced
+    by a straight run along that direction to the mask's edge.
+    """
+
+    def cap(p: np.ndarray) -> np.ndarray:
+        tip = p[0]
+        r = float(dist[int(round(tip[1])), int(round(tip[0]))])
+        if r <= 0.5 or len(p) < 3:
+            return p
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+        if arc[-1] < 6 * r:
+            return p
+        cut = int(np.searchsorted(arc, 2 * r))
+        far = int(np.searchsorted(arc, 6 * r))
+        seg = p[cut : far + 1]
+        direction = seg[0] - seg[-1]
+        centred = seg - seg.mean(axis=0)
+        axis = np.linalg.svd(centred, full_matrices=False)[2][0]
+        axis = axis if axis @ direction >= 0 else -axis
+        # Project the cut point onto the fitted line, then march to the mask's edge
+        # (the last pixel centre inside, plus half a pixel to its edge).
+        base = seg.mean(axis=0) + axis * ((p[cut] - seg.mean(axis=0)) @ axis)
+        steps = np.arange(0.0, arc[cut] + 3 * r + 2, 0.25)
+        ray = base + steps[:, None] * axis
+        ij = np.round(ray).astype(int)
+        ok = (
+            (ij[:, 0] >= 0)
+            & (ij[:, 1] >= 0)
+            & (ij[:, 0] < dist.shape[1])
+            & (ij[:, 1] < dist.shape[0])
+        )
+        ok[ok] = dist[ij[ok, 1], ij[ok, 0]] > 0
+        n_in = int(np.argmin(ok)) if not ok.all() else len(ok)
+        if n_in == 0:
+            return p
+        new_tip = base + (steps[n_in - 1] + 0.5) * axis
+        return np.vstack([new_tip, p[cut:]])
+
+    if cap_start:
+        pts = cap(pts)
+    if cap_end:
+        pts = cap(pts[::-1])[::-1]
+    return pts
+
+
+def _make_branch(points: np.ndarray, start: int, end: int, width_px: float) -> Branch:
+    poly = _simplify(points)
+    if len(poly) == 1:
+        poly = np.vstack([poly, poly])
+    seg = np.hypot(*np.diff(poly, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    length = float(cum[-1])
+    mid = _point_at(poly, cum, length / 2.0)
+    h = float(np.clip(0.1 * length, 2.0, 10.0))
+    tangent = _point_at(poly, cum, length / 2.0 + h) - _point_at(poly, cum, length / 2.0 - h)
+    chord = points[-1] - points[0]
+    if np.hypot(*chord) < 1.0:
+        # A closed ring: its end points coincide, use its principal axis.
+        centred = points - points.mean(axis=0)
+        _, _, vt = np.linalg.svd(centred, full_matrices=False)
+        chord = vt[0]
+    if np.hypot(*tangent) == 0:
+        tangent = chord if np.hypot(*chord) > 0 else np.array([1.0, 0.0])
+    tangent = tangent / np.hypot(*tangent)
+    normal = np.array([-tangent[1], tangent[0]])
+    orientation = float(np.mod(np.arctan2(chord[1], chord[0]), np.pi))
+    if abs(orientation - np.pi) <= 1e-8 + 1e-5 * np.pi:  # np.isclose's test, as a scalar
+        orientation = 0.0
+    return Branch(
+        points_px=points,
+        length_px=length,
+        orientation_rad=orientation,
+        midpoint_px=mid,
+        normal=normal,
+        start_node=start,
+        end_node=end,
+        width_px=width_px,
+    )

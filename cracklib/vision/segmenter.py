@@ -1,0 +1,704 @@
+"""A small learned crack segmenter, trained from scratch on real photographs.
+
+The robust front end (:mod:`cracklib.vision._robust`) is a set of constants fitted to
+one camera; on photographs of other pavements it returns empty skeletons
+(coarse aggregate, faint hairlines, low-contrast cracks on fine asphalt). This
+module is the learned alternative behind ``vision.analyse(method="learned")``:
+
+* **Input normalisation** (:func:`normalise`): grey level, minus a Gaussian
+  background (``BACKGROUND_SIGMA_PX``: removes shading and stains larger than
+  a crack), divided by the image's robust spread (MAD, floored at
+  ``MIN_SPREAD``). Brightness, contrast and slow illumination gradients are
+  gone before the network sees the image: the texture normalisation.
+* **Network** (:func:`make_net`): space-to-depth to 1/4 resolution, a
+  three-level encoder (1/4, 1/8, 1/16; dilated convolutions for context
+  over aggregate and wide cracks), a feature-pyramid decoder to 1/4 and
+  depth-to-space back to full resolution. 3x3 convolutions with batch norm
+  (folded into the convolutions for inference)
+  and ReLU; ~150 k parameters (~0.6 MB). Its output is P(crack) per pixel.
+* **Training** (:func:`train`): seeded; random patches of every source in
+  equal shares; augmentation by the dihedral group, log-uniform rescaling
+  (``SCALE_RANGE``), brightness / contrast / gamma, a linear illumination
+  ramp, blur and sensor noise; loss = BCE + soft Dice. Run it with
+  ``python -m cracklib train-segmenter`` (see :func:`train_from_folders`).
+* **Scale**: the network saw cracks of the training photographs over
+  ``SCALE_RANGE`` of their own size; ``scale`` resamples an image before the
+  network (``scale = 0.5`` for a camera twice as close, i.e. cracks twice as
+  wide in pixels as in a 480 x 320 CrackForest photograph) and the result
+  back to the image's own pixels.
+
+The shipped weights (:data:`DEFAULT_WEIGHTS`) were trained by
+``make segmenter`` on the training photographs of :func:`split_by_photo`
+(75 % of the photographs of each source; the rest are held out and only ever
+scored): 12 CrackForest photographs (``data/samples/real_cracks``) and the
+998 DeepCrack / CRACK500 crops of ``real_cracks_train`` (see the README for
+their licences).
+
+Examples
+--------
+>>> import numpy as np
+>>> from cracklib.vision import segmenter
+>>> img = np.full((96, 160), 180, np.uint8)
+>>> img[46:50, 10:150] = 60                      # a dark crack, 4 px wide
+>>> p = segmenter.predict_proba(img)
+>>> p.shape, bool(p[48, 80] > 0.5), bool(p[10, 80] < 0.5)
+((96, 160), True, True)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from cracklib.check import check_image, check_positive
+
+__all__ = [
+    "DEFAULT_WEIGHTS",
+    "development_sets",
+    "SCALE_RANGE",
+    "TrainConfig",
+    "load_folder",
+    "held_out",
+    "load_weights",
+    "make_net",
+    "normalise",
+    "photo_id",
+    "predict_proba",
+    "read_meta",
+    "save_weights",
+    "segment",
+    "split_by_photo",
+    "train",
+    "train_from_folders",
+    "weights_path",
+]
+
+#: Weights shipped with the package (trained by ``make segmenter``).
+DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "segmenter.pt"
+_FORMAT = "cracklib-segmenter/1"
+#: Shading and stains broader than this (Gaussian sigma, px at scale 1) are
+#: removed before the network.
+BACKGROUND_SIGMA_PX = 12.0
+#: Floor of the robust spread, grey levels (0-255): a blank image is not
+#: amplified into noise.
+MIN_SPREAD = 4.0
+#: Normalised values are clipped to +/- this many spreads.
+CLIP = 8.0
+#: Resampling factors seen in training (log-uniform).
+SCALE_RANGE = (0.5, 2.0)
+#: Decision threshold on P(crack).
+THRESHOLD = 0.5
+#: Encoder widths at 1/4, 1/8 and 1/16 resolution.
+WIDTHS = (16, 32, 48)
+
+
+# ---------------------------------------------------------------------------
+# Data
+# ---------------------------------------------------------------------------
+def photo_id(name: str) -> str:
+    """Source photograph of a crop named ``PHOTO-N`` (else the name itself).
+
+    >>> photo_id("20160222_081011-144"), photo_id("11111-3"), photo_id("001")
+    ('20160222_081011', '11111', '001')
+    """
+    stem, sep, tail = name.rpartition("-")
+    return stem if sep and tail.isdigit() and stem else name
+
+
+def load_folder(folder, *, source: str | None = None) -> list[dict]:
+    """Image / mask pairs of a folder with ``image/`` and ``mask/`` subfolders.
+
+    Parameters
+    ----------
+    folder : path
+        Holds ``image/NAME.(jpg|png)`` and ``mask/NAME.png`` (crack > 127).
+    source : str, optional
+        Label of the data set (default: the folder's name).
+
+    Returns
+    -------
+    list of dict
+        ``name``, ``source``, ``photo`` (:func:`photo_id`), ``grey`` (uint8),
+        ``mask`` (bool), sorted by name.
+    """
+    folder = Path(folder)
+    if not (folder / "image").is_dir() or not (folder / "mask").is_dir():
+        raise FileNotFoundError(f"{folder} must hold 'image/' and 'mask/' subfolders.")
+    source = source or folder.name
+    rows = []
+    for path in sorted((folder / "image").iterdir()):
+        if path.suffix.lower() not in (".jpg", ".jpeg", ".png"):
+            continue
+        mpath = folder / "mask" / (path.stem + ".png")
+        if not mpath.exists():
+            raise FileNotFoundError(f"{path.name} has no mask: expected {mpath}.")
+        grey = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        mask = cv2.imread(str(mpath), cv2.IMREAD_GRAYSCALE)
+        if grey is None or mask is None:
+            raise ValueError(f"cannot read {path if grey is None else mpath} as an image.")
+        if mask.shape != grey.shape:
+            raise ValueError(f"{mpath.name}: mask shape {mask.shape} != image {grey.shape}.")
+        rows.append(
+            {"name": path.stem, "source": source, "photo": photo_id(path.stem),
+             "grey": grey, "mask": mask > 127}
+        )  # fmt: skip
+    if not rows:
+        raise ValueError(f"{folder / 'image'} holds no .jpg / .png images.")
+    return rows
+
+
+def development_sets() -> list[tuple[Path, str]]:
+    """The (folder, source) data sets the shipped weights were trained and held out on.
+
+    CrackForest (``data/samples/real_cracks``, always there), DeepCrack and
+    CRACK500 (under :data:`cracklib.pipeline.paths.REAL_CRACKS_TRAIN`, where present).
+    """
+    from cracklib.pipeline import paths
+
+    sets = [(paths.REAL_CRACKS, "CrackForest")]
+    for sub, source in (("DeepCrack", "DeepCrack"), ("Crack500", "Crack500")):
+        if (paths.REAL_CRACKS_TRAIN / sub / "image").is_dir():
+            sets.append((paths.REAL_CRACKS_TRAIN / sub, source))
+    return sets
+
+
+def split_by_photo(rows, *, test_fraction: float = 0.25, salt: str = "cracklib"):
+    """Hold out a share of every source's photographs, never a crop of a training one.
+
+    Photographs are ranked by a hash of ``salt/source/photo`` (stable across
+    machines and versions) and the first ``round(test_fraction * n)`` of each
+    source are held out.
+
+    Returns
+    -------
+    (train_rows, test_rows)
+
+    Examples
+    --------
+    >>> rows = [{"source": "s", "photo": f"p{i // 3}"} for i in range(12)]
+    >>> train, test = split_by_photo(rows)
+    >>> len(train), len(test), {r["photo"] for r in train} & {r["photo"] for r in test}
+    (9, 3, set())
+    """
+    if not 0.0 <= test_fraction < 1.0:
+        raise ValueError(f"'test_fraction' must be in [0, 1), got {test_fraction!r}.")
+    held = set()
+    for source in sorted({r["source"] for r in rows}):
+        photos = sorted({r["photo"] for r in rows if r["source"] == source})
+        ranked = sorted(
+            photos, key=lambda p: hashlib.sha256(f"{salt}/{source}/{p}".encode()).hexdigest()
+        )
+        held |= {(source, p) for p in ranked[: int(round(test_fraction * len(photos)))]}
+    train = [r for r in rows if (r["source"], r["photo"]) not in held]
+    test = [r for r in rows if (r["source"], r["photo"]) in held]
+    return train, test
+
+
+def normalise(grey: np.ndarray, *, scale: float = 1.0) -> np.ndarray:
+    """Flattened, spread-normalised grey image (float32, ~N(0, 1) on pavement).
+
+    ``grey`` (uint8) minus its Gaussian background (sigma
+    ``BACKGROUND_SIGMA_PX * scale``, computed at 1/4 resolution), divided by
+    1.4826 x its median absolute deviation (on every other pixel; floored at
+    ``MIN_SPREAD``), clipped to +/- ``CLIP``.
+    """
+    g = grey.astype(np.float32)
+    sigma = BACKGROUND_SIGMA_PX * scale
+    # the background at 1/4 resolution (it is smooth on that scale): 10x faster
+    h, w = g.shape
+    small = cv2.resize(g, (max(w // 4, 1), max(h // 4, 1)), interpolation=cv2.INTER_AREA)
+    small = cv2.GaussianBlur(small, (0, 0), sigma / 4, borderType=cv2.BORDER_REFLECT)
+    d = g - cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR)
+    sub = d[::2, ::2]
+    spread = max(1.4826 * float(np.median(np.abs(sub - np.median(sub)))), MIN_SPREAD)
+    return np.clip(d / spread, -CLIP, CLIP).astype(np.float32)
+
+
+# ---------------------------------------------------------------------------
+# Network
+# ---------------------------------------------------------------------------
+def make_net(widths=WIDTHS):
+    """The segmentation network (a torch ``nn.Module``; 1 channel in, logits out).
+
+    Space-to-depth first: the image's 4 x 4 pixel blocks become 16 channels
+    at 1/4 resolution (lossless), so that every convolution runs at 1/4,
+    1/8 or 1/16 resolution while the first one still sees every pixel (a
+    1-px crack included). Encoder widths ``widths`` at 1/4, 1/8 and 1/16
+    (dilated convolutions at 1/8 and 1/16 for context over aggregate and
+    wide cracks); a feature-pyramid decoder back to 1/4; the head's 16
+    channels become the 4 x 4 pixels of each block again (depth-to-space),
+    so that the output is at full resolution. Input height and width must
+    be multiples of 16.
+    """
+    import torch
+    from torch import nn
+    from torch.nn import functional as F
+
+    def block(cin, cout, stride=1, dilation=1):
+        return nn.Sequential(
+            nn.Conv2d(cin, cout, 3, stride, padding=dilation, dilation=dilation, bias=False),
+            nn.BatchNorm2d(cout),
+            nn.ReLU(inplace=True),
+        )
+
+    a, b, c = widths
+
+    class SegNet(nn.Module):
+        def __init__(self):
+            super().__init__()
+            self.enc1 = nn.Sequential(block(16, a), block(a, a))
+            self.enc2 = nn.Sequential(
+                block(a, b, 2), block(b, b, dilation=2), block(b, b, dilation=4)
+            )
+            self.enc3 = nn.Sequential(block(b, c, 2), block(c, c, dilation=2))
+            self.lat3 = nn.Conv2d(c, b, 1)
+            self.dec2 = block(b, b)
+            self.lat2 = nn.Conv2d(b, a, 1)
+            self.dec1 = block(a, a)
+            self.head = nn.Conv2d(a, 16, 1)
+
+        def forward(self, x):
+            x1 = self.enc1(F.pixel_unshuffle(x, 4))
+            x2 = self.enc2(x1)
+            x3 = self.enc3(x2)
+            up = dict(scale_factor=2, mode="bilinear")  # sides are multiples of 16: exact 2x
+            y = self.dec2(F.interpolate(self.lat3(x3), **up) + x2)
+            y = self.dec1(F.interpolate(self.lat2(y), **up) + x1)
+            return F.pixel_shuffle(self.head(y), 4)
+
+    with torch.random.fork_rng(devices=[]):  # the caller's global torch RNG is left alone
+        torch.manual_seed(0)  # train() re-seeds the initial weights; a fixed default here
+        return SegNet()
+
+
+#: Input sides are padded to a multiple of this (space-to-depth 4, two stride-2 levels).
+MULTIPLE = 16
+
+
+def _fold_batchnorm(net):
+    """Fold every BatchNorm into the convolution before it (inference only)."""
+    import torch
+    from torch import nn
+
+    for mod in net.modules():
+        if isinstance(mod, nn.Sequential) and len(mod) == 3 and isinstance(mod[1], nn.BatchNorm2d):
+            conv, bn = mod[0], mod[1]
+            w = conv.weight
+            s = bn.weight / torch.sqrt(bn.running_var + bn.eps)
+            fused = nn.Conv2d(
+                conv.in_channels, conv.out_channels, conv.kernel_size, conv.stride,
+                conv.padding, conv.dilation, bias=True,
+            )  # fmt: skip
+            with torch.no_grad():
+                fused.weight.copy_(w * s[:, None, None, None])
+                fused.bias.copy_(bn.bias - bn.running_mean * s)
+            mod[0] = fused
+            mod[1] = nn.Identity()
+    return net
+
+
+_LOADED: dict = {}
+
+
+def _frozen(net):
+    """TorchScript-frozen inference network (convolution + ReLU fused: ~30 % faster on CPU).
+
+    The traced graph holds no input size (the decoder upsamples by exactly 2),
+    so one trace serves every image size.
+    """
+    import warnings
+
+    import torch
+
+    with warnings.catch_warnings(), torch.inference_mode():
+        warnings.simplefilter("ignore", FutureWarning)  # jit.trace / freeze: deprecated, not gone
+        traced = torch.jit.freeze(torch.jit.trace(net, torch.zeros(1, 1, 64, 64)))
+    return traced
+
+
+def weights_path() -> Path:
+    """Weights used when none are given: ``$CRACKLIB_SEGMENTER_WEIGHTS``, else the shipped ones.
+
+    Set the variable to use a model retrained on your own photographs
+    everywhere (``vision.analyse(method="learned")``, the online loop).
+    """
+    return Path(os.environ.get("CRACKLIB_SEGMENTER_WEIGHTS", DEFAULT_WEIGHTS))
+
+
+def load_weights(path=None):
+    """The inference network of a weights file (cached per path; BN folded)."""
+    import torch
+
+    path = Path(path) if path is not None else weights_path()
+    key = (str(path.resolve()), path.stat().st_mtime_ns if path.exists() else None)
+    if key in _LOADED:
+        return _LOADED[key]
+    if not path.exists():
+        raise FileNotFoundError(
+            f"segmenter weights {path} not found: train them with "
+            "'python -m cracklib train-segmenter' (or 'make segmenter')."
+        )
+    blob = torch.load(path, map_location="cpu", weights_only=True)
+    if not isinstance(blob, dict) or blob.get("format") != _FORMAT:
+        raise ValueError(f"{path} is not a cracklib segmenter weights file ({_FORMAT}).")
+    net = make_net(tuple(blob["widths"]))
+    net.load_state_dict(blob["state"])
+    net = _frozen(_fold_batchnorm(net.eval()))
+    _LOADED.clear()
+    _LOADED[key] = (net, json.loads(blob["meta"]))
+    return _LOADED[key]
+
+
+def predict_proba(image: np.ndarray, *, scale: float = 1.0, weights=None) -> np.ndarray:
+    """P(crack) per pixel of an image, (M, N) float32 in 0-1.
+
+    Parameters
+    ----------
+    image : (M, N) or (M, N, 3) ndarray
+        Grey or RGB, uint8 or float in 0-1.
+    scale : float
+        Resampling factor applied before the network: 1 for cracks of the
+        width they have in a 480 x 320 CrackForest photograph (2-6 px);
+        0.5 when they are twice as wide in pixels (camera twice as close),
+        2 when half as wide. The result is in the image's own pixels.
+    weights : path, optional
+        Weights file (default :func:`weights_path`: the shipped weights unless
+        ``$CRACKLIB_SEGMENTER_WEIGHTS`` names others).
+    """
+    image = check_image("image", image)
+    scale = check_positive("scale", scale)
+    return _infer(image, scale, weights)[0]
+
+
+def _infer(image, scale, weights):
+    """P(crack), the dark-evidence map (normalised grey < -``DARK_Z``), the grey image.
+
+    ``image`` is checked already (:func:`cracklib.check.check_image`).
+    """
+    import torch
+
+    from cracklib.vision.graph import _to_grey
+
+    grey = _to_grey(image)
+    h, w = grey.shape
+    if scale != 1.0:
+        sh, sw = max(int(round(h * scale)), 8), max(int(round(w * scale)), 8)
+        interp = cv2.INTER_AREA if scale < 1 else cv2.INTER_LINEAR
+        work = cv2.resize(grey, (sw, sh), interpolation=interp)
+    else:
+        work = grey
+    x = normalise(work)
+    dark = (x < -DARK_Z).view(np.uint8)
+    # pad to a multiple of MULTIPLE by reflection
+    ph, pw = (-x.shape[0]) % MULTIPLE, (-x.shape[1]) % MULTIPLE
+    x = np.pad(x, ((0, ph), (0, pw)), mode="reflect") if (ph or pw) else x
+    net, _ = load_weights(weights)
+    with torch.inference_mode():
+        logits = net(torch.from_numpy(np.ascontiguousarray(x))[None, None])[0, 0].numpy()
+    logits = logits[: work.shape[0], : work.shape[1]]
+    if scale != 1.0:
+        logits = cv2.resize(logits, (w, h), interpolation=cv2.INTER_LINEAR)
+        dark = cv2.resize(dark, (w, h), interpolation=cv2.INTER_NEAREST)
+    return (1.0 / (1.0 + np.exp(-logits))).astype(np.float32), dark, grey
+
+
+def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str, np.ndarray]:
+    """Stages of the learned front end: ``grey``, ``probability``, ``mask``.
+
+    The mask is P(crack) > ``THRESHOLD`` without connected components shorter
+    than ``MIN_LENGTH_PX`` / ``scale`` (bounding-box diagonal); it is empty
+    where fewer pixels than that are ``DARK_Z`` spreads below the background
+    (a crack is a shadow: a uniform image, which the network never saw, has
+    none).
+
+    Examples
+    --------
+    >>> img = np.full((64, 96), 128, np.uint8)
+    >>> bool(segment(img)["mask"].any())
+    False
+    """
+    image = check_image("image", image)
+    scale = check_positive("scale", scale)
+    return _segment(image, scale, weights)
+
+
+def _segment(image: np.ndarray, scale: float, weights) -> dict[str, np.ndarray]:
+    """:func:`segment` on checked arguments."""
+    prob, dark, grey = _infer(image, scale, weights)
+    mask = prob > THRESHOLD
+    if np.count_nonzero(dark) < MIN_LENGTH_PX / scale:
+        mask[:] = False
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity=8)
+    if n > 1:
+        diag = np.hypot(stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_HEIGHT])
+        keep = np.zeros(n, bool)
+        keep[1:] = diag >= MIN_LENGTH_PX / scale
+        mask = keep[labels]
+    return {"grey": grey, "probability": prob, "mask": mask}
+
+
+#: Components of the thresholded probability shorter than this (bounding-box
+#: diagonal, px at scale 1) are dropped.
+MIN_LENGTH_PX = 15.0
+#: An image without MIN_LENGTH_PX pixels DARK_Z spreads darker than the
+#: background has no crack.
+DARK_Z = 1.5
+
+
+# ---------------------------------------------------------------------------
+# Training
+# ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TrainConfig:
+    """Training settings of :func:`train` (all of them go into the weights' metadata)."""
+
+    seed: int = 0
+    steps: int = 4000
+    batch: int = 16
+    patch_px: int = 112
+    lr: float = 3e-3
+    weight_decay: float = 1e-4
+    pos_weight: float = 3.0
+    widths: tuple = WIDTHS
+    scale_range: tuple = SCALE_RANGE
+    threads: int = field(default=0, compare=False)  # 0: torch's default
+
+
+_CRACK_PIXELS: dict = {}
+
+
+def _crack_pixels(mask):
+    key = id(mask)
+    if key not in _CRACK_PIXELS:
+        _CRACK_PIXELS[key] = (mask, np.argwhere(mask))  # the mask pins the id
+    return _CRACK_PIXELS[key][1]
+
+
+def _augment(grey, mask, rng, cfg: TrainConfig):
+    """One training patch (normalised float32, float32 target) from one image."""
+    p = cfg.patch_px
+    lo, hi = np.log(cfg.scale_range[0]), np.log(cfg.scale_range[1])
+    h, w = grey.shape
+    # a q x q window of the image becomes the p x p patch (scale p / q)
+    q = int(round(p / float(np.exp(rng.uniform(lo, hi)))))
+    q = int(np.clip(q, 8, min(h, w)))
+    yx = _crack_pixels(mask)
+    if len(yx) and rng.random() < 0.75:  # crack pixels in 3 of 4 patches where there are any
+        cy, cx = yx[int(rng.integers(len(yx)))]
+        y0 = int(np.clip(cy - rng.integers(q), 0, h - q))
+        x0 = int(np.clip(cx - rng.integers(q), 0, w - q))
+    else:
+        y0, x0 = int(rng.integers(h - q + 1)), int(rng.integers(w - q + 1))
+    g = grey[y0 : y0 + q, x0 : x0 + q]
+    m = mask[y0 : y0 + q, x0 : x0 + q].astype(np.float32)
+    interp = cv2.INTER_AREA if q > p else cv2.INTER_LINEAR
+    g = cv2.resize(g, (p, p), interpolation=interp).astype(np.float32)
+    m = cv2.resize(m, (p, p), interpolation=cv2.INTER_LINEAR) > 0.5
+    # photometric: contrast, gamma, brightness, illumination ramp, blur, noise
+    g = g / 255.0
+    g = np.clip(g, 1e-3, 1.0) ** float(np.exp(rng.normal(0, 0.25)))
+    g = (g - g.mean()) * float(np.exp(rng.normal(0, 0.4))) + g.mean() + rng.normal(0, 0.1)
+    yy, xx = np.mgrid[0:p, 0:p] / p - 0.5
+    ang = rng.uniform(0, 2 * np.pi)
+    g = g + rng.uniform(0, 0.3) * (np.cos(ang) * xx + np.sin(ang) * yy)
+    if rng.random() < 0.3:
+        g = cv2.GaussianBlur(g, (0, 0), rng.uniform(0.5, 1.2))
+    g = g + rng.normal(0, rng.uniform(0, 0.03), g.shape)
+    g = np.clip(g * 255.0, 0, 255).astype(np.uint8)
+    # dihedral
+    k = int(rng.integers(4))
+    g, m = np.rot90(g, k), np.rot90(m, k)
+    if rng.random() < 0.5:
+        g, m = g[:, ::-1], m[:, ::-1]
+    return normalise(np.ascontiguousarray(g)), np.ascontiguousarray(m, dtype=np.float32)
+
+
+def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
+    """Train a segmenter on image / mask rows (:func:`load_folder`).
+
+    Each batch draws its images from every source in equal shares, so that a
+    large data set does not drown a small one.
+
+    Returns
+    -------
+    dict
+        The weights blob (``format``, ``widths``, ``state``, ``meta``) that
+        :func:`save_weights` writes and :func:`load_weights` reads; ``meta``
+        holds the config, the training photographs' count per source and the
+        loss curve (mean per 100 steps).
+    """
+    import torch
+
+    if not rows:
+        raise ValueError("'rows' is empty: no images to train on.")
+    threads = torch.get_num_threads()
+    if config.threads:
+        torch.set_num_threads(config.threads)
+    try:
+        return _train(rows, config, progress=progress)
+    finally:
+        torch.set_num_threads(threads)
+        _CRACK_PIXELS.clear()
+
+
+def _train(rows, config: TrainConfig, *, progress: bool):
+    import torch
+    from torch.nn import functional as F
+
+    from cracklib._torch import flush_denormals
+    from cracklib.progress import progress_bar as tqdm
+
+    rng = np.random.default_rng(config.seed)
+    sources = sorted({r["source"] for r in rows})
+    by_source = [[r for r in rows if r["source"] == s] for s in sources]
+    torch.manual_seed(config.seed)
+    net = make_net(tuple(config.widths))
+    torch.manual_seed(config.seed)
+    for m in net.modules():
+        if hasattr(m, "reset_parameters"):
+            m.reset_parameters()
+    opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=config.lr, total_steps=config.steps)
+    pos_weight = torch.tensor(config.pos_weight)
+    curve, window = [], []
+    t0 = time.perf_counter()
+    with flush_denormals():
+        net.train()
+        for _ in tqdm(range(config.steps), desc="segmenter", disable=not progress):
+            xs, ys = [], []
+            for i in range(config.batch):
+                pool = by_source[i % len(by_source)]
+                r = pool[int(rng.integers(len(pool)))]
+                x, y = _augment(r["grey"], r["mask"], rng, config)
+                xs.append(x)
+                ys.append(y)
+            x = torch.from_numpy(np.stack(xs))[:, None]
+            y = torch.from_numpy(np.stack(ys))[:, None]
+            logits = net(x)
+            bce = F.binary_cross_entropy_with_logits(logits, y, pos_weight=pos_weight)
+            prob = torch.sigmoid(logits)
+            inter = (prob * y).sum(dim=(1, 2, 3))
+            dice = 1 - (2 * inter + 1) / (prob.sum(dim=(1, 2, 3)) + y.sum(dim=(1, 2, 3)) + 1)
+            loss = bce + dice.mean()
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            sched.step()
+            window.append(float(loss.detach()))
+            if len(window) == 100:
+                curve.append(float(np.mean(window)))
+                window = []
+    counts = {
+        s: len({r["photo"] for r in pool}) for s, pool in zip(sources, by_source, strict=True)
+    }
+    meta = {
+        "config": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(config).items()},
+        "train_photos": counts,
+        "train_images": {s: len(pool) for s, pool in zip(sources, by_source, strict=True)},
+        "loss_per_100_steps": curve,
+        "train_seconds": round(time.perf_counter() - t0, 1),
+    }
+    state = {k: v.detach().clone() for k, v in net.state_dict().items()}
+    return {"format": _FORMAT, "widths": list(config.widths), "state": state,
+            "meta": json.dumps(meta, sort_keys=True)}  # fmt: skip
+
+
+def save_weights(blob: dict, path) -> Path:
+    """Write a weights blob atomically (a killed write leaves the old file)."""
+    import torch
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    torch.save(blob, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def _fingerprint(rows) -> str:
+    """Hash of the training data: names, sources and pixels."""
+    h = hashlib.sha256()
+    for r in rows:
+        h.update(f"{r['source']}/{r['name']}".encode())
+        h.update(np.ascontiguousarray(r["grey"]).tobytes())
+        h.update(np.packbits(r["mask"]).tobytes())
+    return h.hexdigest()[:16]
+
+
+def held_out(rows, weights=None) -> list[dict]:
+    """The rows whose photographs a weights file was never trained on.
+
+    ``rows`` from :func:`load_folder`; the weights' metadata lists its
+    held-out photographs (``source/photo``). Sources the weights never saw
+    at all are held out whole.
+    """
+    meta = read_meta(weights)
+    held = set(meta.get("held_out_photos", []))
+    seen = set(meta.get("train_photos", {}))
+    return [r for r in rows if r["source"] not in seen or f"{r['source']}/{r['photo']}" in held]
+
+
+def read_meta(path=None) -> dict:
+    """The metadata of a weights file (config, data, held-out photographs, loss curve)."""
+    return load_weights(path)[1]
+
+
+def train_from_folders(
+    folders, out, *, config: TrainConfig = TrainConfig(), test_fraction: float = 0.25,
+    force: bool = False, progress: bool = True,
+) -> tuple[Path, bool]:  # fmt: skip
+    """Train on the training photographs of image / mask folders and save the weights.
+
+    Parameters
+    ----------
+    folders : iterable of path or (path, source)
+        :func:`load_folder` folders, one per data set.
+    out : path
+        Weights file to write (atomically).
+    config : TrainConfig
+    test_fraction : float
+        Share of each source's photographs that :func:`split_by_photo` holds
+        out and that are never trained on (0 trains on all of them: a
+        collaborator's own model).
+    force : bool
+        Retrain even if ``out`` was trained on the same data with the same
+        settings (otherwise it is kept: the cache).
+
+    Returns
+    -------
+    (path, trained)
+    """
+    rows = []
+    for f in folders:
+        folder, source = f if isinstance(f, tuple) else (f, None)
+        rows += load_folder(folder, source=source)
+    train_rows, test_rows = split_by_photo(rows, test_fraction=test_fraction)
+    if not train_rows:
+        raise ValueError(f"test_fraction={test_fraction} leaves no photograph to train on.")
+    key = {
+        "data": _fingerprint(train_rows),
+        "config": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(config).items()
+                   if k != "threads"},
+    }  # fmt: skip
+    out = Path(out)
+    if out.exists() and not force:
+        try:
+            meta = read_meta(out)
+        except (ValueError, RuntimeError, KeyError):
+            meta = {}
+        if meta.get("cache_key") == key:
+            return out, False
+    blob = train(train_rows, config, progress=progress)
+    meta = json.loads(blob["meta"])
+    meta["cache_key"] = key
+    meta["test_fraction"] = test_fraction
+    meta["held_out_photos"] = sorted({f"{r['source']}/{r['photo']}" for r in test_rows})
+    blob["meta"] = json.dumps(meta, sort_keys=True)
+    return save_weights(blob, out), True
