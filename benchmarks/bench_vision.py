@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from cracklib import vision  # noqa: E402
-from cracklib.pipeline import evaluate, paths  # noqa: E402
+from cracklib.pipeline import evaluate, paths, training  # noqa: E402
 from cracklib.vision import segmenter  # noqa: E402
 
 cv2.setNumThreads(1)
@@ -82,8 +82,8 @@ def main() -> None:
     print(f"learned segmenter: {segmenter.weights_path().name}, trained on photographs "
           f"{meta['train_photos']} ({cfg['steps']} steps, seed {cfg['seed']})")  # fmt: skip
     held = {}
-    for folder, source in segmenter.development_sets():
-        rows = segmenter.held_out(segmenter.load_folder(folder, source=source))
+    for folder, source in training.development_sets():
+        rows = segmenter.held_out(training.load_folder(folder, source=source))
         held[source] = (rows, TOL_PX.get(source, 3.0))
     if len(held) == 1:
         print(
@@ -128,7 +128,7 @@ def main() -> None:
 
     print(f"\n3. vision.analyse, median of {N_REPEATS} runs, one core (ms per image)")
     print(f"{'method':<8s} {'100x200 crop':>14s} {'480x320 image':>14s}")
-    images = [r["grey"] for r in segmenter.load_folder(paths.REAL_CRACKS, source="CrackForest")]
+    images = [r["grey"] for r in training.load_folder(paths.REAL_CRACKS, source="CrackForest")]
     for method in vision.METHODS:
         crop_ms, full_ms = [], []
         for image in images:

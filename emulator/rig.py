@@ -475,8 +475,7 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
         (the mask's median width through the camera's scale).
     """
     from cracklib import vision
-    from cracklib.pipeline.online import suppress_nested
-    from cracklib.vision.detector import crops
+    from cracklib.vision.detector import crops, suppress_nested
     from emulator.surfaces import TilePose, crack_surface
     from emulator.world import World
 

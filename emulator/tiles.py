@@ -18,6 +18,7 @@ Examples
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -42,13 +43,15 @@ BUMPY_HEIGHT_M = (0.3e-3, 0.8e-3)
 BUMPY_SIGMA_M = (3e-3, 8e-3)
 
 
+#: The tiles' definitions (both setups), beside the other committed samples.
+TILES_FILE = Path(__file__).resolve().parents[1] / "data" / "samples" / "tiles.yaml"
+
+
 @lru_cache(maxsize=1)
 def _definitions() -> dict:
     import yaml
 
-    from cracklib.pipeline import paths
-
-    with open(paths.SAMPLES / "tiles.yaml", encoding="utf-8") as fh:
+    with open(TILES_FILE, encoding="utf-8") as fh:
         return yaml.safe_load(fh)
 
 

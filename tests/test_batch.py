@@ -13,7 +13,7 @@ from cracklib.pipeline.cli import main
 from tests.test_suite import make_notebook
 
 PARAMS = 'seed: int = 1  # seed\nscale: float = 1.0  # a knob\nrun_dir: str = ""  # run folder'
-BODY = """from cracklib import io
+BODY = """from cracklib.pipeline import io
 if scale < 0:
     raise ValueError("negative scale")
 io.write_results(run_dir, "10_first_step", {"seed": seed, "score": seed * scale,

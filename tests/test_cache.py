@@ -288,10 +288,8 @@ def test_detector_params_check_inputs():
         cache.detector_params(dataset_params={}, epochs=0)
 
 
-def test_core_and_emulator_touch_no_files():
-    """The layering: no cache left in the core, no file access or loop in the emulator."""
-    import ast
-
+def test_no_cache_left_in_the_core():
+    """The caches live in the pipeline; the core's modules lost theirs."""
     from cracklib.tactile import features, models
     from cracklib.vision import detector as detect
 
@@ -299,12 +297,4 @@ def test_core_and_emulator_touch_no_files():
                       (models, ("cached_fit", "model_params")),
                       (detect, ("load_or_train_detector",))):  # fmt: skip
         assert not any(hasattr(mod, g) for g in gone)
-    for name in ("acquire", "rig"):
-        tree = ast.parse((paths.ROOT / "emulator" / f"{name}.py").read_text())
-        imported = set()
-        for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom) and node.module:
-                imported |= {node.module} | {f"{node.module}.{a.name}" for a in node.names}
-        assert not imported & {"cracklib.pipeline.io", "cracklib.pipeline.paths"}, name
-        # helper A replaces rig's '_crop' import (and with it cracklib.pipeline.online's last use here)
-        assert "cracklib.pipeline.online.explore_scene" not in imported, name
+    # the emulator's imports: tests/test_layers.py

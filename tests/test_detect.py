@@ -101,7 +101,7 @@ def test_crops_offsets_map_back_to_the_image():
 
 
 def _online_crop(image, box, margin_px):
-    """The former ``cracklib.online._crop`` (online loop and rig), kept as the reference."""
+    """The former ``online._crop`` (online loop and rig), kept as the reference."""
     h, w = image.shape[:2]
     x0, y0, x1, y1 = np.asarray(box, float)
     c0 = int(np.clip(np.floor(x0) - margin_px, 0, w - 1))

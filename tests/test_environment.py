@@ -63,7 +63,8 @@ def test_importing_cracklib_is_cheap():
     import subprocess
 
     code = (
-        "import sys, cracklib, cracklib.vision, cracklib.planning, cracklib.pipeline.io; "
+        "import sys, cracklib, cracklib.vision, cracklib.planning, cracklib.tactile, "
+        "cracklib.metrics, cracklib.types, cracklib.check, cracklib.pipeline.io; "
         "heavy = {'torch', 'cv2', 'plantcv', 'matplotlib', 'pybullet'} & set(sys.modules); "
         "print(sorted(heavy))"
     )

@@ -1,4 +1,4 @@
-"""Tests of cracklib.tactile.models and the classification scores of cracklib.evaluate."""
+"""Tests of cracklib.tactile.models and the classification scores of cracklib.metrics."""
 
 from __future__ import annotations
 

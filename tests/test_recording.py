@@ -1,4 +1,4 @@
-"""cracklib.tactile.recordings and the data set / CSV formats of cracklib.io."""
+"""cracklib.tactile.recordings and the data set / CSV formats of cracklib.pipeline.io."""
 
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ import pytest
 
 from cracklib import vision
 from cracklib.metrics import skeleton_prf
-from cracklib.pipeline import io, paths
+from cracklib.pipeline import io, paths, training
 from cracklib.vision import segmenter
 
 
@@ -47,18 +47,18 @@ def test_split_never_shares_a_photograph_and_is_stable():
 
 def test_load_folder_names_what_is_missing(tmp_path):
     with pytest.raises(FileNotFoundError, match="'image/' and 'mask/'"):
-        segmenter.load_folder(tmp_path)
+        training.load_folder(tmp_path)
     (tmp_path / "image").mkdir()
     (tmp_path / "mask").mkdir()
     img, mask = _bar()
     cv2.imwrite(str(tmp_path / "image" / "a-1.png"), img)
     with pytest.raises(FileNotFoundError, match="a-1.png has no mask"):
-        segmenter.load_folder(tmp_path)
+        training.load_folder(tmp_path)
     cv2.imwrite(str(tmp_path / "mask" / "a-1.png"), mask[:-1].astype(np.uint8) * 255)
     with pytest.raises(ValueError, match="mask shape"):
-        segmenter.load_folder(tmp_path)
+        training.load_folder(tmp_path)
     cv2.imwrite(str(tmp_path / "mask" / "a-1.png"), mask.astype(np.uint8) * 255)
-    (row,) = segmenter.load_folder(tmp_path, source="mine")
+    (row,) = training.load_folder(tmp_path, source="mine")
     assert (row["source"], row["photo"]) == ("mine", "a")
     assert np.array_equal(row["mask"], mask)
 
@@ -86,7 +86,7 @@ def test_training_is_seeded_and_learns(tmp_path):
     b = segmenter.train(rows, cfg)
     for k in a["state"]:
         assert np.array_equal(a["state"][k].numpy(), b["state"][k].numpy()), k
-    out = segmenter.save_weights(a, tmp_path / "w.pt")
+    out = training.save_weights(a, tmp_path / "w.pt")
     meta = segmenter.read_meta(out)
     assert meta["config"]["steps"] == 30 and meta["train_images"] == {"synthetic": 8}
     with pytest.raises(ValueError, match="empty"):
@@ -104,17 +104,17 @@ def test_train_from_folders_caches_and_holds_photos_out(tmp_path):
         )
     cfg = segmenter.TrainConfig(steps=5, batch=2, patch_px=48, threads=1)
     out = tmp_path / "w.pt"
-    path, trained = segmenter.train_from_folders([folder], out, config=cfg, progress=False)
+    path, trained = training.train_from_folders([folder], out, config=cfg, progress=False)
     assert trained and path == out
     meta = segmenter.read_meta(out)
     assert meta["held_out_photos"] == [f"set/{p}" for p in
                                        sorted({r["photo"] for r in segmenter.held_out(
-                                           segmenter.load_folder(folder), out)})]  # fmt: skip
+                                           training.load_folder(folder), out)})]  # fmt: skip
     assert len(meta["held_out_photos"]) == 1 and meta["train_photos"] == {"set": 3}
     mtime = out.stat().st_mtime_ns
-    assert segmenter.train_from_folders([folder], out, config=cfg, progress=False) == (out, False)
+    assert training.train_from_folders([folder], out, config=cfg, progress=False) == (out, False)
     assert out.stat().st_mtime_ns == mtime
-    _, trained = segmenter.train_from_folders(
+    _, trained = training.train_from_folders(
         [folder],
         out,
         config=segmenter.TrainConfig(steps=6, batch=2, patch_px=48, threads=1),
@@ -130,7 +130,7 @@ def test_folded_network_matches_the_trained_one(tmp_path):
     blob = segmenter.train(
         _rows(2, 1), segmenter.TrainConfig(steps=3, batch=2, patch_px=48, threads=1)
     )
-    path = segmenter.save_weights(blob, tmp_path / "w.pt")
+    path = training.save_weights(blob, tmp_path / "w.pt")
     net = segmenter.make_net(tuple(blob["widths"]))
     net.load_state_dict(blob["state"])
     net.eval()
@@ -155,7 +155,7 @@ def test_bad_weights_file_is_named(tmp_path):
 def test_shipped_weights_are_small_and_never_saw_their_held_out_photographs():
     assert segmenter.DEFAULT_WEIGHTS.stat().st_size <= 5 * 2**20
     meta = segmenter.read_meta()
-    rows = segmenter.load_folder(paths.REAL_CRACKS, source="CrackForest")
+    rows = training.load_folder(paths.REAL_CRACKS, source="CrackForest")
     _, test = segmenter.split_by_photo(rows, test_fraction=meta["test_fraction"])
     held = segmenter.held_out(rows)
     assert {r["name"] for r in held} == {r["name"] for r in test}
@@ -165,7 +165,7 @@ def test_shipped_weights_are_small_and_never_saw_their_held_out_photographs():
 
 def test_learned_front_end_on_held_out_real_photographs():
     """The photographs the shipped weights never saw: real-output figures, not a fit."""
-    held = segmenter.held_out(segmenter.load_folder(paths.REAL_CRACKS, source="CrackForest"))
+    held = segmenter.held_out(training.load_folder(paths.REAL_CRACKS, source="CrackForest"))
     f1 = []
     for r in held:
         image, truth = io.load_real_crack(r["name"])

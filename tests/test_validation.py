@@ -1,4 +1,4 @@
-"""The shared validators of cracklib._validation."""
+"""The shared validators of cracklib.check."""
 
 from __future__ import annotations
 

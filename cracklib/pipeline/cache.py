@@ -200,7 +200,7 @@ def read_dataset(folder: str | os.PathLike, entry_key: str):
 
 
 def write_dataset(folder: str | os.PathLike, recordings, *, params: Mapping) -> Path:
-    """Store recordings atomically, keyed by ``params`` (:func:`cracklib.pipeline.io.write_dataset`)."""
+    """Store recordings atomically, keyed by ``params`` (:func:`.io.write_dataset`)."""
     return io.write_dataset(folder, recordings, params=params)
 
 
@@ -426,8 +426,8 @@ def detector_params(*, dataset_params: Mapping, epochs: int = 20, seed: int = 0,
     >>> p["recipe"], p["dataset"], p["epochs"]
     ('cracklib-detector/1', {'n': 3}, 2)
     """
-    from cracklib.check import check_positive
     from cracklib.check import check_int as _check_int
+    from cracklib.check import check_positive
     from cracklib.vision.detector import _RECIPE, DetectorConfig
 
     if not isinstance(dataset_params, Mapping):

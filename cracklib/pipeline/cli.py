@@ -119,6 +119,7 @@ def main(argv: list[str] | None = None) -> int:
 def _train_segmenter(args) -> int:
     from dataclasses import replace
 
+    from cracklib.pipeline import training
     from cracklib.vision import segmenter
 
     folders = []
@@ -129,7 +130,7 @@ def _train_segmenter(args) -> int:
     if args.steps is not None:
         config = replace(config, steps=args.steps)
     try:
-        path, trained = segmenter.train_from_folders(
+        path, trained = training.train_from_folders(
             folders, args.out, config=config, test_fraction=args.test_fraction,
             force=args.force, progress=not args.no_progress,
         )  # fmt: skip

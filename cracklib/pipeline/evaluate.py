@@ -207,7 +207,7 @@ def score_held_out(
     sets : mapping of str to iterable of dict
         Source name -> its images, dicts with ``name``, ``photo``, ``grey``
         and ``mask`` (e.g. :func:`cracklib.vision.segmenter.held_out` of
-        :func:`cracklib.vision.segmenter.load_folder`), scored in this order.
+        :func:`cracklib.pipeline.training.load_folder`), scored in this order.
     methods : iterable of {'paper', 'robust', 'learned'}
         Front ends to score.
     tol_px : mapping of str to float, optional

@@ -35,7 +35,7 @@ import numpy as np
 
 from cracklib.check import check_option, check_positive
 
-__all__ = ["CrackResult", "SceneResult", "explore_scene", "suppress_nested"]
+__all__ = ["CrackResult", "SceneResult", "explore_scene"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,7 +104,7 @@ class SceneResult:
         The camera image.
     boxes_px : (K, 4) ndarray of float
         The detections explored: above the score threshold, not nested in a
-        higher-scoring one (:func:`suppress_nested`).
+        higher-scoring one (:func:`cracklib.vision.suppress_nested`).
     scores : (K,) ndarray of float
         Their scores.
     cracks : tuple of CrackResult
@@ -128,47 +128,6 @@ class SceneResult:
     def found_nothing(self) -> bool:
         """No detection, or no detection with anything to scan."""
         return self.n_nodes == 0
-
-
-def suppress_nested(boxes, scores, *, max_inside: float = 0.7):
-    """Drop detections lying mostly inside a higher-scoring one.
-
-    A detector's non-maximum suppression compares boxes by intersection over
-    union, so a box nested inside a larger one of the same crack survives it
-    and the crack would be explored twice.
-
-    Parameters
-    ----------
-    boxes : (K, 4) array_like of float
-        (x0, y0, x1, y1), pixels.
-    scores : (K,) array_like of float
-        Detection scores.
-    max_inside : float
-        A box whose area is more than this share inside a kept, higher-scoring
-        box is dropped.
-
-    Returns
-    -------
-    keep : (K,) ndarray of bool
-
-    Examples
-    --------
-    >>> suppress_nested([[0, 0, 10, 10], [2, 2, 8, 8], [20, 20, 30, 30]], [0.9, 0.8, 0.7]).tolist()
-    [True, False, True]
-    """
-    b = np.asarray(boxes, float).reshape(-1, 4)
-    s = np.asarray(scores, float).reshape(-1)
-    area = np.clip(b[:, 2] - b[:, 0], 0, None) * np.clip(b[:, 3] - b[:, 1], 0, None)
-    keep = np.ones(len(b), bool)
-    for i in np.argsort(-s, kind="stable"):
-        for j in np.flatnonzero(keep):
-            if j == i or s[j] < s[i] or not keep[i]:
-                continue
-            w = min(b[i, 2], b[j, 2]) - max(b[i, 0], b[j, 0])
-            h = min(b[i, 3], b[j, 3]) - max(b[i, 1], b[j, 1])
-            if w > 0 and h > 0 and area[i] > 0 and w * h / area[i] > max_inside:
-                keep[i] = False
-    return keep
 
 
 def explore_scene(
@@ -218,7 +177,7 @@ def explore_scene(
         recorded, and the rest of the exploration goes on.
     """
     from cracklib import planning, vision
-    from cracklib.vision.detector import crops
+    from cracklib.vision.detector import crops, suppress_nested
 
     check_option("vision_method", vision_method, vision.METHODS)
     check_positive("offset_m", offset_m)

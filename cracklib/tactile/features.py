@@ -1,31 +1,28 @@
-"""Tactile features: FFT, wavelets, spectrograms, peak statistics, CNN images.
+"""Feature tables: the Random Forest's peak statistics and the time-domain baseline.
 
 Everything works on the output of :func:`cracklib.tactile.preprocess` (the
 low-passed derivative of each channel), as in the paper:
 
 - the Random Forest takes, per channel and per feature (FFT magnitude, DWT
-  coefficients), the number of peaks, the largest and the smallest peak
-  (:func:`rf_features`, any of the paper's six :data:`SENSOR_SUBSETS`);
-- the CNNs take a CWT magnitude image and a spectrogram image per channel,
-  150 x 150, grey 0-1 (:func:`cnn_images`);
+  coefficients: :mod:`cracklib.tactile.transforms`), the number of peaks, the
+  largest and the smallest peak (:func:`rf_features`, any of the paper's six
+  :data:`SENSOR_SUBSETS`);
 - :func:`time_features` is the time-domain baseline of the authors' earlier
-  work; :func:`wavelet_sweep` ranks wavelet families by cross-validated F1;
-- the pipeline keeps feature tables in ``data/processed/``
-  (:func:`cracklib.pipeline.cache.cached_table`).
+  work;
+- the CNNs' images are :mod:`cracklib.tactile.images`', the wavelet sweep
+  :mod:`cracklib.tactile.selection`'s; the pipeline keeps feature tables in
+  ``data/processed/`` (:func:`cracklib.pipeline.cache.cached_table`).
 
 Examples
 --------
 >>> import numpy as np
 >>> from cracklib.types import CHANNELS, Recording
->>> from cracklib.tactile.signals import preprocess
 >>> t = np.arange(2000) / 400.0
 >>> rng = np.random.default_rng(0)
 >>> rec = Recording(t, {c: rng.normal(0, 1, t.size) for c in CHANNELS},
 ...                 {"acquisition_id": "a0", "label": "crack"})
 >>> rf_features(rec, sensors="D2,3+P").columns[:3].tolist()
 ['D2_fft_n_peaks', 'D2_fft_max_peak', 'D2_fft_min_peak']
->>> cnn_images(preprocess(rec), channels=("P",)).shape
-(1, 2, 150, 150)
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Crack characterisation: width, length, orientation, branch count, and their errors.
+"""Crack characterisation: width, length, orientation and branch count from the scans.
 
 The paper's section "Crack characterisation via geometrical inspection":
 
@@ -19,9 +19,10 @@ The paper's section "Crack characterisation via geometrical inspection":
 - **orientation**: atan2 of end minus start, compared modulo pi
   (:func:`orientation_rad`, :func:`orientation_error_rad`);
 - **branches**: +1 for each scanned segment classified as crack;
-- **MRE**: mean relative error per quantity (:func:`mean_relative_error`);
-  per classifier over the nodes it confirms (:func:`geometry_mre`), one row
-  per model and sensor subset (:func:`mre_by_classifier`).
+- **MRE** (in :mod:`cracklib.metrics`): mean relative error per quantity
+  (:func:`cracklib.metrics.mean_relative_error`); per classifier over the
+  nodes it confirms (:func:`cracklib.metrics.geometry_mre`), one row per model
+  and sensor subset (:func:`cracklib.metrics.mre_by_classifier`).
 """
 
 from __future__ import annotations

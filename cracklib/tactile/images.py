@@ -1,6 +1,19 @@
 """The CNN's input images: a CWT scalogram and a spectrogram per channel.
 
-Resized to a square and normalised (paper: 150 x 150).
+Resized to a square and normalised (paper: 150 x 150, grey 0-1), from the
+output of :func:`cracklib.tactile.preprocess`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from cracklib.tactile import preprocess
+>>> from cracklib.types import CHANNELS, Recording
+>>> t = np.arange(2000) / 400.0
+>>> rng = np.random.default_rng(0)
+>>> rec = Recording(t, {c: rng.normal(0, 1, t.size) for c in CHANNELS},
+...                 {"acquisition_id": "a0", "label": "crack"})
+>>> cnn_images(preprocess(rec), channels=("P",)).shape
+(1, 2, 150, 150)
 """
 
 from __future__ import annotations

@@ -26,6 +26,7 @@ def by_setup(recordings, *, required=(), source: str = "the recordings") -> dict
 
     Examples
     --------
+    >>> from cracklib.types import Recording
     >>> t = np.arange(3) / 400
     >>> recs = [Recording(t, {"P": t}, {"acquisition_id": f"a{k}", "setup": s})
     ...         for k, s in enumerate(["lab", "field", "lab"])]
@@ -72,6 +73,7 @@ def pick_examples(recordings, kinds=("flat", "bumpy", "crack"), *, min_crack_wid
 
     Examples
     --------
+    >>> from cracklib.types import CHANNELS, Recording
     >>> t = np.arange(10) / 400
     >>> ch = {c: np.zeros(10) for c in CHANNELS}
     >>> recs = [Recording(t, ch, {"acquisition_id": f"a{k}", "label": lab, "truth": tr})

@@ -24,6 +24,7 @@ from cracklib.vision.detector import (
     DetectorConfig,
     crops,
     evaluate_ap50,
+    suppress_nested,
     train_detector,
 )
 from cracklib.vision.graph import (
@@ -56,6 +57,7 @@ __all__ = [
     "PROFILE_SETTINGS",
     "DetectorConfig",
     "crops",
+    "suppress_nested",
     "CrackDetector",
     "train_detector",
     "evaluate_ap50",

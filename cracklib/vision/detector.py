@@ -51,6 +51,7 @@ __all__ = [
     "PROFILE_SETTINGS",
     "DetectorConfig",
     "crops",
+    "suppress_nested",
     "CrackDetector",
     "train_detector",
     "evaluate_ap50",
@@ -186,6 +187,47 @@ def crops(image, boxes, *, margin_px: int = 10) -> tuple[list, np.ndarray]:
         out.append(image[r0:r1, c0:c1].copy())
         offsets.append((c0, r0))
     return out, np.array(offsets, dtype=int).reshape(-1, 2)
+
+
+def suppress_nested(boxes, scores, *, max_inside: float = 0.7):
+    """Drop detections lying mostly inside a higher-scoring one.
+
+    A detector's non-maximum suppression compares boxes by intersection over
+    union, so a box nested inside a larger one of the same crack survives it
+    and the crack would be explored twice.
+
+    Parameters
+    ----------
+    boxes : (K, 4) array_like of float
+        (x0, y0, x1, y1), pixels.
+    scores : (K,) array_like of float
+        Detection scores.
+    max_inside : float
+        A box whose area is more than this share inside a kept, higher-scoring
+        box is dropped.
+
+    Returns
+    -------
+    keep : (K,) ndarray of bool
+
+    Examples
+    --------
+    >>> suppress_nested([[0, 0, 10, 10], [2, 2, 8, 8], [20, 20, 30, 30]], [0.9, 0.8, 0.7]).tolist()
+    [True, False, True]
+    """
+    b = np.asarray(boxes, float).reshape(-1, 4)
+    s = np.asarray(scores, float).reshape(-1)
+    area = np.clip(b[:, 2] - b[:, 0], 0, None) * np.clip(b[:, 3] - b[:, 1], 0, None)
+    keep = np.ones(len(b), bool)
+    for i in np.argsort(-s, kind="stable"):
+        for j in np.flatnonzero(keep):
+            if j == i or s[j] < s[i] or not keep[i]:
+                continue
+            w = min(b[i, 2], b[j, 2]) - max(b[i, 0], b[j, 0])
+            h = min(b[i, 3], b[j, 3]) - max(b[i, 1], b[j, 1])
+            if w > 0 and h > 0 and area[i] > 0 and w * h / area[i] > max_inside:
+                keep[i] = False
+    return keep
 
 
 # ---------------------------------------------------------------------------

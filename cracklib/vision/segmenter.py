@@ -20,7 +20,8 @@ module is the learned alternative behind ``vision.analyse(method="learned")``:
   equal shares; augmentation by the dihedral group, log-uniform rescaling
   (``SCALE_RANGE``), brightness / contrast / gamma, a linear illumination
   ramp, blur and sensor noise; loss = BCE + soft Dice. Run it with
-  ``python -m cracklib train-segmenter`` (see :func:`train_from_folders`).
+  ``python -m cracklib train-segmenter`` (see
+  :func:`cracklib.pipeline.training.train_from_folders`).
 * **Scale**: the network saw cracks of the training photographs over
   ``SCALE_RANGE`` of their own size; ``scale`` resamples an image before the
   network (``scale = 0.5`` for a camera twice as close, i.e. cracks twice as
@@ -61,10 +62,8 @@ from cracklib.check import check_image, check_positive
 
 __all__ = [
     "DEFAULT_WEIGHTS",
-    "development_sets",
     "SCALE_RANGE",
     "TrainConfig",
-    "load_folder",
     "held_out",
     "load_weights",
     "make_net",
@@ -72,11 +71,9 @@ __all__ = [
     "photo_id",
     "predict_proba",
     "read_meta",
-    "save_weights",
     "segment",
     "split_by_photo",
     "train",
-    "train_from_folders",
     "weights_path",
 ]
 
@@ -110,63 +107,6 @@ def photo_id(name: str) -> str:
     """
     stem, sep, tail = name.rpartition("-")
     return stem if sep and tail.isdigit() and stem else name
-
-
-def load_folder(folder, *, source: str | None = None) -> list[dict]:
-    """Image / mask pairs of a folder with ``image/`` and ``mask/`` subfolders.
-
-    Parameters
-    ----------
-    folder : path
-        Holds ``image/NAME.(jpg|png)`` and ``mask/NAME.png`` (crack > 127).
-    source : str, optional
-        Label of the data set (default: the folder's name).
-
-    Returns
-    -------
-    list of dict
-        ``name``, ``source``, ``photo`` (:func:`photo_id`), ``grey`` (uint8),
-        ``mask`` (bool), sorted by name.
-    """
-    folder = Path(folder)
-    if not (folder / "image").is_dir() or not (folder / "mask").is_dir():
-        raise FileNotFoundError(f"{folder} must hold 'image/' and 'mask/' subfolders.")
-    source = source or folder.name
-    rows = []
-    for path in sorted((folder / "image").iterdir()):
-        if path.suffix.lower() not in (".jpg", ".jpeg", ".png"):
-            continue
-        mpath = folder / "mask" / (path.stem + ".png")
-        if not mpath.exists():
-            raise FileNotFoundError(f"{path.name} has no mask: expected {mpath}.")
-        grey = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-        mask = cv2.imread(str(mpath), cv2.IMREAD_GRAYSCALE)
-        if grey is None or mask is None:
-            raise ValueError(f"cannot read {path if grey is None else mpath} as an image.")
-        if mask.shape != grey.shape:
-            raise ValueError(f"{mpath.name}: mask shape {mask.shape} != image {grey.shape}.")
-        rows.append(
-            {"name": path.stem, "source": source, "photo": photo_id(path.stem),
-             "grey": grey, "mask": mask > 127}
-        )  # fmt: skip
-    if not rows:
-        raise ValueError(f"{folder / 'image'} holds no .jpg / .png images.")
-    return rows
-
-
-def development_sets() -> list[tuple[Path, str]]:
-    """The (folder, source) data sets the shipped weights were trained and held out on.
-
-    CrackForest (``data/samples/real_cracks``, always there), DeepCrack and
-    CRACK500 (under :data:`cracklib.pipeline.paths.REAL_CRACKS_TRAIN`, where present).
-    """
-    from cracklib.pipeline import paths
-
-    sets = [(paths.REAL_CRACKS, "CrackForest")]
-    for sub, source in (("DeepCrack", "DeepCrack"), ("Crack500", "Crack500")):
-        if (paths.REAL_CRACKS_TRAIN / sub / "image").is_dir():
-            sets.append((paths.REAL_CRACKS_TRAIN / sub, source))
-    return sets
 
 
 def split_by_photo(rows, *, test_fraction: float = 0.25, salt: str = "cracklib"):
@@ -521,7 +461,7 @@ def _augment(grey, mask, rng, cfg: TrainConfig):
 
 
 def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
-    """Train a segmenter on image / mask rows (:func:`load_folder`).
+    """Train a segmenter on image / mask rows (``pipeline.training.load_folder``).
 
     Each batch draws its images from every source in equal shares, so that a
     large data set does not drown a small one.
@@ -530,8 +470,8 @@ def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
     -------
     dict
         The weights blob (``format``, ``widths``, ``state``, ``meta``) that
-        :func:`save_weights` writes and :func:`load_weights` reads; ``meta``
-        holds the config, the training photographs' count per source and the
+        ``pipeline.training.save_weights`` writes and :func:`load_weights` reads;
+        ``meta`` holds the config, the training photographs' count per source and the
         loss curve (mean per 100 steps).
     """
     import torch
@@ -610,18 +550,6 @@ def _train(rows, config: TrainConfig, *, progress: bool):
             "meta": json.dumps(meta, sort_keys=True)}  # fmt: skip
 
 
-def save_weights(blob: dict, path) -> Path:
-    """Write a weights blob atomically (a killed write leaves the old file)."""
-    import torch
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    torch.save(blob, tmp)
-    os.replace(tmp, path)
-    return path
-
-
 def _fingerprint(rows) -> str:
     """Hash of the training data: names, sources and pixels."""
     h = hashlib.sha256()
@@ -635,7 +563,7 @@ def _fingerprint(rows) -> str:
 def held_out(rows, weights=None) -> list[dict]:
     """The rows whose photographs a weights file was never trained on.
 
-    ``rows`` from :func:`load_folder`; the weights' metadata lists its
+    ``rows`` from :func:`cracklib.pipeline.training.load_folder`; the weights' metadata lists its
     held-out photographs (``source/photo``). Sources the weights never saw
     at all are held out whole.
     """
@@ -648,57 +576,3 @@ def held_out(rows, weights=None) -> list[dict]:
 def read_meta(path=None) -> dict:
     """The metadata of a weights file (config, data, held-out photographs, loss curve)."""
     return load_weights(path)[1]
-
-
-def train_from_folders(
-    folders, out, *, config: TrainConfig = TrainConfig(), test_fraction: float = 0.25,
-    force: bool = False, progress: bool = True,
-) -> tuple[Path, bool]:  # fmt: skip
-    """Train on the training photographs of image / mask folders and save the weights.
-
-    Parameters
-    ----------
-    folders : iterable of path or (path, source)
-        :func:`load_folder` folders, one per data set.
-    out : path
-        Weights file to write (atomically).
-    config : TrainConfig
-    test_fraction : float
-        Share of each source's photographs that :func:`split_by_photo` holds
-        out and that are never trained on (0 trains on all of them: a
-        collaborator's own model).
-    force : bool
-        Retrain even if ``out`` was trained on the same data with the same
-        settings (otherwise it is kept: the cache).
-
-    Returns
-    -------
-    (path, trained)
-    """
-    rows = []
-    for f in folders:
-        folder, source = f if isinstance(f, tuple) else (f, None)
-        rows += load_folder(folder, source=source)
-    train_rows, test_rows = split_by_photo(rows, test_fraction=test_fraction)
-    if not train_rows:
-        raise ValueError(f"test_fraction={test_fraction} leaves no photograph to train on.")
-    key = {
-        "data": _fingerprint(train_rows),
-        "config": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(config).items()
-                   if k != "threads"},
-    }  # fmt: skip
-    out = Path(out)
-    if out.exists() and not force:
-        try:
-            meta = read_meta(out)
-        except (ValueError, RuntimeError, KeyError):
-            meta = {}
-        if meta.get("cache_key") == key:
-            return out, False
-    blob = train(train_rows, config, progress=progress)
-    meta = json.loads(blob["meta"])
-    meta["cache_key"] = key
-    meta["test_fraction"] = test_fraction
-    meta["held_out_photos"] = sorted({f"{r['source']}/{r['photo']}" for r in test_rows})
-    blob["meta"] = json.dumps(meta, sort_keys=True)
-    return save_weights(blob, out), True
