@@ -1,7 +1,9 @@
 """Scores: classification, skeleton, detection and geometry errors.
 
 Classification metrics (scikit-learn), skeleton precision / recall / F1,
-detection AP, and the geometry's mean relative errors.
+detection AP, the geometry's mean relative errors, and the one-to-one
+matching of measured crack branches to the true ones they trace
+(:func:`match_branches`, implemented in ``cracklib._matching``).
 
 Everything here compares a measurement with a ground truth; nothing reads
 files or trains.
@@ -14,6 +16,7 @@ import math
 import numpy as np
 from skimage.morphology import skeletonize
 
+from cracklib._matching import BranchMatch, match_branches
 from cracklib._ndimage import edt
 from cracklib.check import (
     check_option,
@@ -21,6 +24,8 @@ from cracklib.check import (
 )
 
 __all__ = [
+    "BranchMatch",
+    "match_branches",
     "skeleton_prf",
     "METRICS",
     "classification_metrics",

@@ -367,8 +367,8 @@ def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M):
         ``n_branches`` (that crack's groove edges), ``n_branches_drawn``
         (all its edges, paint included), ``n_topology_errors`` of the match.
     """
+    from cracklib.metrics import match_branches
     from cracklib.tactile.geometry import polyline_length
-    from cracklib.tactile.matching import match_branches
 
     edges = graph.edges
     m = match_branches(list(measured_uv), [e.points_m for e in edges], tol_m=tol_m)

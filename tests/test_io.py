@@ -101,3 +101,24 @@ def test_atomic_writes_get_the_usual_permissions(tmp_path, monkeypatch, from_pro
     finally:
         os.umask(old)
         io._umask.cache_clear()
+
+
+def test_a_model_pickled_before_the_package_move_still_loads(tmp_path):
+    """``.pkl`` models written by 0.13 name ``cracklib.models``; they load as the new classes."""
+    import pickle
+
+    from cracklib.tactile.models import TrainedRF
+
+    payload = {
+        "format": "cracklib-model/1",
+        "params": {"a": 1},
+        "model": TrainedRF.__new__(TrainedRF),
+    }
+    old = pickle.dumps(payload, protocol=0).replace(b"cracklib.tactile.models", b"cracklib.models")
+    assert b"cracklib.models\nTrainedRF" in old  # protocol 0 names classes as text lines
+    path = tmp_path / "rf.pkl"
+    path.write_bytes(old)
+    with pytest.raises(ModuleNotFoundError):
+        pickle.loads(old)
+    model, params = io.load_model(path)
+    assert type(model) is TrainedRF and params == {"a": 1}

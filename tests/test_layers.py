@@ -25,6 +25,7 @@ LAYERS = {
     "cracklib._ndimage": "base",
     "cracklib._torch": "base",
     "cracklib.metrics": "core",
+    "cracklib._matching": "core",
     "cracklib.vision": "core",
     "cracklib.planning": "core",
     "cracklib.tactile": "core",
@@ -128,3 +129,17 @@ def test_the_pipeline_may_use_everything(tmp_path):
     path = tmp_path / "probe.py"
     path.write_text("from cracklib import tactile, vision\nimport emulator.rig\n")
     assert _violations("cracklib.pipeline.online", _imports(path)) == []
+
+
+#: Code outside the library that may use only cracklib's public names.
+OUTSIDE = sorted((ROOT / "emulator").rglob("*.py"))
+
+
+@pytest.mark.parametrize("path", OUTSIDE, ids=lambda p: str(p.relative_to(ROOT)))
+def test_the_emulator_uses_public_names_only(path):
+    private = [
+        f"line {line}: {module}"
+        for line, module in _imports(path)
+        if module.startswith("cracklib") and any(p.startswith("_") for p in module.split(".")[1:])
+    ]
+    assert not private, f"{path.relative_to(ROOT)} imports cracklib's private names: {private}"

@@ -1,4 +1,4 @@
-"""cracklib.tactile.matching: one-to-one matching of measured to true crack branches."""
+"""cracklib.metrics.match_branches: one-to-one matching of measured to true crack branches."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cracklib.tactile import matching
-from cracklib.tactile.matching import match_branches
+from cracklib import _matching as matching
+from cracklib.metrics import match_branches
 
 MM = 1e-3
 

@@ -169,8 +169,8 @@ class DarkBoxDetector:
 
 def test_explore_surface_labels_and_matches_follow_the_geometry():
     """Physical invariants on the product's path: labels from the map, matches on the truth."""
+    from cracklib.metrics import match_branches
     from cracklib.pipeline.datasets import explore_surface
-    from cracklib.tactile.matching import match_branches
     from emulator.rig import plain_render_truth
     from emulator.surfaces import TilePose
     from emulator.tiles import build_tile

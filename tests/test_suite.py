@@ -34,7 +34,8 @@ def tiny_suite(tmp_path):
     make_notebook(
         nbs / "10_first_step.ipynb",
         params,
-        "from cracklib.pipeline import io\nio.write_results(run_dir, '10_first_step', {'seed': seed})",
+        "from cracklib.pipeline import io\n"
+        "io.write_results(run_dir, '10_first_step', {'seed': seed})",
     )
     make_notebook(nbs / "20_second_step.ipynb", params, "x = 1\nraise RuntimeError('boom')")
     make_notebook(nbs / "30_third_step.ipynb", params, "y = 2")

@@ -13,6 +13,7 @@ import functools
 import json
 import math
 import os
+import pickle
 import tempfile
 import warnings
 from collections.abc import Mapping
@@ -1164,10 +1165,23 @@ def save_model(path: str | os.PathLike, obj, *, params: Mapping) -> Path:
 
             torch.save(payload, fh)
         else:
-            import pickle
-
             pickle.dump(payload, fh, protocol=pickle.HIGHEST_PROTOCOL)
     return path
+
+
+#: Modules renamed by the move into layered packages (0.14): a model file
+#: pickled before it still loads (its classes live on under the new names).
+_MOVED_MODULES = {
+    "cracklib.models": "cracklib.tactile.models",
+    "cracklib.features": "cracklib.tactile.features",
+    "cracklib.recording": "cracklib.types",
+    "cracklib._graph_types": "cracklib.types",
+}
+
+
+class _Unpickler(pickle.Unpickler):
+    def find_class(self, module, name):
+        return super().find_class(_MOVED_MODULES.get(module, module), name)
 
 
 def load_model(path: str | os.PathLike) -> tuple[object, dict]:
@@ -1184,10 +1198,8 @@ def load_model(path: str | os.PathLike) -> tuple[object, dict]:
 
         payload = torch.load(path, map_location="cpu", weights_only=True)
     elif path.suffix == ".pkl":
-        import pickle
-
         with open(path, "rb") as fh:
-            payload = pickle.load(fh)
+            payload = _Unpickler(fh).load()
     else:
         raise ValueError(
             f"'path' must end with one of {', '.join(_MODEL_SUFFIXES)}, got {path.name!r}."

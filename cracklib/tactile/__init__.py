@@ -1,7 +1,7 @@
 """Tactile: from a scan's streams to crack or not, and its geometry.
 
 Signal conditioning, transforms, features, CNN images, models, geometry
-(width, length, orientation, branches) and branch matching.
+(width, length, orientation, branches).
 
 Modules
 -------
@@ -11,8 +11,6 @@ geometry
     Crack characterisation: width, length, orientation, branch count, and their errors.
 images
     The CNN's input images: a CWT scalogram and a spectrogram per channel.
-matching
-    One-to-one matching of measured crack branches to true crack branches.
 models
     Tactile crack classifiers: Random Forest, CNN and M-CNN (fusion).
 recordings
@@ -31,7 +29,6 @@ from cracklib.tactile import (
     features,
     geometry,
     images,
-    matching,
     models,
     recordings,
     selection,
@@ -61,7 +58,6 @@ from cracklib.tactile.geometry import (
     width_half_level,
 )
 from cracklib.tactile.images import cnn_images, cnn_images_many
-from cracklib.tactile.matching import BranchMatch, match_branches
 from cracklib.tactile.models import (
     BLOCK_FILTERS,
     FUSION_HIDDEN,
@@ -113,8 +109,6 @@ __all__ = [
     "characterise_nodes",
     "cnn_images",
     "cnn_images_many",
-    "BranchMatch",
-    "match_branches",
     "BLOCK_FILTERS",
     "FUSION_HIDDEN",
     "encode_labels",
@@ -148,7 +142,6 @@ __all__ = [
     "features",
     "geometry",
     "images",
-    "matching",
     "models",
     "recordings",
     "selection",
