@@ -81,7 +81,7 @@ def test_import_leaves_the_umask_alone():
         "os.umask = refuse\n"
         "import cracklib.pipeline.io\n"
     )
-    root = str(Path(io.__file__).resolve().parents[1])
+    root = str(Path(io.__file__).resolve().parents[2])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=root)
 
