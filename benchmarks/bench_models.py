@@ -12,7 +12,10 @@ divided by the whole step's time) of
 - ``channels_last``: ``nn.Dropout``, channels-last tensors;
 - ``after``: both, through the library's own training loop;
 
-then the estimated seconds per table row (one training of 50 epochs on 180
+each also as samples per second and as a share of this machine's measured
+fp32 matrix-multiply peak (:func:`matmul_peak`: the best of square GEMMs on
+the same threads; the convolutions cannot beat it), then the estimated
+seconds per table row (one training of 50 epochs on 180
 samples, scoring 60 validation samples after each epoch), and the Random
 Forest's fit + predict time on 300 samples of 24 features. Never asserts on
 time.
@@ -81,7 +84,20 @@ def time_eval(net, n_channels, n=64):
         return (time.perf_counter() - t0) / n
 
 
-def bench_cnn(n_channels, batch_size):
+def matmul_peak(n: int = 1024, repeats: int = 5) -> float:
+    """fp32 GEMM GFLOP/s on torch's current threads: the best of ``repeats`` n x n products."""
+    a = torch.rand(n, n)
+    b = torch.rand(n, n)
+    torch.mm(a, b)  # warm-up
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        torch.mm(a, b)
+        best = min(best, time.perf_counter() - t0)
+    return 2 * n**3 / best / 1e9
+
+
+def bench_cnn(n_channels, batch_size, peak_gflops):
     variants = {
         "before": make_step(n_channels, batch_size, dropout="stock", channels_last=False),
         "bits": make_step(n_channels, batch_size, dropout="bits", channels_last=False),
@@ -105,9 +121,11 @@ def bench_cnn(n_channels, batch_size):
     for name, ts in times.items():
         med = float(np.median(ts))
         out[name] = med
+        gflops = flops / med / 1e9
         print(
             f"  {name:14s} {1e3 * med:7.2f} ms/sample/step (min {1e3 * min(ts):6.2f})"
-            f"  {flops / med / 1e9:6.1f} GFLOP/s"
+            f"  {1 / med:6.1f} samples/s  {gflops:6.1f} GFLOP/s"
+            f"  {100 * gflops / peak_gflops:5.1f} % of the matmul peak"
         )
     print(f"  speed-up after/before: {out['before'] / out['after']:.2f}x")
     t_eval = time_eval(lib_net, n_channels)
@@ -137,8 +155,10 @@ def main(argv):
         f"mkldnn {torch.backends.mkldnn.is_available()}, CPU capability "
         f"{torch.backends.cpu.get_cpu_capability()}"
     )
+    peak = matmul_peak()
+    print(f"fp32 matmul peak (1024^3 GEMM, best of 5): {peak:.1f} GFLOP/s")
     for n_channels in (2, 8):
-        bench_cnn(n_channels, batch_size)
+        bench_cnn(n_channels, batch_size, peak)
     bench_rf()
 
 

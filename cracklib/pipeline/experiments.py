@@ -317,10 +317,31 @@ def trained_model(model: str, sensors: str, seed: int, train: SetupData, *, epoc
     return net, (tr, va, te)
 
 
-def predict(model: str, net, sensors: str, data: SetupData, rows=slice(None)) -> np.ndarray:
-    """P(crack) of a trained model on (rows of) a setup's data."""
-    check_option("model", model, MODELS)
-    return _proba(model, net, sensors, data, rows)
+def predict(kind: str, model, sensors: str, data: SetupData, rows=slice(None)) -> np.ndarray:
+    """P(crack) of a trained model on (rows of) a setup's data.
+
+    Parameters
+    ----------
+    kind : {'RF', 'CNN', 'M-CNN', 'RF-time'}
+        Which of :data:`MODELS` ``model`` is: it decides the inputs (feature
+        table, time-domain table, CNN images, or images and table).
+    model : TrainedRF or TrainedNet
+        As :func:`trained_model` returns it (a forest for the RF kinds, a
+        network for the CNN kinds).
+    sensors : str
+        The sensor subset it was trained on (``'D1,2,3+P'``, ...).
+    data : SetupData
+        The setup to classify (:func:`prepare_setup`).
+    rows : slice or array of int
+        Which recordings of ``data``.
+
+    Returns
+    -------
+    (N,) ndarray of float
+        P(crack) per recording.
+    """
+    check_option("kind", kind, MODELS)
+    return _proba(kind, model, sensors, data, rows)
 
 
 def score_models(
