@@ -1,9 +1,10 @@
-"""File formats: results JSON and images.
+"""File formats: results, recordings, images, tables and model files.
 
-With the suite runner, this is the only module of cracklib that touches files.
-Every write is atomic (a temporary file in the same folder, then a rename),
-so a job killed half-way leaves either the old file or the new one, never a
-truncated one.
+Results JSON and timing records, recordings (Parquet data sets, CSV folders,
+the 2020 rig's files), images and masks, Parquet tables, model files. Part of
+the pipeline, the only layer of cracklib that touches files. Every write is
+atomic (a temporary file in the same folder, then a rename), so a job killed
+half-way leaves either the old file or the new one, never a truncated one.
 """
 
 from __future__ import annotations
