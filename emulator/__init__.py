@@ -1,6 +1,9 @@
 """emulator: the offline stand-in for the robot, the finger and the camera.
 
-It imports nothing from the notebooks, and cracklib imports nothing from it.
+It imports nothing from the notebooks or from cracklib's pipeline (it uses the
+core's public types, validators and functions); cracklib's core imports nothing
+from it, and the pipeline (``cracklib.pipeline.datasets``) runs it and stores what
+it produces (``tests/test_layers.py`` holds these arrows).
 PyBullet runs in DIRECT mode; the robot is kinematic and the finger analytic
 (the Panda colliding against a fine heightfield steps at ~86 steps/s).
 
