@@ -143,3 +143,18 @@ def test_the_emulator_uses_public_names_only(path):
         if module.startswith("cracklib") and any(p.startswith("_") for p in module.split(".")[1:])
     ]
     assert not private, f"{path.relative_to(ROOT)} imports cracklib's private names: {private}"
+
+
+@pytest.mark.parametrize("package", ["vision", "planning", "tactile", "pipeline"])
+def test_every_submodule_is_listed_by_its_package(package):
+    """``cracklib.<package>.<module>`` works as an attribute for every file of the package."""
+    import importlib
+
+    pkg = importlib.import_module(f"cracklib.{package}")
+    files = sorted(
+        p.stem for p in (ROOT / "cracklib" / package).glob("*.py") if p.stem != "__init__"
+    )
+    missing = [name for name in files if name not in pkg.__all__]
+    assert not missing, f"cracklib.{package}.__all__ lacks {missing}"
+    for name in files:
+        assert getattr(pkg, name).__name__ == f"cracklib.{package}.{name}"

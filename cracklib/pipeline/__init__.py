@@ -29,6 +29,8 @@ sensitivity
     Do the paper's findings hold over the emulator's plausible physics? The sensitivity sweep.
 suite
     The notebook suite runner: every notebook, in order, through papermill.
+training
+    The learned segmenter's training data and weights on disk.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ _LAZY = (
     "report",
     "sensitivity",
     "suite",
+    "training",
 )
 
 
@@ -59,17 +62,4 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = [
-    "batch",
-    "cache",
-    "cli",
-    "datasets",
-    "evaluate",
-    "experiments",
-    "io",
-    "online",
-    "paths",
-    "report",
-    "sensitivity",
-    "suite",
-]
+__all__ = list(_LAZY)
