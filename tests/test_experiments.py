@@ -41,3 +41,115 @@ def test_score_groups_scores_each_group_once(monkeypatch):
 def test_score_groups_rejects_nothing_to_score():
     with pytest.raises(ValueError, match="'recordings' is empty"):
         experiments.score_groups([], str, None)
+
+
+def _setup(name, n, seed):
+    rng = np.random.default_rng(seed)
+    t = np.arange(1600) / 400.0
+    recs = []
+    for k in range(n):
+        crack = k % 2 == 1
+        event = np.exp(-(((t - 2.0) / 0.08) ** 2)) if crack else 0.0
+        chans = {c: 500 + rng.normal(0, 1, t.size) - 30 * event for c in ("D1", "D2", "D3", "P")}
+        recs.append(Recording(t, chans, {"acquisition_id": f"{name}{k:02d}", "setup": name,
+                                         "label": "crack" if crack else "no_crack"}))  # fmt: skip
+    return experiments.prepare_setup(name, recs)
+
+
+@pytest.fixture(scope="module")
+def tiny_setups():
+    return _setup("panda", 20, 0), _setup("rig2020", 10, 1)
+
+
+def test_workers_train_the_same_models_as_one_process(tiny_setups, tmp_path, monkeypatch):
+    """offline_experiment's results do not depend on how many processes trained the models."""
+    import torch
+
+    from cracklib.pipeline import paths
+
+    train, test = tiny_setups
+    kw = dict(models=("RF", "CNN"), subsets=["P", "D1,2,3+P"], seeds_rf=range(2),
+              seeds_cnn=range(2), epochs=1, batch_size=4)  # fmt: skip
+    out = {}
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)  # the workers train with this process's thread count
+    for n_workers in (1, 2):
+        monkeypatch.setattr(paths, "PROCESSED", tmp_path / f"w{n_workers}")
+        trained = experiments.pretrain(
+            [(m, s, seed) for m in kw["models"] for s in kw["subsets"] for seed in range(2)],
+            train, epochs=1, batch_size=4, n_workers=n_workers)  # fmt: skip
+        assert trained == (0 if n_workers == 1 else 8)
+        out[n_workers] = experiments.offline_experiment(train, test, n_workers=n_workers, **kw)
+        files = sorted(p.name for p in (tmp_path / f"w{n_workers}" / "models").iterdir())
+        assert len([f for f in files if f.endswith((".pt", ".pkl"))]) == 8
+        # a second call finds every model in the cache: nothing left to train
+        assert experiments.pretrain([("CNN", "P", 0)], train, epochs=1, batch_size=4,
+                                    n_workers=2) == 0  # fmt: skip
+    torch.set_num_threads(threads)
+    pd.testing.assert_frame_equal(out[1], out[2])
+    # A warm call reads the result table: nothing is loaded or scored again, same frame.
+
+    def fail(*args):
+        raise AssertionError("scored again")
+
+    monkeypatch.setattr(experiments, "_score_jobs", fail)
+    pd.testing.assert_frame_equal(experiments.offline_experiment(train, test, **kw), out[2])
+    with pytest.raises(AssertionError, match="scored again"):  # other settings: scored
+        experiments.offline_experiment(train, test, **{**kw, "min_recall": 0.9})
+    monkeypatch.undo()
+    net1, _ = _trained(train, tmp_path / "w1", monkeypatch)
+    net2, _ = _trained(train, tmp_path / "w2", monkeypatch)
+    for (k, a), (_, b) in zip(net1.module.state_dict().items(), net2.module.state_dict().items(),
+                              strict=True):  # fmt: skip
+        assert torch.equal(a, b), k
+
+
+def _trained(train, folder, monkeypatch):
+    from cracklib.pipeline import paths
+
+    monkeypatch.setattr(paths, "PROCESSED", folder)
+    return experiments.trained_model("CNN", "D1,2,3+P", 1, train, epochs=1, batch_size=4)
+
+
+def test_pretrain_errors_name_the_parameter(tiny_setups):
+    train, _ = tiny_setups
+    with pytest.raises(ValueError, match="'n_workers'"):
+        experiments.pretrain([("RF", "P", 0)], train, n_workers=0)
+    with pytest.raises(ValueError, match="'model'"):
+        experiments.pretrain([("SVM", "P", 0)], train, n_workers=2)
+
+
+def test_prepare_setup_cache_reads_what_it_computed(tmp_path, monkeypatch):
+    from cracklib.pipeline import paths
+
+    monkeypatch.setattr(paths, "PROCESSED", tmp_path)
+    recs = [_setup_recording(k) for k in range(6)]
+    fresh = experiments.prepare_setup("panda", recs)
+    first = experiments.prepare_setup("panda", recs, cache=True)
+    assert len(list((tmp_path / "setups").glob("panda-*.pkl"))) == 1
+
+    def fail(*args):
+        raise AssertionError("computed again")
+
+    monkeypatch.setattr(experiments, "_setup_fields", fail)
+    again = experiments.prepare_setup("panda", recs, cache=True)
+    for got in (first, again):
+        assert got.fingerprint == fresh.fingerprint and got.ids == fresh.ids
+        pd.testing.assert_frame_equal(got.table, fresh.table)
+        pd.testing.assert_frame_equal(got.time_table, fresh.time_table)
+        np.testing.assert_array_equal(got.images, fresh.images)
+        np.testing.assert_array_equal(got.y, fresh.y)
+    # One sample changed (same ids): another entry, computed.
+    changed = [*recs[:-1], _setup_recording(5, shift=1.0)]
+    with pytest.raises(AssertionError, match="computed again"):
+        experiments.prepare_setup("panda", changed, cache=True)
+    with pytest.raises(AssertionError, match="computed again"):  # images asked for or not
+        experiments.prepare_setup("panda", recs, cache=True, with_images=False)
+
+
+def _setup_recording(k, shift=0.0):
+    rng = np.random.default_rng(k)
+    t = np.arange(1600) / 400.0
+    chans = {c: 500 + shift + rng.normal(0, 1, t.size) for c in ("D1", "D2", "D3", "P")}
+    return Recording(t, chans, {"acquisition_id": f"a{k}", "setup": "panda",
+                                "label": "crack" if k % 2 else "no_crack"})  # fmt: skip

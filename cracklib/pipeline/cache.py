@@ -46,8 +46,10 @@ __all__ = [
     "CacheError",
     "cache_params",
     "cached_fit",
+    "cached_setup",
     "cached_table",
     "detector_params",
+    "has_model",
     "key",
     "load_or_train_detector",
     "model_params",
@@ -56,6 +58,7 @@ __all__ = [
     "read_explorations",
     "read_model",
     "read_table",
+    "recordings_digest",
     "write_dataset",
     "write_detector",
     "write_explorations",
@@ -66,6 +69,8 @@ __all__ = [
 #: Format tags in the keys (part of the hashed parameters: changing one changes every key).
 TABLE_FORMAT = "cracklib-features/1"
 MODEL_FORMAT = "cracklib-models/1"  # also the state format of cracklib.tactile.TrainedNet
+#: Features and images of a setup (bump when prepare_setup's computation changes).
+SETUP_FORMAT = "cracklib-setup/1"
 #: Table of an explorations entry, beside the data set's own table.
 EXPLORATIONS_TABLE = "explorations.parquet"
 _NAME_OK = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_")
@@ -313,6 +318,101 @@ def cached_table(key_params: Mapping, compute_fn: Callable, *, folder=None):
 
 
 # ---------------------------------------------------------------------------
+# A setup's features and images (cracklib.pipeline.experiments.prepare_setup)
+# ---------------------------------------------------------------------------
+def recordings_digest(recordings) -> str:
+    """Hash of what a setup's features are computed from: ids, labels, times, channels.
+
+    Two lists of recordings with the same digest give the same features and
+    images; the emulator's physics, noise or seed changing any sample
+    changes it (unlike the acquisition ids alone).
+
+    Parameters
+    ----------
+    recordings : sequence of Recording
+
+    Returns
+    -------
+    str
+        32 hex digits.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cracklib.types import Recording
+    >>> r = Recording(np.arange(4) / 400, {"P": np.ones(4)}, {"acquisition_id": "a"})
+    >>> s = Recording(np.arange(4) / 400, {"P": np.ones(4) * 2}, {"acquisition_id": "a"})
+    >>> recordings_digest([r]) == recordings_digest([r])
+    True
+    >>> recordings_digest([r]) == recordings_digest([s])
+    False
+    """
+    import hashlib
+
+    import numpy as np
+
+    digest = hashlib.sha256()
+    for rec in recordings:
+        digest.update(f"{rec.name}|{rec.label}|{len(rec.t_s)}".encode())
+        digest.update(np.ascontiguousarray(rec.t_s, dtype=float).tobytes())
+        for channel in sorted(rec.channels):
+            digest.update(channel.encode())
+            digest.update(np.ascontiguousarray(rec.channels[channel], dtype=float).tobytes())
+    return digest.hexdigest()[:32]
+
+
+def cached_setup(key_params: Mapping, compute_fn: Callable, *, folder=None) -> dict:
+    """Read a setup's features and images from the cache, or compute and store them.
+
+    Parameters
+    ----------
+    key_params : mapping
+        What identifies them (JSON-able; ``name`` names the file); hashed by
+        :func:`key` into ``<folder>/<name>-<key>.pkl``.
+    compute_fn : callable
+        ``compute_fn() -> dict`` of plain values, arrays and DataFrames,
+        called only on a miss.
+    folder : path-like, optional
+        Cache folder (default ``data/processed/setups/``).
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    CacheError
+        The entry exists but cannot be read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> cached_setup({"name": "demo"}, lambda: {"y": [0, 1]}, folder=d)
+    {'y': [0, 1]}
+    >>> cached_setup({"name": "demo"}, lambda: 1 / 0, folder=d)  # read back
+    {'y': [0, 1]}
+    """
+    if not isinstance(key_params, Mapping):
+        raise TypeError(f"'key_params' must be a mapping, got {type(key_params).__name__}.")
+    if not callable(compute_fn):
+        raise TypeError(f"'compute_fn' must be callable, got {type(compute_fn).__name__}.")
+    folder = paths.PROCESSED / "setups" if folder is None else Path(folder)
+    name = str(key_params.get("name", "setup"))
+    if not name or set(name) - _NAME_OK:
+        raise ValueError(f"'name' must be a short alphanumeric name (and _), got {name!r}.")
+    path = folder / f"{name}-{key({'format': SETUP_FORMAT, **key_params})}.pkl"
+    got = read_model(path)
+    if got is not None:
+        return got[0]
+    fields = compute_fn()
+    if not isinstance(fields, dict):
+        raise TypeError(f"'compute_fn' must return a dict, got {type(fields).__name__}.")
+    write_model(path, fields, params=key_params)
+    return fields
+
+
+# ---------------------------------------------------------------------------
 # Trained models
 # ---------------------------------------------------------------------------
 def model_params(name: str, *, train_ids: Sequence[str], **settings) -> dict:
@@ -349,6 +449,38 @@ def model_params(name: str, *, train_ids: Sequence[str], **settings) -> dict:
         "train_ids": [str(i) for i in train_ids],
         "settings": dict(settings),
     }
+
+
+def _model_stem(params: Mapping) -> str:
+    return f"{params.get('name', 'model')}-{key(params)}"
+
+
+def has_model(params: Mapping, *, folder=None) -> bool:
+    """Whether :func:`cached_fit` would read ``params``' model instead of training it.
+
+    Parameters
+    ----------
+    params : mapping
+        What identifies the model (:func:`model_params`).
+    folder : path-like, optional
+        Cache folder (default ``data/processed/models/``).
+
+    Returns
+    -------
+    bool
+        True when the entry's file exists (its contents are checked when read).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> has_model(model_params("demo", train_ids=["a"], seed=0), folder=tempfile.mkdtemp())
+    False
+    """
+    if not isinstance(params, Mapping):
+        raise TypeError(f"'params' must be a mapping, got {type(params).__name__}.")
+    folder = paths.PROCESSED / "models" if folder is None else Path(folder)
+    stem = _model_stem(params)
+    return any((folder / f"{stem}{suffix}").is_file() for suffix in (".pt", ".pkl"))
 
 
 def cached_fit(params: Mapping, fit_fn: Callable, *, folder=None):
@@ -395,7 +527,7 @@ def cached_fit(params: Mapping, fit_fn: Callable, *, folder=None):
     if not callable(fit_fn):
         raise TypeError(f"'fit_fn' must be callable, got {type(fit_fn).__name__}.")
     folder = paths.PROCESSED / "models" if folder is None else Path(folder)
-    stem = f"{params.get('name', 'model')}-{key(params)}"
+    stem = _model_stem(params)
     for suffix in (".pt", ".pkl"):
         got = read_model(folder / f"{stem}{suffix}")
         if got is not None:

@@ -10,6 +10,8 @@ nothing.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import hashlib
 from dataclasses import dataclass
 
@@ -22,6 +24,7 @@ __all__ = [
     "SetupData",
     "offline_experiment",
     "predict",
+    "pretrain",
     "real_rows",
     "prepare_setup",
     "score_groups",
@@ -31,6 +34,8 @@ __all__ = [
 ]
 
 MODELS = ("RF", "CNN", "M-CNN", "RF-time")
+#: Format tag of the cached result tables (bump when the scoring changes).
+RESULTS_FORMAT = "cracklib-offline/1"
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,7 +69,8 @@ class SetupData:
     fingerprint: str
 
 
-def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=False):
+def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=False,
+                  cache: bool = False):  # fmt: skip
     """Preprocess a setup's recordings and compute every feature once.
 
     Parameters
@@ -77,11 +83,29 @@ def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=F
         Also compute the CNN images (the slow part: ~8 ms per acquisition).
     progress : bool
         Progress bar over the images.
+    cache : bool
+        Read the features and images from ``data/processed/setups/`` when
+        the same recordings (:func:`cracklib.pipeline.cache.recordings_digest`:
+        their samples, not only their ids) were prepared before, else store
+        them there: the notebooks that share a setup compute it once.
 
     Returns
     -------
     SetupData
     """
+    if not cache:
+        return SetupData(**_setup_fields(name, recordings, with_images, progress))
+    from cracklib.pipeline.cache import cached_setup, recordings_digest
+
+    # An alphanumeric file prefix; the name itself is part of the key.
+    prefix = "".join(ch for ch in name if ch.isalnum() or ch == "_") or "setup"
+    params = {"name": prefix, "setup": name, "recordings": recordings_digest(recordings),
+              "with_images": bool(with_images)}  # fmt: skip
+    fields = cached_setup(params, lambda: _setup_fields(name, recordings, with_images, progress))
+    return SetupData(**fields)
+
+
+def _setup_fields(name, recordings, with_images, progress) -> dict:
     from cracklib import tactile, types
     from cracklib.progress import progress_bar as tqdm
     from cracklib.tactile.signals import preprocess_many
@@ -100,8 +124,9 @@ def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=F
         images = np.concatenate(chunks).astype(np.float32)
     digest = hashlib.sha256(table.drop(columns="label", errors="ignore").to_numpy(float).tobytes())
     digest.update("|".join(table.index.astype(str)).encode())
-    return SetupData(name, tuple(table.index.astype(str)), y, table, time_table, images,
-                     digest.hexdigest()[:16])  # fmt: skip
+    fingerprint = digest.hexdigest()[:16]
+    return {"name": name, "ids": tuple(table.index.astype(str)), "y": y, "table": table,
+            "time_table": time_table, "images": images, "fingerprint": fingerprint}  # fmt: skip
 
 
 def _channel_index(sensors):
@@ -118,9 +143,9 @@ def _xy(table, sensors, rows):
     return sub.drop(columns="label", errors="ignore").to_numpy(float)[rows]
 
 
-def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, cache):
-    from cracklib import tactile
-    from cracklib.pipeline.cache import cached_fit, model_params
+def _fit_params(model, sensors, seed, train: SetupData, tr, *, epochs, batch_size):
+    """The cache parameters of one (model, sensors, seed) training."""
+    from cracklib.pipeline.cache import model_params
 
     name = {"RF": "rf", "CNN": "cnn", "M-CNN": "mcnn", "RF-time": "rftime"}[model]
     name += "_" + "".join(ch for ch in sensors if ch.isalnum())
@@ -128,7 +153,15 @@ def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, 
     if model in ("CNN", "M-CNN"):
         settings.update(epochs=int(epochs), batch_size=int(batch_size))
     ids = [train.ids[i] for i in tr]
-    params = model_params(name, train_ids=ids, **settings)
+    return model_params(name, train_ids=ids, **settings)
+
+
+def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, cache,
+         folder=None):  # fmt: skip
+    from cracklib import tactile
+    from cracklib.pipeline.cache import cached_fit
+
+    params = _fit_params(model, sensors, seed, train, tr, epochs=epochs, batch_size=batch_size)
 
     def fit():
         if model == "RF":
@@ -146,7 +179,165 @@ def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, 
 
     if not cache:
         return fit()
-    return cached_fit(params, fit)
+    return cached_fit(params, fit, folder=folder)
+
+
+# ---------------------------------------------------------------------------
+# Training in worker processes
+# ---------------------------------------------------------------------------
+# One worker's training setup, set once per worker by _init_worker (spawned processes).
+_WORKER = {}
+
+
+def _init_worker(train: SetupData, n_threads: int, folder: str):
+    _WORKER.update(train=train, n_threads=n_threads, folder=folder)
+
+
+@contextlib.contextmanager
+def _worker_environment():
+    """Environment the workers start with (read when their OpenMP loads).
+
+    Several workers share the cores: OpenMP threads that finished their
+    share sleep instead of spinning (``OMP_WAIT_POLICY=PASSIVE``; measured on
+    2 cores: spinning workers are slower together than one process alone).
+    Set in this process while the workers are spawned (a spawned worker may
+    import torch before any initializer runs), then restored.
+    """
+    import os
+
+    old = os.environ.get("OMP_WAIT_POLICY")
+    os.environ["OMP_WAIT_POLICY"] = old or "PASSIVE"
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("OMP_WAIT_POLICY", None)
+
+
+def _train_job(model, sensors, seed, epochs, batch_size):
+    from cracklib.pipeline.evaluate import split_indices
+
+    train = _WORKER["train"]
+    if model in ("CNN", "M-CNN"):
+        import torch
+
+        torch.set_num_threads(_WORKER["n_threads"])
+    tr, va, _ = split_indices(train.y, fractions=(0.6, 0.2, 0.2), seed=int(seed))
+    _fit(model, sensors, seed, train, tr, va, epochs=epochs, batch_size=batch_size, cache=True,
+         folder=_WORKER["folder"])  # fmt: skip
+    return model, sensors, seed
+
+
+_NETS = ("CNN", "M-CNN")
+
+
+def _n_cores():
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _torch_threads():
+    import torch
+
+    return torch.get_num_threads()
+
+
+def pretrain(jobs, train: SetupData, *, epochs: int = 50, batch_size: int = 16, n_workers=None,
+             progress: bool = False, folder=None) -> int:  # fmt: skip
+    """Train the jobs missing from the model cache in parallel worker processes.
+
+    Each job trains exactly as :func:`offline_experiment` would train it in
+    this process: the same split, seed and torch thread count (this
+    process's), so the stored model is the same to the last bit, and
+    ``offline_experiment`` then reads it from the cache. The workers are
+    spawned (a fresh interpreter each, no forked OpenMP state), each gets the
+    training setup once; the networks train first, then the forests.
+
+    Parameters
+    ----------
+    jobs : iterable of (model, sensors, seed)
+        ``model`` one of :data:`MODELS`.
+    train : SetupData
+        The training setup (:func:`prepare_setup`).
+    epochs, batch_size : int
+        CNN training, as for :func:`offline_experiment`.
+    n_workers : int, optional
+        Worker processes. Default: as many as fill the cores (at most 8):
+        one per core for the forests (one thread each), one per
+        ``torch.get_num_threads()`` cores for the networks, so on 2 cores
+        with 2 torch threads the networks train in ``offline_experiment``
+        itself (no worker pays). Each worker holds a copy of ``train`` (the
+        paper profile's Panda images: ~0.2 GB) and one network's working
+        memory (~0.5 GB). With a GPU, networks train in this process.
+    progress : bool
+        Progress bar over the jobs.
+    folder : path-like, optional
+        Model cache folder (default ``data/processed/models/``).
+
+    Returns
+    -------
+    int
+        How many jobs were trained (those already cached are skipped).
+
+    Notes
+    -----
+    ``benchmarks/bench_pool.py`` times both kinds of job in this process and
+    in workers and checks that the result tables are identical.
+    """
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from multiprocessing import get_context
+    from pathlib import Path
+
+    from cracklib.check import check_int
+    from cracklib.pipeline import paths
+    from cracklib.pipeline.cache import has_model
+    from cracklib.pipeline.evaluate import split_indices
+    from cracklib.progress import progress_bar as tqdm
+
+    if n_workers is not None:
+        n_workers = check_int("n_workers", n_workers, low=1)
+    folder = str(paths.PROCESSED / "models" if folder is None else Path(folder))
+    missing = []
+    for model, sensors, seed in jobs:
+        check_option("model", model, MODELS)
+        tr, _, _ = split_indices(train.y, fractions=(0.6, 0.2, 0.2), seed=int(seed))
+        params = _fit_params(model, sensors, seed, train, tr, epochs=epochs, batch_size=batch_size)
+        if not has_model(params, folder=folder):
+            missing.append((model, sensors, int(seed)))
+    nets = [job for job in missing if job[0] in _NETS]
+    forests = [job for job in missing if job[0] not in _NETS]
+    groups = []
+    if nets and not _uses_gpu():
+        groups.append((nets, train, _torch_threads()))
+    if forests:  # a forest trains on one thread and reads no images
+        groups.append((forests, dataclasses.replace(train, images=None), 1))
+    trained = 0
+    for group, setup, n_threads in groups:
+        workers = min(n_workers or max(1, min(_n_cores() // n_threads, 8)), len(group))
+        if workers < 2:
+            continue
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=get_context("spawn"),
+            initializer=_init_worker, initargs=(setup, n_threads, folder),
+        ) as pool:  # fmt: skip
+            with _worker_environment():  # the workers are spawned by the first submits
+                futures = [pool.submit(_train_job, *job, epochs, batch_size) for job in group]
+            done = as_completed(futures)
+            for fut in tqdm(done, total=len(futures), desc=f"trainings ({workers} workers)",
+                            disable=not progress):  # fmt: skip
+                fut.result()  # a worker's error is raised here
+        trained += len(group)
+    return trained
+
+
+def _uses_gpu():
+    import torch
+
+    return bool(torch.cuda.is_available())
 
 
 def _proba(model, net, sensors, data: SetupData, rows):
@@ -176,6 +367,7 @@ def offline_experiment(
     cache: bool = True,
     progress: bool = False,
     tests=None,
+    n_workers=None,
 ):
     """Train every model on every sensor subset and seed; score within and across setups.
 
@@ -201,13 +393,19 @@ def offline_experiment(
     min_recall : float
         Recall target of the recall-first operating point.
     cache : bool
-        Reuse trained models from ``data/processed/models/``.
+        Reuse trained models from ``data/processed/models/`` and the result
+        table from ``data/processed/`` (keyed by the data's fingerprints,
+        the jobs and the settings: a warm run scores nothing again).
     progress : bool
         Progress bar over the trainings.
     tests : mapping of str to SetupData, optional
         Further test sets scored by the same models, each under its own
         ``evaluation`` name (e.g. ``{'real': ...}``: the authors' real 2020
         recordings; nothing of them reaches the training).
+    n_workers : int, optional
+        Worker processes that train the models missing from the cache
+        (:func:`pretrain`; default one per core, at most 8; 1: train here,
+        one after the other). The results are the same for any value.
 
     Returns
     -------
@@ -217,11 +415,6 @@ def offline_experiment(
         ``threshold``; ``evaluation`` is ``'within'``, ``'cross'`` or a key
         of ``tests``, ``operating`` ``'0.5'`` or ``'recall-first'``.
     """
-    import pandas as pd
-
-    from cracklib.metrics import classification_metrics, recall_first_threshold
-    from cracklib.pipeline.evaluate import split_indices
-    from cracklib.progress import progress_bar as tqdm
     from cracklib.tactile.features import SENSOR_SUBSETS
 
     for m in models:
@@ -231,8 +424,38 @@ def offline_experiment(
         if name in ("within", "cross"):
             raise ValueError(f"'tests' keys must differ from 'within' and 'cross', got {name!r}.")
     subsets = list(SENSOR_SUBSETS) if subsets is None else list(subsets)
+    seeds_rf = [int(v) for v in seeds_rf]
+    seeds_cnn = [int(v) for v in seeds_cnn]
     jobs = [(m, s, seed) for m in models for s in subsets
-            for seed in (seeds_cnn if m in ("CNN", "M-CNN") else seeds_rf)]  # fmt: skip
+            for seed in (seeds_cnn if m in _NETS else seeds_rf)]  # fmt: skip
+    if not cache:
+        return _score_jobs(jobs, train, test, tests, epochs, batch_size, min_recall, False,
+                           progress)  # fmt: skip
+    from cracklib.pipeline.cache import cached_table
+
+    # The scores too are kept: a warm run reads one table instead of scoring every model.
+    params = {"format": RESULTS_FORMAT, "table": "offline", "train": train.fingerprint,
+              "test": test.fingerprint, "tests": {k: v.fingerprint for k, v in tests.items()},
+              "jobs": jobs, "epochs": int(epochs), "batch_size": int(batch_size),
+              "min_recall": float(min_recall)}  # fmt: skip
+
+    def compute():
+        # the missing models in parallel; the scoring loop then reads them
+        pretrain(jobs, train, epochs=epochs, batch_size=batch_size, n_workers=n_workers,
+                 progress=progress)  # fmt: skip
+        return _score_jobs(jobs, train, test, tests, epochs, batch_size, min_recall, True,
+                           progress)  # fmt: skip
+
+    return cached_table(params, compute)
+
+
+def _score_jobs(jobs, train, test, tests, epochs, batch_size, min_recall, cache, progress):
+    import pandas as pd
+
+    from cracklib.metrics import classification_metrics, recall_first_threshold
+    from cracklib.pipeline.evaluate import split_indices
+    from cracklib.progress import progress_bar as tqdm
+
     rows = []
     for model, sensors, seed in tqdm(jobs, desc="trainings", disable=not progress):
         tr, va, te = split_indices(train.y, fractions=(0.6, 0.2, 0.2), seed=int(seed))
