@@ -311,3 +311,24 @@ def test_as_uint8_rounds_every_convention_to_the_nearest_8_bit_level():
     x8 = np.arange(256, dtype=np.uint8)
     assert as_uint8(x8) is x8
     assert np.array_equal(as_uint8(np.arange(-5, 300)), np.clip(np.arange(-5, 300), 0, 255))
+
+
+def test_sknw_compiles_once_per_environment(tmp_path):
+    """A second process reads sknw's compiled helpers from numba's file cache."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np\n"
+        "from cracklib.vision.graph import _skeleton_graph, _sknw\n"
+        "sk = np.zeros((20, 20), bool); sk[5:15, 10] = True; sk[10, 5:15] = True\n"
+        "nodes, edges = _skeleton_graph(sk)\n"
+        "print(len(edges), sum(_sknw().sknw.parse_struc.stats.cache_hits.values()))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                           cwd=tmp_path, check=True).stdout.split() for _ in range(2)]  # fmt: skip
+    assert runs[0][0] == runs[1][0] == "4"  # the cross: four branches, both times
+    assert (runs[0][1], runs[1][1]) == ("0", "1")  # compiled by the first, read by the second
+    assert any(tmp_path.rglob("*.nbi"))

@@ -31,6 +31,8 @@ Motion Planning" and its figure of processing stages.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from cracklib.check import as_uint8, check_image, check_mask, check_option, check_positive
@@ -462,8 +464,29 @@ _MERGE_PX = 3.0  # junctions closer than this along the skeleton are one junctio
 _MIN_LOOP_PX = 6.0  # closed loops shorter than this are skeleton artefacts
 
 
-def _skeleton_graph(skeleton: np.ndarray):
+@functools.cache
+def _sknw():
+    """sknw, its numba-compiled helpers cached on disk (compiled once per environment).
+
+    sknw's ``@jit`` functions compile on their first call in every process
+    (~8 s, in each notebook that builds a graph); numba's file cache (what
+    ``@jit(cache=True)`` does: next to sknw's source, or ``NUMBA_CACHE_DIR``)
+    makes that once per environment. The machine code is the same.
+    """
     import sknw
+    from numba.core.dispatcher import Dispatcher
+
+    for obj in vars(sknw.sknw).values():
+        if isinstance(obj, Dispatcher):
+            try:
+                obj.enable_caching()
+            except RuntimeError:  # no writable cache folder: compile in memory, as before
+                pass
+    return sknw
+
+
+def _skeleton_graph(skeleton: np.ndarray):
+    sknw = _sknw()
 
     if not skeleton.any():
         return {}, []
