@@ -374,6 +374,8 @@ def test_discrete_sweep_ranks_and_is_reproducible(labelled):
     assert res.f1_mean.is_monotonic_decreasing and (res.n_features == 6).all()
     assert res.f1_mean.iloc[0] == 1.0
     pd.testing.assert_frame_equal(res, wavelet_sweep(labelled, **kw))
+    # Folds fitted in two processes: the same table.
+    pd.testing.assert_frame_equal(res, wavelet_sweep(labelled, **kw, n_jobs=2))
     no_fft = wavelet_sweep(labelled, **{**kw, "families": ["haar"]}, with_fft=False)
     assert no_fft.n_features.tolist() == [3]
 
@@ -392,6 +394,8 @@ def test_sweep_bad_inputs(labelled):
         wavelet_sweep(unlabelled, families="haar", progress=False)
     with pytest.raises(ValueError, match="'cv' = 10 folds need at least 10 recordings"):
         wavelet_sweep(labelled, families="haar", cv=10, progress=False)
+    with pytest.raises(ValueError, match="'n_jobs' must be None, -1 or a positive int"):
+        wavelet_sweep(labelled, families="haar", n_jobs=0, progress=False)
 
 
 # ---------------------------------------------------------------------------

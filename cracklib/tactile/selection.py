@@ -119,6 +119,7 @@ def wavelet_sweep(
     rel_prominence: float = 0.05,
     rng=None,
     progress: bool = True,
+    n_jobs: int | None = None,
 ):
     """Rank wavelets by the cross-validated F1 of a fixed classifier.
 
@@ -156,6 +157,10 @@ def wavelet_sweep(
         Seed of the folds and of the default classifier.
     progress : bool
         Show a tqdm progress bar over the wavelets.
+    n_jobs : int, optional
+        Processes fitting the folds of one wavelet (scikit-learn's
+        ``cross_validate``; -1: one per core; default one, here). The table
+        is the same for any value: each fold's forest has its own seed.
 
     Returns
     -------
@@ -203,6 +208,8 @@ def wavelet_sweep(
     names = wavelet_list(kind, families=families, max_wavelets_per_family=max_wavelets_per_family)
     chans = sensor_channels(sensors)
     cv = check_int("cv", cv, low=2)
+    if n_jobs is not None and check_int("n_jobs", n_jobs, low=-1) == 0:
+        raise ValueError("'n_jobs' must be None, -1 or a positive int, got 0.")
     n_scales = check_int("n_scales", n_scales, low=2)
     rel_prominence = check_positive("rel_prominence", rel_prominence)
     if isinstance(rng, int | np.integer) and not isinstance(rng, bool):
@@ -247,7 +254,7 @@ def wavelet_sweep(
                     )
                 feats.append(_cwt_stats(p, chans, banks[key], q, rel_prominence))
         x = np.hstack([base, np.asarray(feats, dtype=float)])
-        scores = cross_validate(classifier, x, y, cv=folds, scoring=scoring)
+        scores = cross_validate(classifier, x, y, cv=folds, scoring=scoring, n_jobs=n_jobs)
         rows.append(
             {
                 "wavelet": name,
