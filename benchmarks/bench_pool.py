@@ -1,6 +1,6 @@
 """Benchmark of training the offline experiment's models in worker processes.
 
-Run ``python benchmarks/bench_pool.py [n_workers] [epochs]`` (defaults 2 and 5).
+Run ``python benchmarks/bench_pool.py [n_workers] [epochs]`` (defaults 2 and 3).
 On a synthetic training setup of 150 acquisitions (90 train, 30 validation,
 features and the images of all four channels), it times
 :func:`cracklib.pipeline.experiments.offline_experiment` with every model
@@ -65,7 +65,7 @@ def run(name, train, test, n_workers, kw):
 
 def main(argv):
     n_workers = int(argv[1]) if len(argv) > 1 else 2
-    epochs = int(argv[2]) if len(argv) > 2 else 5
+    epochs = int(argv[2]) if len(argv) > 2 else 3
     torch.set_num_threads(2)
     train, test = synthetic_setup("panda", 150, 0), synthetic_setup("rig2020", 40, 1)
     forests = dict(models=("RF", "RF-time"), seeds_rf=range(10))
