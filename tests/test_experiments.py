@@ -153,3 +153,14 @@ def _setup_recording(k, shift=0.0):
     chans = {c: 500 + shift + rng.normal(0, 1, t.size) for c in ("D1", "D2", "D3", "P")}
     return Recording(t, chans, {"acquisition_id": f"a{k}", "setup": "panda",
                                 "label": "crack" if k % 2 else "no_crack"})  # fmt: skip
+
+
+def test_a_workers_error_reaches_the_caller(tiny_setups, tmp_path):
+    import dataclasses
+
+    train, _ = tiny_setups
+    no_images = dataclasses.replace(train, images=None)  # a network cannot train on this
+    with pytest.raises(TypeError, match="NoneType"):
+        experiments.pretrain([("CNN", "P", 0), ("CNN", "P", 1)], no_images, epochs=1,
+                             batch_size=4, n_workers=2, folder=tmp_path)  # fmt: skip
+    assert not list(tmp_path.glob("*.pt"))  # nothing half-written

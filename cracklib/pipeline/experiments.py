@@ -320,16 +320,23 @@ def pretrain(jobs, train: SetupData, *, epochs: int = 50, batch_size: int = 16, 
         workers = min(n_workers or max(1, min(_n_cores() // n_threads, 8)), len(group))
         if workers < 2:
             continue
-        with ProcessPoolExecutor(
+        pool = ProcessPoolExecutor(
             max_workers=workers, mp_context=get_context("spawn"),
             initializer=_init_worker, initargs=(setup, n_threads, folder),
-        ) as pool:  # fmt: skip
+        )  # fmt: skip
+        try:
             with _worker_environment():  # the workers are spawned by the first submits
                 futures = [pool.submit(_train_job, *job, epochs, batch_size) for job in group]
             done = as_completed(futures)
             for fut in tqdm(done, total=len(futures), desc=f"trainings ({workers} workers)",
                             disable=not progress):  # fmt: skip
                 fut.result()  # a worker's error is raised here
+        except BaseException:
+            # An error or an interrupt: no new job starts; the running ones write
+            # complete cache entries or none (atomic writes), then their workers exit.
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
         trained += len(group)
     return trained
 
