@@ -25,6 +25,14 @@ finger
     (constants in ``finger.yaml``).
 acquire
     Run plans and scans; build the labelled data sets of both setups.
+rig
+    The emulated rig the online loop drives (render, pixel -> world, execute).
+scenes
+    Random camera scenes with ground-truth crack boxes (the detector's data).
+truth
+    Ground truth as a skeleton sees it: the true crack graph, what a scan crosses.
+audit
+    The physical audit of real outputs; real-vs-emulated statistics.
 """
 
 import os as _os

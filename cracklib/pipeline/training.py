@@ -12,7 +12,6 @@ training loop and the held-out bookkeeping are
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import asdict
 from pathlib import Path
 
@@ -91,11 +90,11 @@ def save_weights(blob: dict, path) -> Path:
     """Write a weights blob atomically (a killed write leaves the old file)."""
     import torch
 
+    from cracklib.pipeline.io import _atomic
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    torch.save(blob, tmp)
-    os.replace(tmp, path)
+    with _atomic(path, "wb") as fh:  # the project's one atomic writer
+        torch.save(blob, fh)
     return path
 
 
