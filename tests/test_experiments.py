@@ -63,6 +63,8 @@ def tiny_setups():
 
 def test_workers_train_the_same_models_as_one_process(tiny_setups, tmp_path, monkeypatch):
     """offline_experiment's results do not depend on how many processes trained the models."""
+    import dataclasses
+
     import torch
 
     from cracklib.pipeline import paths
@@ -96,6 +98,9 @@ def test_workers_train_the_same_models_as_one_process(tiny_setups, tmp_path, mon
     pd.testing.assert_frame_equal(experiments.offline_experiment(train, test, **kw), out[2])
     with pytest.raises(AssertionError, match="scored again"):  # other settings: scored
         experiments.offline_experiment(train, test, **{**kw, "min_recall": 0.9})
+    relabelled = dataclasses.replace(test, y=1 - test.y)  # same features, other labels
+    with pytest.raises(AssertionError, match="scored again"):
+        experiments.offline_experiment(train, relabelled, **kw)
     monkeypatch.undo()
     net1, _ = _trained(train, tmp_path / "w1", monkeypatch)
     net2, _ = _trained(train, tmp_path / "w2", monkeypatch)

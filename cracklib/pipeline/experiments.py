@@ -411,8 +411,8 @@ def offline_experiment(
         recordings; nothing of them reaches the training).
     n_workers : int, optional
         Worker processes that train the models missing from the cache
-        (:func:`pretrain`; default one per core, at most 8; 1: train here,
-        one after the other). The results are the same for any value.
+        (:func:`pretrain`, whose default fills the cores; 1: train here, one
+        after the other). The results are the same for any value.
 
     Returns
     -------
@@ -441,8 +441,10 @@ def offline_experiment(
     from cracklib.pipeline.cache import cached_table
 
     # The scores too are kept: a warm run reads one table instead of scoring every model.
-    params = {"format": RESULTS_FORMAT, "table": "offline", "train": train.fingerprint,
-              "test": test.fingerprint, "tests": {k: v.fingerprint for k, v in tests.items()},
+    sets = {"train": train, "test": test, **{f"tests.{k}": v for k, v in tests.items()}}
+    params = {"format": RESULTS_FORMAT, "table": "offline",
+              # the features' fingerprints and the labels (the fingerprint hashes features only)
+              "data": {k: [v.fingerprint, _labels_digest(v.y)] for k, v in sets.items()},
               "jobs": jobs, "epochs": int(epochs), "batch_size": int(batch_size),
               "min_recall": float(min_recall)}  # fmt: skip
 
@@ -454,6 +456,10 @@ def offline_experiment(
                            progress)  # fmt: skip
 
     return cached_table(params, compute)
+
+
+def _labels_digest(y) -> str:
+    return hashlib.sha256(np.asarray(y, dtype=np.int64).tobytes()).hexdigest()[:16]
 
 
 def _score_jobs(jobs, train, test, tests, epochs, batch_size, min_recall, cache, progress):
