@@ -414,31 +414,3 @@ def test_separable_roi_align_equals_torchvision_roi_align(dtype_name, atol):
     torch.testing.assert_close(
         grad_ours, grad_ref, rtol=0.0, atol=atol * float(grad_ref.abs().max())
     )
-
-
-def test_shipped_detector_is_the_quick_profiles(tmp_path):
-    """The detector in vision/weights/ is the entry the quick profile's notebook 60 would train."""
-    from cracklib.pipeline import cache, suite
-
-    p = suite.notebook_parameters("quick", "60_online_experiment")
-    options = {
-        "dataset_params": {"generator": "emulator.scenes/1", "n": p["n_train_scenes"],
-                           "seed": p["seed"]},  # as the notebook builds it
-        "epochs": p["detector_epochs"], "learning_rate": p["detector_lr"], "seed": p["seed"],
-    }  # fmt: skip
-    entry = cache.key(cache.detector_params(**options))
-    shipped = sorted(cache.SHIPPED_DETECTORS.glob("detector-*.pt"))
-    assert [f.name for f in shipped] == [f"detector-{entry}.pt"], (
-        "the shipped detector is not the quick profile's: retrain it (README, 'The quick "
-        "profile's detector') or remove the stale file"
-    )
-
-    def no_training():
-        raise AssertionError("trained: the shipped detector was not read")
-
-    det = cache.load_or_train_detector(no_training, folder=tmp_path, **options)
-    assert det.meta["loaded"] and det.meta["key"] == entry
-    assert not any(tmp_path.iterdir())  # nothing written to the cache
-    # Other parameters: trained (the shipped file serves only its own key).
-    with pytest.raises(AssertionError, match="trained: the shipped"):
-        cache.load_or_train_detector(no_training, folder=tmp_path, **{**options, "epochs": 1})

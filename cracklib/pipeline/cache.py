@@ -71,9 +71,6 @@ TABLE_FORMAT = "cracklib-features/1"
 MODEL_FORMAT = "cracklib-models/1"  # also the state format of cracklib.tactile.TrainedNet
 #: Features and images of a setup (bump when prepare_setup's computation changes).
 SETUP_FORMAT = "cracklib-setup/1"
-#: Detectors shipped with the package (``cracklib/vision/weights/detector-<key>.pt``):
-#: read-only cache entries, used when ``data/processed/models/`` has none of that key.
-SHIPPED_DETECTORS = Path(__file__).resolve().parents[1] / "vision" / "weights"
 #: Table of an explorations entry, beside the data set's own table.
 EXPLORATIONS_TABLE = "explorations.parquet"
 _NAME_OK = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_")
@@ -604,12 +601,6 @@ def load_or_train_detector(
     it instead of training again (an entry whose stored parameters differ is
     trained again and replaced).
 
-    A detector shipped with the package under the same name
-    (:data:`SHIPPED_DETECTORS`: the quick profile's, so that a smoke run
-    does not spend most of its minutes training it) is read when the cache
-    has none: it is the entry that training with these parameters would
-    store (its stored parameters must hash to the same key).
-
     Parameters
     ----------
     scenes : sequence of Scene or callable
@@ -645,9 +636,6 @@ def load_or_train_detector(
     folder = paths.PROCESSED / "models" if folder is None else Path(folder)
     path = folder / f"detector-{entry_key}.pt"
     got = read_detector(path, entry_key)
-    shipped = SHIPPED_DETECTORS / path.name
-    if got is None and shipped.is_file():  # one that ships with the package, same key
-        got, path = read_detector(shipped, entry_key), shipped
     if got is not None:
         state, stored = got
         config = DetectorConfig(architecture=architecture, image_size_px=image_size)
