@@ -8,6 +8,9 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 PROFILE ?= paper
 PYTEST_ARGS ?=
+# pytest-xdist workers of `make test` (auto: one per core; 0: in this process). The tests
+# that read the one quick-suite run share an xdist group, so it runs once.
+TEST_JOBS ?= auto
 BATCH_ARGS ?=
 # the DeepCrack / CRACK500 training crops (not in the repository; see README)
 REAL_CRACKS_TRAIN ?= ../shared/real_cracks_train
@@ -33,16 +36,16 @@ $(STAMP): environment.lock pyproject.toml
 
 venv: $(STAMP) ## Create .venv from environment.lock (only if missing or out of date)
 
-test: $(STAMP) ## Set up, then run the whole test suite (unit, doctests, notebook smoke run)
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+test: $(STAMP) ## Set up, then run the whole test suite (unit, doctests, notebook smoke run) on every core
+	$(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup $(PYTEST_ARGS)
 
 test-fast: $(STAMP) ## Tests without the notebook suite run
-	$(BIN)/python -m pytest -m "not slow" $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup -m "not slow" $(PYTEST_ARGS)
 
 report: $(STAMP) ## Set up, then run every notebook (paper profile) into reports/<run>/
 	$(BIN)/python -m cracklib suite --profile $(PROFILE)
 
-report-quick: $(STAMP) ## The notebook suite in the quick profile (minutes)
+report-quick: $(STAMP) ## The notebook suite in the quick profile (~4-5 minutes with empty caches on 2 cores)
 	$(BIN)/python -m cracklib suite --profile quick
 
 sensitivity: $(STAMP) ## Notebook 50's RF verdicts over the emulator's plausible physics (reports/batch-sensitivity/)

@@ -323,15 +323,20 @@ def plot_beside_paper(
     return ax
 
 
-def plot_timings(seconds, *, ax=None, target_s: float | None = None):
-    """Horizontal bars of seconds per notebook, with an optional budget line.
+def plot_timings(seconds, *, ax=None, target_s: float | None = None, started=None):
+    """Minutes per notebook as horizontal bars, or as a timeline when the start times are known.
 
     Parameters
     ----------
     seconds : mapping of str to float
         Notebook name -> seconds.
     target_s : float, optional
-        Drawn as the cumulative budget (the profile's time target).
+        The profile's time target: in the title, and drawn as a line on a timeline.
+    started : mapping of str to float, optional
+        Notebook name -> start, seconds after the run's start
+        (:func:`cracklib.pipeline.report.timings`). Given for every notebook,
+        each bar spans its notebook's run, so notebooks that ran side by side
+        overlap and the title gives the wall-clock beside the sum.
 
     Returns
     -------
@@ -343,19 +348,30 @@ def plot_timings(seconds, *, ax=None, target_s: float | None = None):
     >>> matplotlib.use("Agg")
     >>> len(plot_timings({"10_a": 3.0, "20_b": 5.0}).patches)
     2
+    >>> plot_timings({"10_a": 60.0, "20_b": 120.0}, started={"10_a": 0.0, "20_b": 0.0}).get_title()
+    'wall-clock 2.0 min, sum over notebooks 3.0 min'
     """
     ax = _axes(ax)
     names = list(seconds)[::-1]
     values = [seconds[n] / 60 for n in names]
-    ax.barh(names, values, color="tab:blue")
-    for y, v in enumerate(values):
-        ax.text(v, y, f" {v:.1f} min", va="center", fontsize=8)
+    timeline = started is not None and all(n in started for n in names) and names
+    left = [started[n] / 60 for n in names] if timeline else [0.0] * len(names)
+    ax.barh(names, values, left=left, color="tab:blue")
+    for y, (v, x0) in enumerate(zip(values, left, strict=True)):
+        ax.text(x0 + v, y, f" {v:.1f} min", va="center", fontsize=8)
     total = sum(values)
-    title = f"total {total:.1f} min"
+    if timeline:
+        wall = max(x0 + v for v, x0 in zip(values, left, strict=True))
+        title = f"wall-clock {wall:.1f} min, sum over notebooks {total:.1f} min"
+        if target_s is not None:
+            ax.axvline(target_s / 60, color="k", ls="--", lw=0.8)
+        ax.set_xlabel("minutes since the run started")
+    else:
+        title = f"total {total:.1f} min"
+        ax.set_xlabel("minutes")
     if target_s is not None:
         title += f" (target {target_s / 60:.0f} min)"
     ax.set_title(title, fontsize=9)
-    ax.set_xlabel("minutes")
     return ax
 
 

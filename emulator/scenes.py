@@ -492,6 +492,7 @@ def scene_dataset(
     kind_weights: Mapping | None = None,
     lighting: bool = True,
     camera: CameraSpec | None = None,
+    n_jobs: int | None = None,
 ) -> list[Scene]:
     """Render ``n`` random scenes (:func:`random_scene`), each from its own seed.
 
@@ -503,6 +504,10 @@ def scene_dataset(
         Random source of the scenes' seeds (same seed, same data set).
     kind_weights, lighting, camera
         As for :func:`random_scene`.
+    n_jobs : int, optional
+        Processes rendering side by side (joblib's convention: ``None`` or 1
+        one at a time, -1 every core). The same scenes for any value: each
+        one renders from its own seed in its own world.
 
     Returns
     -------
@@ -519,9 +524,15 @@ def scene_dataset(
     from cracklib.check import check_int, check_rng
 
     n = check_int("n", n, low=0)
+    if n_jobs is not None and check_int("n_jobs", n_jobs, low=-1) == 0:
+        raise ValueError("'n_jobs' must be None, -1 or a positive int, got 0.")
     rng = check_rng(rng)
-    seeds = rng.integers(0, 2**63 - 1, size=int(n))
-    return [
-        random_scene(rng=int(s), kind_weights=kind_weights, lighting=lighting, camera=camera)
-        for s in seeds
-    ]
+    seeds = [int(s) for s in rng.integers(0, 2**63 - 1, size=int(n))]
+    options = {"kind_weights": kind_weights, "lighting": lighting, "camera": camera}
+    if n_jobs in (None, 1) or n < 2:
+        return [random_scene(rng=s, **options) for s in seeds]
+    first = random_scene(rng=seeds[0], **options)  # bad options fail here, not in a worker
+    from joblib import Parallel, delayed
+
+    rest = Parallel(n_jobs=n_jobs)(delayed(random_scene)(rng=s, **options) for s in seeds[1:])
+    return [first, *rest]

@@ -206,6 +206,12 @@ def test_scene_generation_is_seeded():
         np.testing.assert_array_equal(s.image, t.image)
     one = random_scene(rng=scenes[2].seed, camera=SMALL)
     np.testing.assert_array_equal(one.image, scenes[2].image)
+    # Rendered side by side: the same scenes, in the same order.
+    side = scene_dataset(3, rng=1, camera=SMALL, n_jobs=2)
+    for s, t in zip(scenes, side, strict=True):
+        np.testing.assert_array_equal(s.image, t.image)
+        np.testing.assert_array_equal(s.boxes_px, t.boxes_px)
+        assert s.seed == t.seed and s.labels == t.labels
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -240,6 +246,8 @@ def test_random_scene_rejects_bad_input(kwargs, error, match):
 
 
 def test_scene_dataset_rejects_bad_n():
+    with pytest.raises(ValueError, match="'n_jobs'"):
+        scene_dataset(2, rng=0, n_jobs=0)
     with pytest.raises(ValueError, match="'n' must be an integer >= 0"):
         scene_dataset(-1, rng=0)
 

@@ -14,6 +14,7 @@ REQUIRED = [
     "jupyterlab", "papermill", "opencv-python-headless", "plantcv", "sknw", "networkx",
     "pywavelets", "scikit-learn", "scipy", "scikit-image", "matplotlib", "pandas",
     "pyarrow", "tqdm", "ipywidgets", "torch", "torchvision", "pybullet", "pytest", "hypothesis",
+    "pytest-xdist",
 ]  # fmt: skip
 
 

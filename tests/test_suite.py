@@ -125,10 +125,25 @@ def test_cli_rejects_bad_parameter(capsys):
     assert "NAME=VALUE" in capsys.readouterr().err
 
 
+#: The xdist group of the tests that read ``quick_run`` (tests/conftest.py runs it first).
+QUICK_RUN = "quick_run"
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    """The whole suite in the quick profile, run once for every test that reads it.
+
+    Two notebooks side by side, as ``python -m cracklib suite`` runs them by default.
+    """
+    return run_suite("quick", run_name="smoke", reports_dir=tmp_path_factory.mktemp("quick"),
+                     progress=False, jobs=2)  # fmt: skip
+
+
 @pytest.mark.slow
-def test_whole_suite_quick_profile(tmp_path):
+@pytest.mark.xdist_group(QUICK_RUN)
+def test_whole_suite_quick_profile(quick_run, tmp_path):
     """Every notebook of the project runs in the quick profile and writes its results."""
-    result = run_suite("quick", run_name="smoke", reports_dir=tmp_path, progress=False)
+    result = quick_run
     names = [p.stem for p in list_notebooks(paths.NOTEBOOKS)]
     assert list(result.timings_s) == names
     for name in names:
@@ -165,6 +180,24 @@ def test_whole_suite_quick_profile(tmp_path):
     assert page["stderr"] == 0, f"red stderr boxes in the report: {page}"
     assert page["screenshot"].stat().st_size > 10_000
     assert "seed 0.0" not in html and str(paths.ROOT) not in html  # typed values, no machine paths
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group(QUICK_RUN)
+def test_quick_detector_finds_the_cracks_it_must(quick_run):
+    """The quick profile's small detector (128 renders, 5 epochs) still does its job.
+
+    Held out: most crack boxes found at the online loop's threshold; online: the scenes of
+    every modality give nodes to scan, crack nodes among those of modalities 1 and 2, and
+    the painted crack is seen (touch, not vision, must reject it).
+    """
+    r60 = io.read_results(quick_run.run_dir, "60_online_experiment")
+    held_out = r60["detector_ap50"]
+    assert held_out["n_gt"] >= 10 and held_out["ap50"] >= 0.5, held_out
+    assert held_out["recall"] >= 0.6 and held_out["precision"] >= 0.5, held_out
+    nodes, cracks = r60["summary"]["nodes"], r60["summary"]["crack_nodes"]
+    assert cracks["1 single and multiple"] >= 10 and cracks["2 occluded"] >= 1, r60["summary"]
+    assert nodes["3 painted"] >= 1, r60["summary"]
 
 
 def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
@@ -212,27 +245,11 @@ def test_report_notebook_renders_html_without_code(tmp_path):
 
 @pytest.mark.slow
 def test_analysis_notebooks_on_a_folder_of_recordings(tmp_path):
-    """A collaborator's re-analysis: notebooks 40, 50, 70 on data/samples/recordings."""
-    folder = str(paths.SAMPLES / "recordings")
-    names = ["40_feature_extraction", "50_model_training", "70_geometry_mre"]
-    result = run_suite("quick", run_name="folder", only=names, reports_dir=tmp_path,
-                       overrides={"data_source": folder}, progress=False)  # fmt: skip
-    assert list(result.timings_s) == names
-    for name in names:
-        assert io.read_results(result.run_dir, name)["parameters"]["data_source"] == folder
-    r40 = io.read_results(result.run_dir, "40_feature_extraction")
-    assert r40["n_acquisitions"] == {"panda": 20, "rig2020": 20}
-    goals = {g["quantity"]: g for g in io.read_results(result.run_dir, "70_geometry_mre")["goals"]}
-    best = "best here % (physical)"
-    assert goals["width (half level)"][best] is not None  # widths measured against truth
-    assert goals["length"][best] is None  # no measured lengths in the sample folder
-    mre = io.read_results(result.run_dir, "70_geometry_mre")["mre_percent"]
-    assert all(row["width (paper)"] == row["width (paper)"] for row in mre)  # not NaN
+    """A collaborator's re-analysis: notebooks 40, 50, 70 on a folder of recordings.
 
-
-@pytest.mark.slow
-def test_notebook_40_on_narrow_cracks_only(tmp_path):
-    """Before: every crack 2.1 mm wide (the README's example) stopped cell 4 with KeyError."""
+    The folder is data/samples/recordings with every crack 2.1 mm wide (the README's
+    example): before, notebook 40 stopped in cell 4 with a KeyError on such a folder.
+    """
     import shutil
 
     import yaml
@@ -246,19 +263,32 @@ def test_notebook_40_on_narrow_cracks_only(tmp_path):
         else:
             entry.pop("truth", None)
     (folder / "metadata.yaml").write_text(yaml.safe_dump(doc))
-    result = run_suite("quick", run_name="narrow", only=["40_feature_extraction"],
-                       reports_dir=tmp_path / "rep", overrides={"data_source": str(folder)},
-                       progress=False)  # fmt: skip
+    names = ["40_feature_extraction", "50_model_training", "70_geometry_mre"]
+    # 40 beside 50, as the command line runs them
+    result = run_suite("quick", run_name="folder", only=names, reports_dir=tmp_path / "rep",
+                       overrides={"data_source": str(folder)}, progress=False,
+                       jobs=2)  # fmt: skip
+    assert list(result.timings_s) == names
+    for name in names:
+        assert io.read_results(result.run_dir, name)["parameters"]["data_source"] == str(folder)
     r40 = io.read_results(result.run_dir, "40_feature_extraction")
     assert r40["n_acquisitions"] == {"panda": 20, "rig2020": 20}
+    goals = {g["quantity"]: g for g in io.read_results(result.run_dir, "70_geometry_mre")["goals"]}
+    best = "best here % (physical)"
+    assert goals["width (half level)"][best] is not None  # widths measured against truth
+    assert goals["length"][best] is None  # no measured lengths in the sample folder
+    mre = io.read_results(result.run_dir, "70_geometry_mre")["mre_percent"]
+    assert all(row["width (paper)"] == row["width (paper)"] for row in mre)  # not NaN
 
 
 @pytest.mark.slow
-def test_same_seed_same_results_files(tmp_path):
+@pytest.mark.xdist_group(QUICK_RUN)
+def test_same_seed_same_results_files(quick_run, tmp_path):
     """A notebook run twice gives byte-identical results; its wall-clock figures go apart."""
     name = "20_path_planning"
-    runs = [run_suite("quick", run_name=f"r{k}", only=[name], reports_dir=tmp_path,
-                      progress=False, link_latest=False).run_dir for k in range(2)]  # fmt: skip
+    again = run_suite("quick", run_name="again", only=[name], reports_dir=tmp_path,
+                      progress=False, link_latest=False).run_dir  # fmt: skip
+    runs = [quick_run.run_dir, again]  # the second run beside the whole suite's
     a, b = ((r / "results" / f"{name}.json").read_bytes() for r in runs)
     assert a == b
     timings = [io.read_timings(r, name) for r in runs]
@@ -300,3 +330,59 @@ def test_notebook_names_have_one_home():
             assert not spelled, (
                 f"{module.name}:{k} spells {spelled} (use cracklib.pipeline.suite's names)"
             )
+
+
+def _timed_suite(tmp_path, bodies):
+    """Notebooks under the suite's own names that record when they ran (results: t0, t1)."""
+    nbs = tmp_path / "notebooks"
+    nbs.mkdir()
+    params = 'seed: int = 1  # seed\nrun_dir: str = ""  # run folder'
+    for name, body in bodies.items():
+        make_notebook(
+            nbs / f"{name}.ipynb",
+            params,
+            "import time\nfrom cracklib.pipeline import io\nt0 = time.time()\n"
+            f"{body}\nio.write_results(run_dir, {name!r}, {{'t0': t0, 't1': time.time()}})",
+        )
+    return nbs, tmp_path / "reports"
+
+
+@pytest.mark.slow
+def test_side_by_side_where_the_needs_allow(tmp_path):
+    """jobs=2: 10 and 20 need nothing and overlap; 40 waits for the data sets of 30."""
+    from cracklib.pipeline import suite
+
+    bodies = {suite.IMAGE_PROCESSING: "time.sleep(3)", suite.PATH_PLANNING: "time.sleep(3)",
+              suite.EMULATED_ACQUISITION: "time.sleep(1)",
+              suite.FEATURE_EXTRACTION: "x = 1"}  # fmt: skip
+    nbs, reports = _timed_suite(tmp_path, bodies)
+    result = run_suite("quick", run_name="j", notebooks_dir=nbs, reports_dir=reports,
+                       progress=False, jobs=2)  # fmt: skip
+    assert list(result.timings_s) == list(bodies)  # suite order, whatever finished first
+    t = {name: io.read_results(result.run_dir, name) for name in bodies}
+    assert t[suite.PATH_PLANNING]["t0"] < t[suite.IMAGE_PROCESSING]["t1"]  # side by side
+    assert t[suite.FEATURE_EXTRACTION]["t0"] > t[suite.EMULATED_ACQUISITION]["t1"]  # needs 30
+    record = json.loads((result.run_dir / "suite.json").read_text())
+    assert record["jobs"] == 2 and [n["name"] for n in record["notebooks"]] == list(bodies)
+    assert record["wall_seconds"] < record["total_seconds"]  # the overlap, measured
+    with pytest.raises(ValueError, match="'jobs'"):
+        run_suite("quick", notebooks_dir=nbs, reports_dir=reports, jobs=0)
+
+
+@pytest.mark.slow
+def test_side_by_side_a_failure_lets_the_running_one_finish(tmp_path):
+    from cracklib.pipeline import suite
+
+    bodies = {suite.IMAGE_PROCESSING: "raise RuntimeError('boom')",
+              suite.PATH_PLANNING: "time.sleep(4)",
+              suite.EMULATED_ACQUISITION: "x = 1"}  # fmt: skip
+    nbs, reports = _timed_suite(tmp_path, bodies)
+    with pytest.raises(NotebookFailed, match=r"'10_image_processing' failed in code cell 2"):
+        run_suite("quick", run_name="f", notebooks_dir=nbs, reports_dir=reports,
+                  progress=False, jobs=2)  # fmt: skip
+    record = json.loads((reports / "f" / "suite.json").read_text())
+    status = {n["name"]: n["status"] for n in record["notebooks"]}
+    # 20 was running beside the failure: it finished and is kept; 30 never started.
+    assert status == {suite.IMAGE_PROCESSING: "failed", suite.PATH_PLANNING: "ok"}
+    assert io.read_results(reports / "f", suite.PATH_PLANNING)["t1"] > 0
+    assert not (reports / "f" / f"{suite.EMULATED_ACQUISITION}.ipynb").exists()

@@ -10,6 +10,7 @@ trains the learned crack segmenter (``vision.analyse(method="learned")``).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 
@@ -48,6 +49,14 @@ def main(argv: list[str] | None = None) -> int:
         default=[],
         metavar="NAME=VALUE",
         help="override a parameter in every notebook that declares it (YAML value)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=_default_jobs(),
+        metavar="N",
+        help="notebooks run side by side where they do not need each other's products "
+        "(default: 2, or 1 on a one-core machine; the results files are the same for any N)",
     )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     b = sub.add_parser("batch", help="run a notebook (or the suite) over a parameter grid")
@@ -100,6 +109,7 @@ def main(argv: list[str] | None = None) -> int:
             only=args.only,
             overrides=overrides,
             progress=not args.no_progress,
+            jobs=args.jobs,
         )
     except NotebookFailed as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -114,6 +124,11 @@ def main(argv: list[str] | None = None) -> int:
     if REPORT_NOTEBOOK in result.timings_s and html.is_file():
         print(f"report: {html}")
     return 0
+
+
+def _default_jobs() -> int:
+    """Notebooks side by side by default: 2 (1 on a one-core machine)."""
+    return 2 if (os.cpu_count() or 1) > 1 else 1
 
 
 def _train_segmenter(args) -> int:

@@ -25,10 +25,11 @@ quick:
   60_online_experiment:
     n_per_class: 20
     epochs: 2
-    n_train_scenes: 160
+    n_train_scenes: 128
     n_test_scenes: 10
-    detector_epochs: 8
+    detector_epochs: 5
     detector_lr: 0.003
+    detector_batch_size: 2
     n_orientations: 1
     n_multi: 1
     n_occluded: 1

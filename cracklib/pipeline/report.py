@@ -708,20 +708,39 @@ def parameters_table(parameters: Mapping):
 
 
 def timings(suite_record: Mapping | None) -> dict:
-    """Seconds per notebook (those that finished) and their total, from ``suite.json``.
+    """Seconds per notebook (those that finished), their sum and the wall-clock (``suite.json``).
+
+    ``started`` holds when each finished notebook started (seconds after the
+    run's start, where the runner recorded it) and ``wall`` the wall-clock
+    seconds from the run's start to the last finished notebook's end: less than
+    ``total`` when notebooks ran side by side (``run_suite(jobs=...)``); None
+    without start times.
 
     Examples
     --------
     >>> timings({"notebooks": [{"name": "10_a", "status": "ok", "seconds": 2.0},
     ...                        {"name": "20_b", "status": "running", "seconds": None}]})
-    {'notebooks': {'10_a': 2.0}, 'total': 2.0}
+    {'notebooks': {'10_a': 2.0}, 'total': 2.0, 'started': {}, 'wall': None}
+    >>> timings({"notebooks": [
+    ...     {"name": "10_a", "status": "ok", "seconds": 2.0, "started_s": 0.0},
+    ...     {"name": "20_b", "status": "ok", "seconds": 3.0, "started_s": 0.5}]})["wall"]
+    3.5
     """
-    per = {
-        n["name"]: float(n["seconds"])
-        for n in (suite_record or {}).get("notebooks", [])
+    finished = [
+        n for n in (suite_record or {}).get("notebooks", [])
         if n.get("status") == "ok" and n.get("seconds") is not None
+    ]  # fmt: skip
+    per = {n["name"]: float(n["seconds"]) for n in finished}
+    started = {
+        n["name"]: float(n["started_s"]) for n in finished if n.get("started_s") is not None
     }
-    return {"notebooks": per, "total": round(sum(per.values()), 2)}
+    wall = (
+        round(max(started[k] + per[k] for k in started), 2)
+        if started and len(started) == len(per)
+        else None
+    )
+    return {"notebooks": per, "total": round(sum(per.values()), 2), "started": started,
+            "wall": wall}  # fmt: skip
 
 
 def summary(run: Mapping, *, profile: str, seed: int, sweep=None) -> dict:

@@ -8,6 +8,13 @@ its cell, and keeps everything that already ran. ``reports/<run>/suite.json``
 records each notebook's status and time as it goes, and ``reports/latest``
 points to the newest run. When the report notebook (``90_report``) has run,
 its executed copy is rendered without code to ``reports/<run>/report.html``.
+
+With ``jobs`` > 1 the notebooks that do not read each other's products
+(:data:`NEEDS`) run side by side, each in its own kernel: a notebook starts
+once every notebook it needs has finished. The results files are the same
+for any ``jobs`` (each notebook computes from its parameters and the caches
+its needs filled); the seconds recorded per notebook are wall-clock and
+include the time it shared the cores.
 """
 
 from __future__ import annotations
@@ -24,7 +31,7 @@ from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
-from cracklib.check import check_option
+from cracklib.check import check_int, check_option
 from cracklib.pipeline import paths
 from cracklib.pipeline.io import atomic_write_text
 from cracklib.progress import ENV as PROGRESS_ENV
@@ -35,6 +42,7 @@ __all__ = [
     "GEOMETRY_MRE",
     "IMAGE_PROCESSING",
     "MODEL_TRAINING",
+    "NEEDS",
     "NOTEBOOK_NAMES",
     "ONLINE_EXPERIMENT",
     "PATH_PLANNING",
@@ -65,6 +73,19 @@ REPORT_NOTEBOOK = "90_report"
 #: Every notebook of the suite, in execution order (as :func:`list_notebooks` finds them).
 NOTEBOOK_NAMES = (IMAGE_PROCESSING, PATH_PLANNING, EMULATED_ACQUISITION, FEATURE_EXTRACTION,
                   MODEL_TRAINING, ONLINE_EXPERIMENT, GEOMETRY_MRE, REPORT_NOTEBOOK)  # fmt: skip
+#: The notebooks each one reads the products of (data sets, models and scans
+#: through the caches, results files): it starts only after they finished.
+#: A notebook not named here needs every notebook before it (the safe order).
+NEEDS = {
+    IMAGE_PROCESSING: (),
+    PATH_PLANNING: (),
+    EMULATED_ACQUISITION: (),
+    FEATURE_EXTRACTION: (EMULATED_ACQUISITION,),  # its data sets
+    MODEL_TRAINING: (EMULATED_ACQUISITION,),
+    ONLINE_EXPERIMENT: (MODEL_TRAINING,),  # the classifiers 50 trained
+    GEOMETRY_MRE: (MODEL_TRAINING, ONLINE_EXPERIMENT),  # 60's scans
+    REPORT_NOTEBOOK: NOTEBOOK_NAMES[:-1],  # every results file
+}
 _NOTEBOOK_RE = re.compile(r"^\d{2}_[a-z0-9_]+\.ipynb$")
 _VERSIONED = (
     "numpy", "scipy", "opencv-python-headless", "plantcv", "sknw", "networkx",
@@ -192,6 +213,7 @@ def run_suite(
     kernel_name: str = "python3",
     progress: bool = True,
     link_latest: bool = True,
+    jobs: int = 1,
 ) -> SuiteResult:
     """Execute the notebook suite with papermill.
 
@@ -215,6 +237,11 @@ def run_suite(
         cells (the bars inside the notebooks go to the executed copies).
     link_latest : bool
         Point ``<reports_dir>/latest`` to this run.
+    jobs : int
+        Notebooks run at once, each in its own kernel, in the order
+        :data:`NEEDS` allows (1: one after the other). The results files do
+        not depend on it; ``suite.json`` records it and the run's wall-clock
+        ``wall_seconds`` beside the per-notebook seconds.
 
     Returns
     -------
@@ -223,13 +250,15 @@ def run_suite(
     Raises
     ------
     NotebookFailed
-        At the first failing notebook, naming it and its cell.
+        At the first failing notebook, naming it and its cell (the notebooks
+        running beside it finish first and are recorded; no other one starts).
     ValueError
         Before anything runs: an unknown profile, notebook in ``only``,
         parameter in ``overrides`` (with the nearest declared name) or a
         ``run_name`` that is not a plain folder name.
     """
     check_option("profile", profile, PROFILES)
+    jobs = check_int("jobs", jobs, low=1)
     notebooks = list_notebooks(notebooks_dir)
     order = [p.stem for p in notebooks]
     if only is not None:
@@ -269,54 +298,120 @@ def run_suite(
     }
     _write_record(run_dir, record, order)
 
+    profiles = load_profiles()
+    planned = {}  # name -> the parameters it runs with, all checked before anything runs
+    for nb in notebooks:
+        declared = declared_by[nb.stem]
+        specific = profiles[profile].get(nb.stem) or {}
+        unknown = sorted(set(specific) - declared)
+        if unknown:
+            raise ValueError(
+                f"profile {profile!r} sets {', '.join(unknown)} for notebook {nb.stem!r}, "
+                f"which declares only {', '.join(sorted(declared))} (a typo, or a parameter "
+                f"papermill could not parse in its parameters cell?)"
+            )
+        params = notebook_parameters(profile, nb.stem, overrides=overrides, profiles=profiles)
+        params = {k: v for k, v in params.items() if k in declared}
+        if "run_dir" in declared:
+            params["run_dir"] = str(run_dir.resolve())
+        planned[nb.stem] = params
+    needs = _needs([nb.stem for nb in notebooks])
+    record["jobs"] = jobs
+
     from tqdm import tqdm
 
-    bar = tqdm(notebooks, desc=f"suite ({profile})", unit="notebook", disable=not progress)
-    # The notebooks' own progress bars stay out of the executed copies and the report.
-    with _environment({PROGRESS_ENV: "0"}):
-        for nb in bar:
-            bar.set_postfix_str(nb.stem)
-            entry = {"name": nb.stem, "status": "running", "seconds": None}
-            record["notebooks"].append(entry)
-            _write_record(run_dir, record, order)
-            declared = declared_by[nb.stem]
-            specific = load_profiles()[profile].get(nb.stem) or {}
-            unknown = sorted(set(specific) - declared)
-            if unknown:
-                raise ValueError(
-                    f"profile {profile!r} sets {', '.join(unknown)} for notebook {nb.stem!r}, "
-                    f"which declares only {', '.join(sorted(declared))} (a typo, or a parameter "
-                    f"papermill could not parse in its parameters cell?)"
-                )
-            params = notebook_parameters(profile, nb.stem, overrides=overrides)
-            params = {k: v for k, v in params.items() if k in declared}
-            if "run_dir" in declared:
-                params["run_dir"] = str(run_dir.resolve())
-            entry["parameters"] = params
-            output = run_dir / nb.name
-            t0 = time.perf_counter()
-            try:
-                _execute(
-                    nb, output, params, kernel_name, cwd=Path(notebooks_dir), progress=progress
-                )
-            except Exception as exc:  # noqa: BLE001 - re-raised with the notebook named
-                entry.update(status="failed", seconds=round(time.perf_counter() - t0, 2))
-                cell, error = _describe_failure(exc, output)
-                entry["error"] = error
-                entry["cell"] = cell
+    bar = tqdm(total=len(notebooks), desc=f"suite ({profile})", unit="notebook",
+               disable=not progress)  # fmt: skip
+    # A notebook's own cell bar only when one runs at a time (side by side they interleave).
+    cell_bars = progress and jobs == 1
+    waiting = list(notebooks)
+    running = {}  # future -> (notebook, entry, start time)
+    failed = None  # the first failure: (notebook, cell, error, output, exception)
+    done: set[str] = set()
+    t_start = time.perf_counter()
+    # The notebooks' own progress bars stay out of the executed copies and the report;
+    # side by side, an idle OpenMP thread sleeps instead of spinning on a shared core
+    # (the arithmetic and the thread counts are unchanged).
+    env = {PROGRESS_ENV: "0"}
+    if jobs > 1:
+        env["OMP_WAIT_POLICY"] = os.environ.get("OMP_WAIT_POLICY", "PASSIVE")
+    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+    with _environment(env), ThreadPoolExecutor(max_workers=jobs) as pool:
+        while waiting or running:
+            # Start what may start: nothing new once a notebook has failed.
+            for nb in list(waiting):
+                if failed is not None or len(running) >= jobs:
+                    break
+                if not set(needs[nb.stem]) <= done:
+                    continue
+                waiting.remove(nb)
+                entry = {"name": nb.stem, "status": "running", "seconds": None,
+                         "started_s": round(time.perf_counter() - t_start, 2),
+                         "parameters": planned[nb.stem]}  # fmt: skip
+                record["notebooks"].append(entry)
                 _write_record(run_dir, record, order)
-                raise NotebookFailed(nb.stem, cell, error, output) from exc
-            seconds = time.perf_counter() - t0
-            entry.update(status="ok", seconds=round(seconds, 2))
-            if nb.stem == REPORT_NOTEBOOK:
-                entry["html"] = render_html(output, run_dir / "report.html").name
-            result.timings_s[nb.stem] = seconds
-            _write_record(run_dir, record, order)
+                future = pool.submit(_execute, nb, run_dir / nb.name, planned[nb.stem],
+                                     kernel_name, cwd=Path(notebooks_dir),
+                                     progress=cell_bars)  # fmt: skip
+                running[future] = (nb, entry, time.perf_counter())
+            bar.set_postfix_str(", ".join(nb.stem for nb, _, _ in running.values()))
+            if not running:
+                break  # a failure left the rest waiting
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in sorted(finished, key=lambda f: running[f][0].stem):
+                nb, entry, t0 = running.pop(future)
+                seconds = time.perf_counter() - t0
+                output = run_dir / nb.name
+                exc = future.exception()
+                if exc is not None:
+                    entry.update(status="failed", seconds=round(seconds, 2))
+                    cell, error = _describe_failure(exc, output)
+                    entry["error"] = error
+                    entry["cell"] = cell
+                    if failed is None:
+                        failed = (nb.stem, cell, error, output, exc)
+                else:
+                    entry.update(status="ok", seconds=round(seconds, 2))
+                    if nb.stem == REPORT_NOTEBOOK:
+                        entry["html"] = render_html(output, run_dir / "report.html").name
+                    result.timings_s[nb.stem] = seconds
+                    done.add(nb.stem)
+                bar.update(1)
+                _write_record(run_dir, record, order)
+    bar.close()
+    result.timings_s = {name: result.timings_s[name] for name in order
+                        if name in result.timings_s}  # fmt: skip
+    record["wall_seconds"] = round(time.perf_counter() - t_start, 2)
+    if failed is not None:
+        _write_record(run_dir, record, order)
+        name, cell, error, output, exc = failed
+        raise NotebookFailed(name, cell, error, output) from exc
     record["total_seconds"] = round(
         sum(n["seconds"] or 0 for n in _merged(record, order) if n["status"] == "ok"), 2
     )
     _write_record(run_dir, record, order)
     return result
+
+
+def _needs(names: list[str]) -> dict[str, tuple[str, ...]]:
+    """Each notebook's needs among ``names`` (suite order): :data:`NEEDS`, else all before it.
+
+    Examples
+    --------
+    >>> _needs(["10_first", "20_second", "30_third"])["30_third"]
+    ('10_first', '20_second')
+    >>> _needs([PATH_PLANNING, EMULATED_ACQUISITION, MODEL_TRAINING])[MODEL_TRAINING]
+    ('30_emulated_acquisition',)
+    """
+    out = {}
+    for k, name in enumerate(names):
+        before = names[:k]
+        if name in NEEDS and all(n in NEEDS for n in before):
+            out[name] = tuple(n for n in before if n in NEEDS[name])
+        else:
+            out[name] = tuple(before)
+    return out
 
 
 @contextlib.contextmanager
