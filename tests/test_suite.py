@@ -332,8 +332,14 @@ def test_notebook_names_have_one_home():
             )
 
 
-def _timed_suite(tmp_path, bodies):
-    """Notebooks under the suite's own names that record when they ran (results: t0, t1)."""
+def _timed_suite(tmp_path, monkeypatch, bodies):
+    """Notebooks under the suite's own names that record when they ran (results: t0, t1).
+
+    The profiles give them only a seed (the real ones set parameters they do not declare).
+    """
+    import cracklib.pipeline.suite as suite
+
+    monkeypatch.setattr(suite, "load_profiles", lambda: {"quick": {"all": {"seed": 0}}})
     nbs = tmp_path / "notebooks"
     nbs.mkdir()
     params = 'seed: int = 1  # seed\nrun_dir: str = ""  # run folder'
@@ -348,14 +354,14 @@ def _timed_suite(tmp_path, bodies):
 
 
 @pytest.mark.slow
-def test_side_by_side_where_the_needs_allow(tmp_path):
+def test_side_by_side_where_the_needs_allow(tmp_path, monkeypatch):
     """jobs=2: 10 and 20 need nothing and overlap; 40 waits for the data sets of 30."""
     from cracklib.pipeline import suite
 
     bodies = {suite.IMAGE_PROCESSING: "time.sleep(3)", suite.PATH_PLANNING: "time.sleep(3)",
               suite.EMULATED_ACQUISITION: "time.sleep(1)",
               suite.FEATURE_EXTRACTION: "x = 1"}  # fmt: skip
-    nbs, reports = _timed_suite(tmp_path, bodies)
+    nbs, reports = _timed_suite(tmp_path, monkeypatch, bodies)
     result = run_suite("quick", run_name="j", notebooks_dir=nbs, reports_dir=reports,
                        progress=False, jobs=2)  # fmt: skip
     assert list(result.timings_s) == list(bodies)  # suite order, whatever finished first
@@ -370,13 +376,13 @@ def test_side_by_side_where_the_needs_allow(tmp_path):
 
 
 @pytest.mark.slow
-def test_side_by_side_a_failure_lets_the_running_one_finish(tmp_path):
+def test_side_by_side_a_failure_lets_the_running_one_finish(tmp_path, monkeypatch):
     from cracklib.pipeline import suite
 
     bodies = {suite.IMAGE_PROCESSING: "raise RuntimeError('boom')",
               suite.PATH_PLANNING: "time.sleep(4)",
               suite.EMULATED_ACQUISITION: "x = 1"}  # fmt: skip
-    nbs, reports = _timed_suite(tmp_path, bodies)
+    nbs, reports = _timed_suite(tmp_path, monkeypatch, bodies)
     with pytest.raises(NotebookFailed, match=r"'10_image_processing' failed in code cell 2"):
         run_suite("quick", run_name="f", notebooks_dir=nbs, reports_dir=reports,
                   progress=False, jobs=2)  # fmt: skip

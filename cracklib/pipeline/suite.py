@@ -337,7 +337,11 @@ def run_suite(
         env["OMP_WAIT_POLICY"] = os.environ.get("OMP_WAIT_POLICY", "PASSIVE")
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
-    with _environment(env), ThreadPoolExecutor(max_workers=jobs) as pool:
+    # One at a time: in this thread, as a plain loop (an interrupt stops it at once).
+    # Side by side: a thread per running notebook, each driving its own kernel (Ctrl-C
+    # in a terminal reaches the kernels too, which stop their cells).
+    executor = _InlineExecutor() if jobs == 1 else ThreadPoolExecutor(max_workers=jobs)
+    with _environment(env), executor as pool:
         while waiting or running:
             # Start what may start: nothing new once a notebook has failed.
             for nb in list(waiting):
@@ -351,11 +355,14 @@ def run_suite(
                          "parameters": planned[nb.stem]}  # fmt: skip
                 record["notebooks"].append(entry)
                 _write_record(run_dir, record, order)
-                future = pool.submit(_execute, nb, run_dir / nb.name, planned[nb.stem],
+                names = [n.stem for n, _, _ in running.values()] + [nb.stem]
+                bar.set_postfix_str(", ".join(names))
+                t0 = time.perf_counter()
+                future = pool.submit(_execute if jobs == 1 else _execute_in_thread,
+                                     nb, run_dir / nb.name, planned[nb.stem],
                                      kernel_name, cwd=Path(notebooks_dir),
                                      progress=cell_bars)  # fmt: skip
-                running[future] = (nb, entry, time.perf_counter())
-            bar.set_postfix_str(", ".join(nb.stem for nb, _, _ in running.values()))
+                running[future] = (nb, entry, t0)
             if not running:
                 break  # a failure left the rest waiting
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
@@ -392,6 +399,26 @@ def run_suite(
     )
     _write_record(run_dir, record, order)
     return result
+
+
+class _InlineExecutor:
+    """``submit`` runs the call at once in this thread and returns its finished future."""
+
+    def submit(self, fn, *args, **kwargs):
+        from concurrent.futures import Future
+
+        future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as exc:  # noqa: BLE001 - handed to the caller through the future
+            future.set_exception(exc)
+        return future
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc_info):
+        return False
 
 
 def _needs(names: list[str]) -> dict[str, tuple[str, ...]]:
@@ -466,6 +493,23 @@ def _execute(
         progress_bar={"desc": f"  {nb.stem}", "leave": False} if progress else False,
         cwd=str(cwd),
     )
+
+
+def _execute_in_thread(*args, **kwargs) -> None:
+    """:func:`_execute` in a worker thread, closing the event loop papermill ran it on.
+
+    nbclient drives the kernel on an event loop that jupyter_core makes for
+    each thread and leaves open (a ResourceWarning when the thread ends).
+    """
+    import asyncio
+
+    from jupyter_core.utils import ensure_event_loop
+
+    try:
+        _execute(*args, **kwargs)
+    finally:
+        ensure_event_loop().close()  # this thread's loop (a new one if none was made)
+        asyncio.set_event_loop(None)
 
 
 def render_html(executed: str | os.PathLike, html_path: str | os.PathLike) -> Path:
