@@ -159,7 +159,8 @@ def test_summary_and_read_run(tmp_path):
     assert sorted(run["results"]) == sorted(full_results())
     s = report.summary(run, profile="quick", seed=0)
     assert s["n_reproduced"] == s["n_findings"] == len(report.FINDING_IDS)
-    assert report.timings(run["suite"]) == {"notebooks": {"20_path_planning": 3.5}, "total": 3.5}
+    assert report.timings(run["suite"]) == {"notebooks": {"20_path_planning": 3.5}, "total": 3.5,
+                                            "started": {}, "wall": None}  # fmt: skip
     assert "timings" not in s and "run" not in s  # results only: the same run twice, one summary
     assert s["parameters"]["20_path_planning"] == {"seed": 0}
     assert "numpy" in s["versions"]
