@@ -29,7 +29,10 @@ $(STAMP): environment.lock pyproject.toml
 		"$$py" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
 		{ echo "$$py is not CPython 3.11 (pybullet 3.2.7 has wheels only up to 3.11); set PYTHON=/path/to/python3.11"; exit 1; }; \
 		echo "$$py -m venv $(VENV)"; "$$py" -m venv $(VENV); }
-	$(BIN)/python -m pip install --quiet --require-hashes --no-deps -r environment.lock
+	$(BIN)/python -m pip install --quiet --no-compile --require-hashes --no-deps -r environment.lock
+	@# pip byte-compiles on one core (~2.5 of its ~4.5 minutes here): compileall uses every core.
+	@# -qq: a few template files of the packages are not Python 3.11 (pip skips them too).
+	$(BIN)/python -m compileall -qq -j 0 $(VENV)/lib || true
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	$(BIN)/python -m pip check || true
 	touch $@

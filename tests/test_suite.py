@@ -355,10 +355,10 @@ def _timed_suite(tmp_path, monkeypatch, bodies):
 
 @pytest.mark.slow
 def test_side_by_side_where_the_needs_allow(tmp_path, monkeypatch):
-    """jobs=2: 10 and 20 need nothing and overlap; 40 waits for the data sets of 30."""
+    """jobs=2: 30 (40 waits on it) starts first, beside 10; 20 runs beside 10; 40 after 30."""
     from cracklib.pipeline import suite
 
-    bodies = {suite.IMAGE_PROCESSING: "time.sleep(3)", suite.PATH_PLANNING: "time.sleep(3)",
+    bodies = {suite.IMAGE_PROCESSING: "time.sleep(6)", suite.PATH_PLANNING: "time.sleep(1)",
               suite.EMULATED_ACQUISITION: "time.sleep(1)",
               suite.FEATURE_EXTRACTION: "x = 1"}  # fmt: skip
     nbs, reports = _timed_suite(tmp_path, monkeypatch, bodies)
@@ -366,9 +366,12 @@ def test_side_by_side_where_the_needs_allow(tmp_path, monkeypatch):
                        progress=False, jobs=2)  # fmt: skip
     assert list(result.timings_s) == list(bodies)  # suite order, whatever finished first
     t = {name: io.read_results(result.run_dir, name) for name in bodies}
-    assert t[suite.PATH_PLANNING]["t0"] < t[suite.IMAGE_PROCESSING]["t1"]  # side by side
+    assert t[suite.EMULATED_ACQUISITION]["t0"] < t[suite.IMAGE_PROCESSING]["t1"]  # side by side
+    assert t[suite.PATH_PLANNING]["t0"] < t[suite.IMAGE_PROCESSING]["t1"]
     assert t[suite.FEATURE_EXTRACTION]["t0"] > t[suite.EMULATED_ACQUISITION]["t1"]  # needs 30
     record = json.loads((result.run_dir / "suite.json").read_text())
+    started = {n["name"]: n["started_s"] for n in record["notebooks"]}
+    assert started[suite.EMULATED_ACQUISITION] < 1.0 < started[suite.PATH_PLANNING]
     assert record["jobs"] == 2 and [n["name"] for n in record["notebooks"]] == list(bodies)
     assert record["wall_seconds"] < record["total_seconds"]  # the overlap, measured
     with pytest.raises(ValueError, match="'jobs'"):

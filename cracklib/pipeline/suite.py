@@ -317,6 +317,9 @@ def run_suite(
         planned[nb.stem] = params
     needs = _needs([nb.stem for nb in notebooks])
     record["jobs"] = jobs
+    # Of the notebooks free to start, the one with the longest chain of notebooks waiting
+    # on it first (30 before 10 and 20), then suite order.
+    depth = _depths(needs)
 
     from tqdm import tqdm
 
@@ -324,7 +327,7 @@ def run_suite(
                disable=not progress)  # fmt: skip
     # A notebook's own cell bar only when one runs at a time (side by side they interleave).
     cell_bars = progress and jobs == 1
-    waiting = list(notebooks)
+    waiting = sorted(notebooks, key=lambda nb: -depth[nb.stem])  # stable: suite order
     running = {}  # future -> (notebook, entry, start time)
     failed = None  # the first failure: (notebook, cell, error, output, exception)
     done: set[str] = set()
@@ -399,6 +402,21 @@ def run_suite(
     )
     _write_record(run_dir, record, order)
     return result
+
+
+def _depths(needs: Mapping[str, tuple]) -> dict[str, int]:
+    """The length of the longest chain of notebooks that wait on each one.
+
+    Examples
+    --------
+    >>> _depths({"10": (), "30": (), "50": ("30",), "60": ("50",)})
+    {'10': 0, '30': 2, '50': 1, '60': 0}
+    """
+    out = {}
+    for name in reversed(list(needs)):  # a notebook needs only earlier ones
+        waiting_on_it = [n for n, ns in needs.items() if name in ns]
+        out[name] = max((out[n] + 1 for n in waiting_on_it), default=0)
+    return {name: out[name] for name in needs}
 
 
 class _InlineExecutor:
