@@ -48,7 +48,7 @@ test-fast: $(STAMP) ## Tests without the notebook suite run
 report: $(STAMP) ## Set up, then run every notebook (paper profile) into reports/<run>/
 	$(BIN)/python -m cracklib suite --profile $(PROFILE)
 
-report-quick: $(STAMP) ## The notebook suite in the quick profile (~4-5 minutes with empty caches on 2 cores)
+report-quick: $(STAMP) ## The notebook suite in the quick profile (~3 minutes with empty caches on 2 AVX-512 cores, 1.2 warm)
 	$(BIN)/python -m cracklib suite --profile quick
 
 sensitivity: $(STAMP) ## Notebook 50's RF verdicts over the emulator's plausible physics (reports/batch-sensitivity/)

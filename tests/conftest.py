@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
+
+# Several pytest workers, each starting kernels that run torch on two threads, share the
+# cores: an OpenMP thread waiting for work sleeps instead of spinning on a core another
+# process needs (set before torch is imported; the arithmetic and thread counts are the same).
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 #: The xdist group of the tests that read one run of the whole quick suite
 #: (tests/test_suite.py's ``quick_run`` fixture and ``QUICK_RUN``): on several workers

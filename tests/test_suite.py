@@ -264,10 +264,10 @@ def test_analysis_notebooks_on_a_folder_of_recordings(tmp_path):
             entry.pop("truth", None)
     (folder / "metadata.yaml").write_text(yaml.safe_dump(doc))
     names = ["40_feature_extraction", "50_model_training", "70_geometry_mre"]
-    # 40 beside 50, as the command line runs them
+    # One notebook at a time (the quick run above takes two at once: both paths run)
     result = run_suite("quick", run_name="folder", only=names, reports_dir=tmp_path / "rep",
                        overrides={"data_source": str(folder)}, progress=False,
-                       jobs=2)  # fmt: skip
+                       jobs=1)  # fmt: skip
     assert list(result.timings_s) == names
     for name in names:
         assert io.read_results(result.run_dir, name)["parameters"]["data_source"] == str(folder)
