@@ -395,3 +395,25 @@ def test_side_by_side_a_failure_lets_the_running_one_finish(tmp_path, monkeypatc
     assert status == {suite.IMAGE_PROCESSING: "failed", suite.PATH_PLANNING: "ok"}
     assert io.read_results(reports / "f", suite.PATH_PLANNING)["t1"] > 0
     assert not (reports / "f" / f"{suite.EMULATED_ACQUISITION}.ipynb").exists()
+
+
+def test_an_interrupt_marks_the_running_notebook(tiny_suite, monkeypatch):
+    """Ctrl-C: what ran is kept, the notebook it stopped is marked, the interrupt goes on."""
+    import cracklib.pipeline.suite as suite
+
+    nbs, reports = tiny_suite
+    calls = []
+
+    def execute(nb, output, *args, **kwargs):
+        calls.append(nb.stem)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        output.write_text("{}")
+
+    monkeypatch.setattr(suite, "_execute", execute)
+    with pytest.raises(KeyboardInterrupt):
+        run_suite("quick", run_name="i", notebooks_dir=nbs, reports_dir=reports, progress=False)
+    record = json.loads((reports / "i" / "suite.json").read_text())
+    assert [(n["name"], n["status"]) for n in record["notebooks"]] == [
+        ("10_first_step", "ok"), ("20_second_step", "interrupted")]  # fmt: skip
+    assert calls == ["10_first_step", "20_second_step"]  # nothing started after it

@@ -344,51 +344,59 @@ def run_suite(
     # Side by side: a thread per running notebook, each driving its own kernel (Ctrl-C
     # in a terminal reaches the kernels too, which stop their cells).
     executor = _InlineExecutor() if jobs == 1 else ThreadPoolExecutor(max_workers=jobs)
-    with _environment(env), executor as pool:
-        while waiting or running:
-            # Start what may start: nothing new once a notebook has failed.
-            for nb in list(waiting):
-                if failed is not None or len(running) >= jobs:
-                    break
-                if not set(needs[nb.stem]) <= done:
-                    continue
-                waiting.remove(nb)
-                entry = {"name": nb.stem, "status": "running", "seconds": None,
-                         "started_s": round(time.perf_counter() - t_start, 2),
-                         "parameters": planned[nb.stem]}  # fmt: skip
-                record["notebooks"].append(entry)
-                _write_record(run_dir, record, order)
-                names = [n.stem for n, _, _ in running.values()] + [nb.stem]
-                bar.set_postfix_str(", ".join(names))
-                t0 = time.perf_counter()
-                future = pool.submit(_execute if jobs == 1 else _execute_in_thread,
-                                     nb, run_dir / nb.name, planned[nb.stem],
-                                     kernel_name, cwd=Path(notebooks_dir),
-                                     progress=cell_bars)  # fmt: skip
-                running[future] = (nb, entry, t0)
-            if not running:
-                break  # a failure left the rest waiting
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
-            for future in sorted(finished, key=lambda f: running[f][0].stem):
-                nb, entry, t0 = running.pop(future)
-                seconds = time.perf_counter() - t0
-                output = run_dir / nb.name
-                exc = future.exception()
-                if exc is not None:
-                    entry.update(status="failed", seconds=round(seconds, 2))
-                    cell, error = _describe_failure(exc, output)
-                    entry["error"] = error
-                    entry["cell"] = cell
-                    if failed is None:
-                        failed = (nb.stem, cell, error, output, exc)
-                else:
-                    entry.update(status="ok", seconds=round(seconds, 2))
-                    if nb.stem == REPORT_NOTEBOOK:
-                        entry["html"] = render_html(output, run_dir / "report.html").name
-                    result.timings_s[nb.stem] = seconds
-                    done.add(nb.stem)
-                bar.update(1)
-                _write_record(run_dir, record, order)
+    try:
+        with _environment(env), executor as pool:
+            while waiting or running:
+                # Start what may start: nothing new once a notebook has failed.
+                for nb in list(waiting):
+                    if failed is not None or len(running) >= jobs:
+                        break
+                    if not set(needs[nb.stem]) <= done:
+                        continue
+                    waiting.remove(nb)
+                    entry = {"name": nb.stem, "status": "running", "seconds": None,
+                             "started_s": round(time.perf_counter() - t_start, 2),
+                             "parameters": planned[nb.stem]}  # fmt: skip
+                    record["notebooks"].append(entry)
+                    _write_record(run_dir, record, order)
+                    names = [n.stem for n, _, _ in running.values()] + [nb.stem]
+                    bar.set_postfix_str(", ".join(names))
+                    t0 = time.perf_counter()
+                    future = pool.submit(_execute if jobs == 1 else _execute_in_thread,
+                                         nb, run_dir / nb.name, planned[nb.stem],
+                                         kernel_name, cwd=Path(notebooks_dir),
+                                         progress=cell_bars)  # fmt: skip
+                    running[future] = (nb, entry, t0)
+                if not running:
+                    break  # a failure left the rest waiting
+                finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in sorted(finished, key=lambda f: running[f][0].stem):
+                    nb, entry, t0 = running.pop(future)
+                    seconds = time.perf_counter() - t0
+                    output = run_dir / nb.name
+                    exc = future.exception()
+                    if exc is not None:
+                        entry.update(status="failed", seconds=round(seconds, 2))
+                        cell, error = _describe_failure(exc, output)
+                        entry["error"] = error
+                        entry["cell"] = cell
+                        if failed is None:
+                            failed = (nb.stem, cell, error, output, exc)
+                    else:
+                        entry.update(status="ok", seconds=round(seconds, 2))
+                        if nb.stem == REPORT_NOTEBOOK:
+                            entry["html"] = render_html(output, run_dir / "report.html").name
+                        result.timings_s[nb.stem] = seconds
+                        done.add(nb.stem)
+                    bar.update(1)
+                    _write_record(run_dir, record, order)
+    except KeyboardInterrupt:
+        # What ran is kept; what was running when the interrupt came is marked so.
+        for entry in record["notebooks"]:
+            if entry["status"] == "running":
+                entry["status"] = "interrupted"
+        _write_record(run_dir, record, order)
+        raise
     bar.close()
     result.timings_s = {name: result.timings_s[name] for name in order
                         if name in result.timings_s}  # fmt: skip
