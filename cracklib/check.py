@@ -17,6 +17,7 @@ __all__ = [
     "check_option",
     "check_image",
     "check_mask",
+    "check_n_jobs",
     "check_points",
     "check_positive",
     "check_rng",
@@ -103,6 +104,25 @@ def check_int(name: str, value, *, low: int | None = None, high: int | None = No
         raise NotAnIntegerError(f"{name!r} must be an integer{allowed}, got {value!r}.")
     if (low is not None and value < low) or (high is not None and value > high):
         raise ValueError(f"{name!r} must be an integer{allowed}, got {value!r}.")
+    return int(value)
+
+
+def check_n_jobs(name: str, value) -> int | None:
+    """Return a joblib-style process count: None, -1 (every core) or a positive int.
+
+    Examples
+    --------
+    >>> check_n_jobs("n_jobs", None), check_n_jobs("n_jobs", -1), check_n_jobs("n_jobs", 2)
+    (None, -1, 2)
+    >>> check_n_jobs("n_jobs", 0)
+    Traceback (most recent call last):
+    ...
+    ValueError: 'n_jobs' must be None, -1 or a positive int, got 0.
+    """
+    if value is None:
+        return None
+    if check_int(name, value, low=-1) == 0:
+        raise ValueError(f"{name!r} must be None, -1 or a positive int, got 0.")
     return int(value)
 
 

@@ -521,11 +521,10 @@ def scene_dataset(
     >>> len(scenes), scenes[0].image.shape
     (2, (48, 64, 3))
     """
-    from cracklib.check import check_int, check_rng
+    from cracklib.check import check_int, check_n_jobs, check_rng
 
     n = check_int("n", n, low=0)
-    if n_jobs is not None and check_int("n_jobs", n_jobs, low=-1) == 0:
-        raise ValueError("'n_jobs' must be None, -1 or a positive int, got 0.")
+    n_jobs = check_n_jobs("n_jobs", n_jobs)
     rng = check_rng(rng)
     seeds = [int(s) for s in rng.integers(0, 2**63 - 1, size=int(n))]
     options = {"kind_weights": kind_weights, "lighting": lighting, "camera": camera}

@@ -343,7 +343,10 @@ def run_suite(
     # One at a time: in this thread, as a plain loop (an interrupt stops it at once).
     # Side by side: a thread per running notebook, each driving its own kernel (Ctrl-C
     # in a terminal reaches the kernels too, which stop their cells).
-    executor = _InlineExecutor() if jobs == 1 else ThreadPoolExecutor(max_workers=jobs)
+    if jobs == 1:
+        executor, execute = _InlineExecutor(), _execute
+    else:
+        executor, execute = ThreadPoolExecutor(max_workers=jobs), _execute_in_thread
     try:
         with _environment(env), executor as pool:
             while waiting or running:
@@ -362,8 +365,7 @@ def run_suite(
                     names = [n.stem for n, _, _ in running.values()] + [nb.stem]
                     bar.set_postfix_str(", ".join(names))
                     t0 = time.perf_counter()
-                    future = pool.submit(_execute if jobs == 1 else _execute_in_thread,
-                                         nb, run_dir / nb.name, planned[nb.stem],
+                    future = pool.submit(execute, nb, run_dir / nb.name, planned[nb.stem],
                                          kernel_name, cwd=Path(notebooks_dir),
                                          progress=cell_bars)  # fmt: skip
                     running[future] = (nb, entry, t0)

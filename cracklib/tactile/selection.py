@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cracklib.check import check_int, check_option, check_positive, check_rng
+from cracklib.check import check_int, check_n_jobs, check_option, check_positive, check_rng
 from cracklib.tactile.features import _as_processed, _dwt_stats, _fft_stats, sensor_channels
 from cracklib.tactile.transforms import (
     CONTINUOUS_FAMILIES,
@@ -208,8 +208,7 @@ def wavelet_sweep(
     names = wavelet_list(kind, families=families, max_wavelets_per_family=max_wavelets_per_family)
     chans = sensor_channels(sensors)
     cv = check_int("cv", cv, low=2)
-    if n_jobs is not None and check_int("n_jobs", n_jobs, low=-1) == 0:
-        raise ValueError("'n_jobs' must be None, -1 or a positive int, got 0.")
+    n_jobs = check_n_jobs("n_jobs", n_jobs)
     n_scales = check_int("n_scales", n_scales, low=2)
     rel_prominence = check_positive("rel_prominence", rel_prominence)
     if isinstance(rng, int | np.integer) and not isinstance(rng, bool):
