@@ -41,6 +41,7 @@ __all__ = [
     "WIDTH_LABELS",
     "geometry_mre",
     "mre_by_classifier",
+    "two_sample_test",
 ]
 
 
@@ -742,3 +743,139 @@ def mre_by_classifier(nodes, decide, classifiers, *, true_branches=None):
         rows.append({"model": model, "sensors": sensors,
                      **geometry_mre(nodes, is_crack, true_branches=true_branches)})  # fmt: skip
     return pd.DataFrame(rows), decisions
+
+
+# ---------------------------------------------------------------------------
+# Two-sample test of feature tables
+# ---------------------------------------------------------------------------
+def _forest_cv_proba(X, y, folds, seed, n_estimators, n_jobs):
+    from sklearn.ensemble import RandomForestClassifier
+
+    out = np.empty(len(y))
+    for train, test in folds:
+        clf = RandomForestClassifier(n_estimators=n_estimators, random_state=seed, n_jobs=n_jobs)
+        clf.fit(X[train], y[train])
+        out[test] = clf.predict_proba(X[test])[:, 1]
+    return out
+
+
+def _feature_matrix(name, table):
+    import pandas as pd
+
+    if not isinstance(table, pd.DataFrame):
+        raise TypeError(f"{name!r} must be a pandas DataFrame, got {type(table).__name__}.")
+    return table.drop(columns=[c for c in ("label",) if c in table])
+
+
+def two_sample_test(a, b, *, n_splits: int = 5, n_permutations: int = 0, n_estimators: int = 50,
+                    seed=0, n_jobs=None) -> dict:  # fmt: skip
+    """Can a forest tell two sets of recordings apart from their features?
+
+    A classifier two-sample test: a random forest learns to tell the rows of
+    ``a`` from those of ``b`` (stratified ``n_splits``-fold cross-validation);
+    its out-of-fold ROC AUC is 0.5 when the two sets are drawn from one
+    distribution and 1.0 when every row gives its set away. The p-value: the
+    Mann-Whitney U test of the out-of-fold scores (one-sided, ``b`` higher),
+    or, with ``n_permutations`` > 0, the share of label permutations whose
+    cross-validated AUC reaches the observed one (counting it as one of
+    them: exact, ~``n_permutations + 1`` times slower). Each feature's own AUC
+    (its values ranked, no model) names what separates the sets.
+
+    Parameters
+    ----------
+    a, b : pandas.DataFrame
+        Feature tables with the same columns (e.g. real and emulated slides
+        from :func:`cracklib.tactile.rf_features`); a ``label`` column is
+        ignored. At least ``n_splits`` rows each.
+    n_splits : int
+        Folds of the cross-validation.
+    n_permutations : int
+        Label permutations of the null (0: the Mann-Whitney p-value, and
+        ``null_mean`` / ``null_q95`` NaN).
+    n_estimators : int
+        Trees of the forest.
+    seed : int
+        Seed of the folds, the forest and the permutations.
+    n_jobs : None or int
+        Processes of the forest (scikit-learn's meaning).
+
+    Returns
+    -------
+    dict
+        ``auc`` (out-of-fold, ``b`` the positive set), ``p_value``,
+        ``null_mean`` and ``null_q95`` (of the permuted AUCs), ``n_a``,
+        ``n_b``, and ``features``: a DataFrame, one row per feature, sorted by
+        how well it separates: ``feature``, ``median_a``, ``median_b``,
+        ``auc`` (of the feature alone, folded to >= 0.5).
+
+    Raises
+    ------
+    ValueError
+        Tables without common columns or with differing ones, non-finite
+        values, fewer than ``n_splits`` rows, or a bad option (named).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> rng = np.random.default_rng(0)
+    >>> a = pd.DataFrame({"x": rng.normal(0, 1, 40), "y": rng.normal(0, 1, 40)})
+    >>> b = pd.DataFrame({"x": rng.normal(3, 1, 40), "y": rng.normal(0, 1, 40)})
+    >>> r = two_sample_test(a, b, n_permutations=9)
+    >>> r["auc"] > 0.9, r["p_value"], r["features"]["feature"].iloc[0]
+    (True, 0.1, 'x')
+    >>> bool(two_sample_test(a.iloc[:20], a.iloc[20:])["p_value"] > 0.05)  # one distribution
+    True
+    """
+    from scipy.stats import mannwhitneyu
+    from sklearn.metrics import roc_auc_score
+    from sklearn.model_selection import StratifiedKFold
+
+    from cracklib.check import check_int
+
+    fa, fb = _feature_matrix("a", a), _feature_matrix("b", b)
+    if list(fa.columns) != list(fb.columns) or not len(fa.columns):
+        raise ValueError(
+            "'a' and 'b' must have the same feature columns, got "
+            f"{list(fa.columns)} and {list(fb.columns)}."
+        )
+    n_splits = check_int("n_splits", n_splits, low=2)
+    n_permutations = check_int("n_permutations", n_permutations, low=0)
+    n_estimators = check_int("n_estimators", n_estimators, low=1)
+    seed = check_int("seed", seed, low=0)
+    for name, f in (("a", fa), ("b", fb)):
+        if len(f) < n_splits:
+            raise ValueError(f"{name!r} has {len(f)} rows, fewer than n_splits={n_splits}.")
+    X = np.vstack([fa.to_numpy(float), fb.to_numpy(float)])
+    if not np.all(np.isfinite(X)):
+        raise ValueError("the feature tables hold NaN or inf.")
+    y = np.r_[np.zeros(len(fa), int), np.ones(len(fb), int)]
+    folds = list(StratifiedKFold(n_splits, shuffle=True, random_state=seed).split(X, y))
+    scores = _forest_cv_proba(X, y, folds, seed, n_estimators, n_jobs)
+    auc = float(roc_auc_score(y, scores))
+    rng = np.random.default_rng(seed)
+    null = []
+    for _ in range(n_permutations):
+        yp = rng.permutation(y)
+        fp = list(StratifiedKFold(n_splits, shuffle=True, random_state=seed).split(X, yp))
+        null.append(roc_auc_score(yp, _forest_cv_proba(X, yp, fp, seed, n_estimators, n_jobs)))
+    null = np.asarray(null, float)
+    rows = []
+    for k, col in enumerate(fa.columns):
+        single = float(roc_auc_score(y, X[:, k])) if np.ptp(X[:, k]) > 0 else 0.5
+        rows.append({"feature": col, "median_a": float(np.median(X[y == 0, k])),
+                     "median_b": float(np.median(X[y == 1, k])),
+                     "auc": max(single, 1.0 - single)})  # fmt: skip
+    import pandas as pd
+
+    features = pd.DataFrame(rows).sort_values("auc", ascending=False, kind="stable")
+    return {
+        "auc": auc,
+        "p_value": (float((1 + np.sum(null >= auc)) / (1 + len(null))) if len(null) else
+                    float(mannwhitneyu(scores[y == 1], scores[y == 0],
+                                       alternative="greater").pvalue)),
+        "null_mean": float(null.mean()) if len(null) else np.nan,
+        "null_q95": float(np.quantile(null, 0.95)) if len(null) else np.nan,
+        "n_a": int(len(fa)),
+        "n_b": int(len(fb)),
+        "features": features.reset_index(drop=True),
+    }

@@ -90,6 +90,8 @@ CONTACT_MODES = ("pressed", "weight")
 _ROW_CHUNK = 2048  # map nodes dilated at once (bounds the gather's memory)
 #: Flicker of the ambient light on P, as a share of its level (lamps at twice mains).
 AMBIENT_FLICKER = 0.1
+#: Samples over which the drive's speed decides whether it stands still.
+_STILL_SAMPLES = 5
 #: Smallest rest gap of a D pair or stand-off of P a mounting can give, m (the
 #: fibre ends stay in their holders).
 MIN_GAP_M = 0.2e-3
@@ -337,6 +339,24 @@ class SetupParams:
         N/m; the tip lags the set point by the resisting force over this, and
         slips forward where the resistance drops (stick-slip). 0: the tip
         follows the set point exactly (pressed setups: the Panda is stiff).
+    mount_stiffness_n_per_m : float
+        Stiffness of the finger's mounting along the surface (the holder and
+        slide between the robot and the finger's base), N/m, in series with
+        the finger's own tangential stiffness: the tip trails the robot by the
+        friction over the two, and a reversal unloads and reloads them over
+        ``2 mu_k R / k`` of travel (a ramp of the bending, not a step). 0: a
+        rigid mounting.
+    noise_lag1 : (4,) tuple of float
+        Lag-one coefficient ``theta`` of each channel's electronic noise,
+        ``x_n = e_n + theta e_(n-1)`` (a moving average; 0: white): negative
+        values tilt its spectrum up towards the Nyquist frequency, as the real
+        front end's. ``noise_sd_counts`` stays the noise's standard deviation.
+    noise_red_sd_counts : (4,) tuple of float
+        Standard deviation of each channel's band-limited ("red") noise,
+        counts: white noise through a second-order Butterworth low-pass at
+        ``noise_red_corner_hz``, not locked to the surface (0: none).
+    noise_red_corner_hz : (4,) tuple of float
+        Corner frequency of that low-pass per channel, Hz.
     finger_overrides : mapping of str to float
         Constants of :class:`FingerParams` that differ for the sensor mounted
         on this setup (another build of the finger), e.g.
@@ -362,6 +382,10 @@ class SetupParams:
     proximity_standoff_sd_m: float
     proximity_ambient_counts: float
     drive_stiffness_n_per_m: float
+    mount_stiffness_n_per_m: float
+    noise_lag1: tuple
+    noise_red_sd_counts: tuple
+    noise_red_corner_hz: tuple
     finger_overrides: tuple
 
     def __post_init__(self):
@@ -389,10 +413,18 @@ class SetupParams:
                 "preload_m", "weight_n", "free_travel_m", "gain_log_sd", "offset_sd_counts",
                 "led_drift_rel_sd", "mains_amplitude_counts", "mount_yaw_sd_deg",
                 "drive_stiffness_n_per_m", "rest_gap_sd_m", "proximity_standoff_sd_m",
-                "proximity_ambient_counts",
+                "proximity_ambient_counts", "mount_stiffness_n_per_m",
             ),
-            tuples=(("gain_median_counts", 4), ("offset_mean_counts", 4), ("noise_sd_counts", 4)),
+            tuples=(("gain_median_counts", 4), ("offset_mean_counts", 4), ("noise_sd_counts", 4),
+                    ("noise_lag1", 4), ("noise_red_sd_counts", 4), ("noise_red_corner_hz", 4)),
         )  # fmt: skip
+        for x in self.noise_red_sd_counts:
+            check_positive("noise_red_sd_counts", x, allow_zero=True)
+        for x in self.noise_red_corner_hz:
+            check_positive("noise_red_corner_hz", x)
+        for x in self.noise_lag1:
+            if not -1.0 <= x <= 1.0:
+                raise ValueError(f"'noise_lag1' of setup {self.name!r} must lie in [-1, 1], got {x!r}.")
         for name in ("gain_median_counts", "noise_sd_counts"):
             for x in getattr(self, name):
                 check_positive(name, x, allow_zero=name == "noise_sd_counts")
@@ -659,7 +691,7 @@ def _edge_catches(path_m, slope, valid, params):
     return strength
 
 
-def _friction(step_uv, reaction_n, still, catch, params):
+def _friction(step_uv, reaction_n, still, catch, params, k_t=None):
     """Friction on the tip (T, 2) N, tile frame: an elastic stick / Coulomb slip law.
 
     The tip is tied to the robot through the finger's tangential stiffness
@@ -671,7 +703,8 @@ def _friction(step_uv, reaction_n, still, catch, params):
     then scaled by the catch's strength). Reversing the motion therefore
     unloads and reloads the finger over ``2 mu_k R / k_t`` of travel.
     """
-    k_t = params.tangential_stiffness_n_per_m
+    if k_t is None:
+        k_t = params.tangential_stiffness_n_per_m
     mu_k = params.friction_kinetic
     d_mu = params.friction_static - params.friction_kinetic
     du = (-k_t * step_uv[:, 0]).tolist()
@@ -711,6 +744,50 @@ def _bending_mode(force, fs_hz, params):
     b, a = bilinear([wd**2], [1.0, 2 * params.bending_damping_ratio * wd, wd**2], fs_hz)
     zi = lfilter_zi(b, a)
     return np.column_stack([lfilter(b, a, f, zi=zi * f[0])[0] for f in (force[:, 0], force[:, 1])])
+
+
+def _add_relief(surface, uv, height, slope):
+    """The print's micro-relief (:mod:`emulator.relief`) added to where the tip rests.
+
+    The tip rides the relief's crests: its height follows it, so P (whose
+    fibre ends move with the tip) and, under a pressed contact, the normal
+    force see it. Its micro-slopes are not added to the contact's slope: the
+    tip's compliant skin spans many of them at once and carries them as the
+    Coulomb friction it already feels. That is measured, not assumed away:
+    on the real flat 2020 slides the D channels' 5-20 Hz fluctuation is not
+    locked to the position (cross-slide correlation 0.02-0.09, P's 0.6),
+    which a slope force of the relief's size would make it.
+    """
+    relief = getattr(surface, "relief", None)
+    if relief is None:
+        return height, slope
+    return height + relief.height_at(uv), slope
+
+
+#: Samples drawn before a band-limited noise is kept (its filter's start-up transient).
+_RED_WARMUP = 256
+
+
+def _red_noise(rng, setup, n, fs_hz):
+    """Each channel's band-limited noise (4, n), counts: filtered white noise of unit variance.
+
+    Drawn for every channel whatever its level (a common stream: a setup with
+    and without it share every other draw).
+    """
+    from scipy.signal import butter, sosfilt
+
+    e = rng.normal(0.0, 1.0, (len(setup.noise_red_sd_counts), n + _RED_WARMUP))
+    out = np.zeros((len(e), n))
+    for k, (sd, fc) in enumerate(zip(setup.noise_red_sd_counts, setup.noise_red_corner_hz,
+                                     strict=True)):  # fmt: skip
+        if sd == 0:
+            continue
+        sos = butter(2, min(fc, 0.45 * fs_hz), fs=fs_hz, output="sos")
+        y = sosfilt(sos, e[k])[_RED_WARMUP:]
+        # The filter's noise gain: the variance of unit white noise through it.
+        impulse = sosfilt(sos, np.r_[1.0, np.zeros(4095)])
+        out[k] = sd * y / math.sqrt(float(np.sum(impulse**2)))
+    return out
 
 
 def _led_drift(rng, n_channels, t_s, params, setup):
@@ -862,7 +939,8 @@ class FingerSensor:
             np.asarray(surface.height_m, float), np.asarray(surface.cover_m, float),
             float(surface.px_per_m), p, self._nominal_load_n,
         )  # fmt: skip
-        return _contact_height(h_eff, float(surface.px_per_m), uv, p.tip_radius_m)
+        c, grad = _contact_height(h_eff, float(surface.px_per_m), uv, p.tip_radius_m)
+        return _add_relief(surface, uv, c, grad)
 
     def measure(self, surface, *, t_s, tip_uv_m, tip_z_m, rng, heading_rad=None) -> dict:
         """Record the four ADC streams along a commanded fingertip trajectory.
@@ -956,39 +1034,21 @@ class FingerSensor:
             np.asarray(surface.height_m, float), np.asarray(surface.cover_m, float), px, p,
             self._nominal_load_n,
         )  # fmt: skip
-        c, grad = _contact_height(h_eff, px, uv, p.tip_radius_m)
-
-        # Normal load and where the tip is. A textile cover is a spring in
-        # series with the phalanx (stiffness ~ 1 / thickness) that the tip
-        # sinks into; P, looking at the pressed textile, does not see that.
-        k_ax = p.axial_stiffness_n_per_m
-        cover = np.asarray(surface.cover_at(uv), float)
-        cover_m_per_n = cover / (p.textile_stiffness_n_per_m * 1e-3)  # compliance
-        in_contact = c > z
-        if s.contact_mode == "pressed":
-            normal = np.clip(c - z, 0.0, None) / (1.0 / k_ax + cover_m_per_n)
-        else:
-            bottomed = np.clip(c - z - s.free_travel_m, 0.0, None)
-            normal = np.where(in_contact, s.weight_n + k_ax * bottomed, 0.0)
-        sunk = normal * cover_m_per_n
-        tip_h = np.maximum(c - sunk, z)
-        delta = normal / k_ax
-
-        # Tangential force (tile frame): friction and the tilted contact normal.
-        tan_max = math.tan(math.radians(p.max_contact_angle_deg))
-        tilt = np.hypot(grad[:, 0], grad[:, 1])
-        grad = grad * (np.minimum(tilt, tan_max) / np.maximum(tilt, 1e-300))[:, None]
-        step = np.vstack([np.zeros((1, 2)), np.diff(uv, axis=0)])
-        vel = np.gradient(uv, t, axis=0)
-        speed = np.hypot(vel[:, 0], vel[:, 1])
-        moving = (speed > p.moving_speed_min_m_s) & in_contact
-        unit = np.where(moving[:, None], vel / np.maximum(speed, 1e-300)[:, None], 0.0)
-        slope = np.einsum("ij,ij->i", grad, unit)
-        path = np.cumsum(np.hypot(step[:, 0], step[:, 1]))
-        catch = _edge_catches(path, slope, moving, p)
-        reaction = normal * np.sqrt(1.0 + np.einsum("ij,ij->i", grad, grad))
-        friction = _friction(step, reaction, ~moving, catch, p)
-        force = friction - normal[:, None] * grad
+        k_t = p.tangential_stiffness_n_per_m
+        if s.mount_stiffness_n_per_m > 0:  # the mounting's compliance in series
+            k_t = 1.0 / (1.0 / k_t + 1.0 / s.mount_stiffness_n_per_m)
+        lag = s.mount_stiffness_n_per_m > 0
+        # With a compliant mounting this first pass only finds the lag: the relief's
+        # micrometres change its friction by nothing that moves the tip measurably.
+        geo = self._contact_forces(surface, h_eff, uv, uv, z, t, k_t, relief=not lag)
+        if lag:
+            # The tip trails the robot by the friction over the mounting's stiffness:
+            # the surface is met there (one correction: the lag is a fraction of a mm).
+            tip_uv = uv + geo["friction"] / s.mount_stiffness_n_per_m
+            geo = self._contact_forces(surface, h_eff, tip_uv, uv, z, t, k_t)
+            uv = tip_uv
+        c, normal, sunk, tip_h, delta = (geo[k] for k in ("c", "normal", "sunk", "tip_h", "delta"))
+        force, catch, in_contact = geo["force"], geo["catch"], geo["in_contact"]
 
         # Into the finger frame (y along the scan), through the bending mode.
         if heading_rad is None:
@@ -1047,18 +1107,72 @@ class FingerSensor:
         )
         return out
 
+    def _contact_forces(self, surface, h_eff, uv, drive_uv, z, t, k_t, *, relief=True):
+        """Contact, normal load and tangential force with the tip at ``uv``, driven along ``drive_uv``."""
+        p, s = self.params, self.setup
+        px = float(surface.px_per_m)
+        c, grad = _contact_height(h_eff, px, uv, p.tip_radius_m)
+        if relief:
+            c, grad = _add_relief(surface, uv, c, grad)
+
+        # Normal load and where the tip is. A textile cover is a spring in
+        # series with the phalanx (stiffness ~ 1 / thickness) that the tip
+        # sinks into; P, looking at the pressed textile, does not see that.
+        k_ax = p.axial_stiffness_n_per_m
+        cover = np.asarray(surface.cover_at(uv), float)
+        cover_m_per_n = cover / (p.textile_stiffness_n_per_m * 1e-3)  # compliance
+        in_contact = c > z
+        if s.contact_mode == "pressed":
+            normal = np.clip(c - z, 0.0, None) / (1.0 / k_ax + cover_m_per_n)
+        else:
+            bottomed = np.clip(c - z - s.free_travel_m, 0.0, None)
+            normal = np.where(in_contact, s.weight_n + k_ax * bottomed, 0.0)
+        sunk = normal * cover_m_per_n
+        tip_h = np.maximum(c - sunk, z)
+        delta = normal / k_ax
+
+        # Tangential force (tile frame): friction and the tilted contact normal.
+        tan_max = math.tan(math.radians(p.max_contact_angle_deg))
+        tilt = np.hypot(grad[:, 0], grad[:, 1])
+        grad = grad * (np.minimum(tilt, tan_max) / np.maximum(tilt, 1e-300))[:, None]
+        step = np.vstack([np.zeros((1, 2)), np.diff(drive_uv, axis=0)])
+        vel = np.gradient(drive_uv, t, axis=0)
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        # Standing still is judged over a few samples (12.5 ms at 400 Hz): a drive that
+        # advances in steps (a servo's stick-slip solved on a grid) does not stop between them.
+        held = np.convolve(speed, np.ones(_STILL_SAMPLES) / _STILL_SAMPLES, mode="same")
+        moving = (np.maximum(speed, held) > p.moving_speed_min_m_s) & in_contact
+        unit = np.where(moving[:, None], vel / np.maximum(speed, 1e-300)[:, None], 0.0)
+        slope = np.einsum("ij,ij->i", grad, unit)
+        path = np.cumsum(np.hypot(step[:, 0], step[:, 1]))
+        catch = _edge_catches(path, slope, moving, p)
+        reaction = normal * np.sqrt(1.0 + np.einsum("ij,ij->i", grad, grad))
+        friction = _friction(step, reaction, ~moving, catch, p, k_t)
+        force = friction - normal[:, None] * grad
+        return {"c": c, "normal": normal, "sunk": sunk, "tip_h": tip_h, "delta": delta,
+                "friction": friction, "force": force, "catch": catch,
+                "in_contact": in_contact}  # fmt: skip
+
     def _adc(self, intensity, t, rng):
         p, s = self.params, self.setup
         n_ch, n = intensity.shape
         drift = _led_drift(rng, n_ch, t, p, s)
         phase = rng.uniform(0.0, 2 * np.pi, n_ch)
-        noise = rng.normal(0.0, 1.0, (n_ch, n)) * np.asarray(s.noise_sd_counts)[:, None]
+        e = rng.normal(0.0, 1.0, (n_ch, n + 1))
+        theta = np.asarray(s.noise_lag1, float)[:, None]
+        # A moving average e_n + theta e_(n-1), scaled back to unit variance.
+        noise = (e[:, 1:] + theta * e[:, :-1]) / np.sqrt(1.0 + theta**2)
+        noise *= np.asarray(s.noise_sd_counts)[:, None]
+        noise += _red_noise(rng, s, n, 1.0 / float(np.median(np.diff(t))) if n > 1 else 400.0)
         mains = s.mains_amplitude_counts * np.sin(
             2 * np.pi * s.mains_frequency_hz * t[None, :] + phase[:, None]
         )
         volts = self.gain_counts[:, None] * drift * intensity + self.offset_counts[:, None]
-        if s.proximity_ambient_counts > 0:  # lamps: a level and its flicker at 2 x mains
-            flicker = np.sin(4 * np.pi * s.mains_frequency_hz * t + rng.uniform(0.0, 2 * np.pi))
+        # Lamps: a level and its flicker at 2 x mains. The phase is drawn whatever the
+        # level, so a setup with and without ambient light share every other draw.
+        ambient_phase = rng.uniform(0.0, 2 * np.pi)
+        if s.proximity_ambient_counts > 0:
+            flicker = np.sin(4 * np.pi * s.mains_frequency_hz * t + ambient_phase)
             volts[3] += s.proximity_ambient_counts * (1.0 + AMBIENT_FLICKER * flicker)
         raw = np.rint(volts + mains + noise)
         return np.clip(raw, 0, p.adc_max_counts).astype(np.int32)

@@ -72,6 +72,10 @@ setups:
     proximity_standoff_sd_m: 0.15e-3  # m; estimate: the tip holds its P fibres tighter than the phalanx its D fibres (0.3 mm would saturate P in ~3 % of mountings)
     proximity_ambient_counts: 20.0    # counts; estimate: lab lighting leaking past the tip (a few % of P's level)
     drive_stiffness_n_per_m: 0.0      # N/m; 0: the Panda's Cartesian control holds the commanded path
+    mount_stiffness_n_per_m: 0.0      # N/m; 0: the finger is bolted to the Panda's flange (rigid)
+    noise_lag1: [-0.2, -0.2, -0.2, 0.0]  # dimensionless; the same Arduino front end as the 2020 rig's (its fit, rounded: no real recording of this setup)
+    noise_red_sd_counts: [0.0, 0.0, 0.0, 0.0]  # counts; none: the 2020 build's red noise is channel-specific (D3's fibre), not a property of the design
+    noise_red_corner_hz: [15.0, 15.0, 15.0, 15.0]  # Hz; unused at sd 0
     finger_overrides: {}              # the finger above, unchanged (no real recording of this setup)
 
   rig2020:
@@ -88,7 +92,7 @@ setups:
     gain_log_sd: 0.01                 # dimensionless; fitted: resting levels vary ~1 % between the real recordings (glued cables)
     offset_mean_counts: [40.0, 10.0, 30.0, 35.0]  # counts; dark level; D1, D2, D3, P (estimate)
     offset_sd_counts: 2.0             # counts; sd of the dark level per mounting (fitted with gain_log_sd)
-    noise_sd_counts: [1.55, 3.6, 6.5, 0.45]  # counts; white noise; fitted to the real sd of differences / sqrt 2 on flat
+    noise_sd_counts: [1.51, 3.50, 6.10, 0.45]  # counts; sd of the electronic noise; D: fitted with noise_lag1 to the real flat slides' spectrum at 40-195 Hz (emulator.audit.fit_noise); P: the sd of differences / sqrt 2 on flat
     led_drift_rel_sd: 0.015           # dimensionless; sd of the relative LED drift (estimate)
     mains_amplitude_counts: 0.0       # counts; none: the real noise floor (P 0.5 counts) leaves no room for 2 counts of pickup
     mains_frequency_hz: 50.0          # Hz; mains frequency
@@ -97,9 +101,13 @@ setups:
     proximity_standoff_sd_m: 0.0      # m; as rest_gap_sd_m
     proximity_ambient_counts: 0.0     # counts; not separable from the fitted gain and stand-off in the real recordings: none
     drive_stiffness_n_per_m: 1260.0   # N/m; Phantom Omni servo stiffness (x axis >= 1.26 N/mm, its datasheet): stick-slip at the groove
+    mount_stiffness_n_per_m: 1600.0   # N/m; fitted: the real P(x) profiles of the out and back passes are offset by 0.70-0.95 mm (mean 0.85 = 2 mu_k W / k); in series with the finger's own, it gives the real D1 reversal's 0.15-0.2 s ramp
+    noise_red_sd_counts: [0.47, 0.0, 2.49, 1.5]  # counts; fitted (emulator.audit.fit_noise): the real flat D1 and D3 carry a band-limited noise not locked to the surface (cross-slide correlation 0.02-0.09); P: the unlocked third of its 5-20 Hz power (locked share 0.65, emulator.audit.track_statistics); D2: none found
+    noise_red_corner_hz: [14.4, 15.0, 21.4, 15.0]  # Hz; fitted with it (D2: unused at sd 0; P: estimate)
+    noise_lag1: [-0.215, -0.203, -0.178, 0.0]  # dimensionless; fitted (emulator.audit.fit_noise): the real D noise rises ~3 dB from 40 Hz to Nyquist (residual 0.2-1.2 dB); P: 0 (above 40 Hz the print's relief, not the electronics, is what P carries)
     finger_overrides:                 # the 2020 build of the finger, where it differs from the one above
       fibre_angles_deg: [240.0, 0.0, 120.0]   # deg; fitted: D2 faces across the slide (real out-back offsets D1 / D2 / D3 = 12 / 4 / 10 counts)
-      bending_stiffness_nm_per_rad: 3.5       # N m/rad; fitted to the real D1 2-98 % range on flat (19 counts: friction reversal + noise)
+      bending_stiffness_nm_per_rad: 4.5       # N m/rad; fitted to the real D1 step at the slide's reversal on flat (10 counts, the mean over slides)
       proximity_standoff_m: 5.0e-3            # m; fitted to the real P dip over the crack (49 %): P's fibre ends sit farther back on the back slope
       proximity_numerical_aperture: 0.0       # fitted: the real bump rise (36 %) and wavy dip need a footprint that does not open with distance (NA 0.1 already fails both): the fibre ends sit 5 mm back in a bore that, not the fibre's NA 0.5, sets the spot
       proximity_specular_gain: 1.0            # fitted to the real P rise on the bump's flanks (36 %) and the wavy print's bright flanks (level 680 vs 520)

@@ -443,6 +443,13 @@ def _random_scene(rng, weights, vary_light, spec, px_per_m, seed) -> Scene:
 
     kind = SCENE_KINDS[int(rng.choice(len(SCENE_KINDS), p=weights))]
     surface, cracks = _surface(kind, rng, px_per_m)
+    if surface.relief is None:  # the print's micro-relief, from a child stream (draws nothing)
+        from dataclasses import replace
+
+        from emulator.tiles import tile_relief
+
+        child = int(rng.spawn(1)[0].integers(0, 2**63 - 1))
+        surface = replace(surface, relief=tile_relief(child))
     shift = 0.04 if kind in ("board", "blank") and surface.size_m[0] > 0.13 else 0.05
     pose = TilePose(
         centre_m=(

@@ -300,6 +300,9 @@ class Surface:
         Groove depth, m (0 when there is no groove).
     thickness_m : float
         Tile thickness, m (the paper's tiles: 5 mm).
+    relief : emulator.relief.PrintRelief or None
+        The print's micro-relief under the fingertip (finer than the maps;
+        :mod:`emulator.relief`); None: a perfectly smooth print.
 
     Notes
     -----
@@ -316,6 +319,7 @@ class Surface:
     cracks: tuple = ()
     depth_m: float = 0.0
     thickness_m: float = 0.005
+    relief: object = None
 
     def __post_init__(self):
         from cracklib.check import check_option, check_positive

@@ -86,8 +86,30 @@ def build_tile(tile_id: str, *, px_per_m: float = PX_PER_M) -> Surface:
     return _build(tile_id, float(px_per_m))
 
 
+def tile_relief(seed):
+    """The print's micro-relief of one tile (:mod:`emulator.relief`, constants ``print:``).
+
+    Its own random stream (the tile's seed and a fixed tag), so the relief
+    changes nothing else the seed draws.
+    """
+    from emulator.relief import print_params, print_relief
+
+    c = print_params()
+    return print_relief(rms_m=c["relief_rms_m"], length_m=c["relief_length_m"],
+                        smoothness=c["relief_smoothness"], cutoff_m=c["relief_cutoff_m"],
+                        n_modes=c["relief_modes"],
+                        rng=np.random.default_rng([int(seed), 0x7E11EF]))  # fmt: skip
+
+
 @lru_cache(maxsize=32)
 def _build(tile_id: str, px_per_m: float) -> Surface:
+    from dataclasses import replace
+
+    return replace(_build_maps(tile_id, px_per_m),
+                   relief=tile_relief(tile_definition(tile_id)["seed"]))  # fmt: skip
+
+
+def _build_maps(tile_id: str, px_per_m: float) -> Surface:
     d = tile_definition(tile_id)
     size = tuple(v / 1000.0 for v in d["size_mm"])
     rng = np.random.default_rng(d["seed"])

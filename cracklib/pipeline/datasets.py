@@ -47,10 +47,11 @@ __all__ = [
     "write_sample_recordings",
 ]
 
-#: Version of an emulated data set (part of its key). 2: ``meta["physics"]`` (the contact audit).
-DATASET_VERSION = 2
+#: Version of an emulated data set (part of its key). 2: ``meta["physics"]`` (the contact audit);
+#: 3: the print's relief, the mounting's compliance, the coloured electronic noise.
+DATASET_VERSION = 3
 #: Format of a cached exploration (part of its key).
-EXPLORATIONS_FORMAT = "online/3"
+EXPLORATIONS_FORMAT = "online/4"
 
 
 def _emulator_constants() -> dict:

@@ -2,6 +2,16 @@
 # Lengths in millimetres here (the edge of the code); emulator.tiles converts to SI.
 # Crack shapes are procedural (emulator.surfaces.procedural_crack) from the seed, as the
 # paper's tiles were traced from real crack images; widths 1.5-7 mm, depth 3 mm of the 5 mm print.
+# The print's micro-relief under the fingertip (emulator.relief), both setups' prints (the
+# same printer kind: PLA, 0.2 mm layers, 0.4 mm nozzle). SI units here (micrometre scale).
+# Fitted to the P spectrum of the authors' flat 2020 slides (repetitions 1-3; the relief is
+# what makes P's fluctuation there position-locked: notebook 30, bench_rig2020).
+print:
+  relief_rms_m: 24.0e-6       # m; rms height of the tip's ride over the print (fitted: the position-locked share, 0.65, of P's 5-20 Hz power on flat)
+  relief_length_m: 0.3e-3     # m; Matern correlation length (fitted: the spectrum's knee near 2.5 Hz at the rig's 4.6 mm/s)
+  relief_smoothness: 0.8      # dimensionless; Matern nu: a line cut falls as k^-(2 nu + 1) (fitted: ~7-9 dB an octave, 5-60 Hz)
+  relief_cutoff_m: 10.0e-6    # m; Gaussian roll-off of the tip's contact (fitted: P meets its white floor near 100 Hz)
+  relief_modes: 256           # plane waves of the field, stratified in log |k| (dimensionless; spectral method)
 panda:
   size_mm: [125, 125]
   tiles:
