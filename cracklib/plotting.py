@@ -16,9 +16,11 @@ __all__ = [
     "plot_exploration",
     "plot_midpoint_graph",
     "plot_processing_stages",
+    "plot_profiles",
     "plot_raster",
     "plot_recording",
     "plot_scan_on_map",
+    "plot_spectra",
     "plot_timings",
 ]
 
@@ -414,6 +416,82 @@ def plot_real_vs_emulated(real, emulated, *, kinds=("flat", "crack", "bump", "wa
     axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def _grid_of(real, emulated, xcol, value, *, kinds, channels, xlabel, ylabel, logx, to_db):
+    import matplotlib.pyplot as plt
+
+    kinds = [k for k in kinds if (real["kind"] == k).any()]
+    fig, axes = plt.subplots(len(kinds), len(channels), figsize=(3.4 * len(channels),
+                             2.0 * len(kinds)), squeeze=False)  # fmt: skip
+    for i, kind in enumerate(kinds):
+        for j, c in enumerate(channels):
+            ax = axes[i, j]
+            for source, table, style in (("real", real, "k-"), ("emulated", emulated, "C1-")):
+                t = table[(table["kind"] == kind) & (table["channel"] == c)]
+                if t.empty:
+                    continue
+                x, y = t[xcol].to_numpy(), t[value].to_numpy()
+                if to_db:
+                    keep = x > 0
+                    x, y = x[keep], 10 * np.log10(y[keep])
+                ax.plot(x, y, style, lw=0.8, label=source)
+                if not to_db and "sd" in t:
+                    ax.fill_between(x, y - t["sd"], y + t["sd"], color=style[:-1], alpha=0.15,
+                                    lw=0)  # fmt: skip
+            if logx:
+                ax.set_xscale("log")
+            ax.set_title(f"{kind}: {c}", fontsize=8)
+            ax.tick_params(labelsize=7)
+        axes[i, 0].set_ylabel(ylabel, fontsize=8)
+    for j in range(len(channels)):
+        axes[-1, j].set_xlabel(xlabel, fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_spectra(real, emulated, *, kinds=("flat", "crack", "bump", "wavy"),
+                 channels=("D1", "D2", "D3", "P")):  # fmt: skip
+    """Welch spectra of real and emulated slides overlaid, per surface kind and channel.
+
+    Parameters
+    ----------
+    real, emulated : pandas.DataFrame
+        :func:`emulator.audit.spectra` tables (``kind``, ``channel``,
+        ``freq_hz``, ``psd``).
+    kinds, channels : sequence of str
+        Rows and columns of the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        PSD in dB (counts^2 / Hz) against frequency, log scale.
+    """
+    return _grid_of(real, emulated, "freq_hz", "psd", kinds=kinds, channels=channels,
+                    xlabel="frequency (Hz)", ylabel="PSD (dB counts²/Hz)", logx=True,
+                    to_db=True)  # fmt: skip
+
+
+def plot_profiles(real, emulated, *, kinds=("flat", "crack", "bump", "wavy"),
+                  channels=("D1", "D2", "D3", "P")):  # fmt: skip
+    """Mean signal over the slide's x, real and emulated, with their spread over slides.
+
+    Parameters
+    ----------
+    real, emulated : pandas.DataFrame
+        :func:`emulator.audit.slide_profiles` tables (``kind``, ``channel``,
+        ``x_mm``, ``mean``, ``sd``).
+    kinds, channels : sequence of str
+        Rows and columns of the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    return _grid_of(real, emulated, "x_mm", "mean", kinds=kinds, channels=channels,
+                    xlabel="x from the slide's start (mm)", ylabel="counts - median",
+                    logx=False, to_db=False)  # fmt: skip
 
 
 _KIND_COLOURS = {"groove": "tab:blue", "painted": "tab:orange", "covered": "tab:purple"}

@@ -14,6 +14,8 @@ surfaces
     procedural cracks; tile poses in the world.
 tiles
     The two tile sets (the paper's Panda tiles and variants; the 2020 rig's).
+relief
+    The print's micro-relief under the fingertip (a random field finer than the maps).
 world
     The PyBullet scene: table, textured tile with its heightfield, robot, camera.
 panda
@@ -32,7 +34,9 @@ scenes
 truth
     Ground truth as a skeleton sees it: the true crack graph, what a scan crosses.
 audit
-    The physical audit of real outputs; real-vs-emulated statistics.
+    The physical audit of real outputs; real against emulated: statistics, a
+    two-sample test of the paper's features, spectra, profiles, what is locked
+    to the track.
 """
 
 import os as _os

@@ -1109,6 +1109,8 @@ class FingerSensor:
 
     def _contact_forces(self, surface, h_eff, uv, drive_uv, z, t, k_t, *, relief=True):
         """Contact, normal load and tangential force with the tip at ``uv``, driven along ``drive_uv``."""
+        from scipy.ndimage import uniform_filter1d
+
         p, s = self.params, self.setup
         px = float(surface.px_per_m)
         c, grad = _contact_height(h_eff, px, uv, p.tip_radius_m)
@@ -1140,7 +1142,7 @@ class FingerSensor:
         speed = np.hypot(vel[:, 0], vel[:, 1])
         # Standing still is judged over a few samples (12.5 ms at 400 Hz): a drive that
         # advances in steps (a servo's stick-slip solved on a grid) does not stop between them.
-        held = np.convolve(speed, np.ones(_STILL_SAMPLES) / _STILL_SAMPLES, mode="same")
+        held = uniform_filter1d(speed, _STILL_SAMPLES, mode="nearest")
         moving = (np.maximum(speed, held) > p.moving_speed_min_m_s) & in_contact
         unit = np.where(moving[:, None], vel / np.maximum(speed, 1e-300)[:, None], 0.0)
         slope = np.einsum("ij,ij->i", grad, unit)

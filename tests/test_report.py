@@ -63,11 +63,14 @@ def mre_rows(length=17.0, width=25.0, orientation=12.0, branches=8.0, physical=N
             for m in ("RF", "CNN", "M-CNN") for s in SUBSETS]  # fmt: skip
 
 
-def real_rows(rf=87.0):
-    """Notebook 50's ``sim_to_real`` rows: trained on emulated Panda data, tested on real data."""
-    return [{"model": m, "sensors": s, "accuracy": 90.0, "precision": 80.0, "recall": 99.0,
-             "f1": rf if m == "RF" else 70.0, "f1_std": 1.0, "n_seeds": 3}
+def real_rows(rf=87.5):
+    """Notebook 50's ``sim_to_real`` transfer matrix on real data: the Panda rows and a real row."""
+    rows = [{"train": "panda", "model": m, "sensors": s, "accuracy": 90.0, "precision": 80.0,
+             "recall": 99.0, "balanced_accuracy": rf if m == "RF" else 70.0, "f1": 80.0,
+             "f1_paper_balance": 85.0, "f1_std": 1.0, "n_seeds": 3}
             for m in ("RF", "CNN", "M-CNN") for s in SUBSETS]  # fmt: skip
+    # A ceiling row trained on real data: it must not stand in for the Panda's.
+    return rows + [{**rows[0], "train": "real", "sensors": "D2,3+P", "balanced_accuracy": 99.0}]
 
 
 def full_results(**kw):

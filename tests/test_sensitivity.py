@@ -33,14 +33,16 @@ def cross_table(rf=86.0, rf_d=40.0, time=60.0, cnn=70.0, cnn_d=75.0, **rf_rows):
     return rows
 
 
-def real_rows(f1, model="RF"):
-    return [{"model": model, "sensors": "D2,3+P", "f1": f1, "recall": 99.0, "precision": 70.0,
+def real_rows(balanced, model="RF", train="panda"):
+    """Notebook 50's transfer-matrix rows (one) on the real recordings."""
+    return [{"train": train, "model": model, "sensors": "D2,3+P", "balanced_accuracy": balanced,
+             "f1": 70.0, "f1_paper_balance": 80.0, "recall": 99.0, "precision": 70.0,
              "accuracy": 80.0}]  # fmt: skip
 
 
 def test_rf_verdicts_hold_on_rf_rows_alone():
     cross = cross_table()
-    v = sensitivity.rf_verdicts(cross, real_rows(86.0))
+    v = sensitivity.rf_verdicts(cross, real_rows(90.0))
     assert v == {"d_only_generalise_worst": True, "p_fixes_d_only": True,
                  "time_features_degrade": True, "sim_to_real": True}  # fmt: skip
     # The CNN rows (whose D1,2,3 beats their D+P) fail the all-model findings, not RF's.
@@ -48,7 +50,7 @@ def test_rf_verdicts_hold_on_rf_rows_alone():
     assert full["d_only_generalise_worst"] is False and full["p_fixes_d_only"] is False
     # Without the CNN rows the same RF verdicts.
     rf_only = [r for r in cross if r["model"] in ("RF", "RF-time")]
-    assert sensitivity.rf_verdicts(rf_only, real_rows(86.0)) == v
+    assert sensitivity.rf_verdicts(rf_only, real_rows(90.0)) == v
     assert list(v) == list(sensitivity.VERDICTS)
 
 
@@ -76,11 +78,15 @@ def test_rf_verdicts_boundaries_and_missing_rows():
     assert sensitivity.rf_verdicts(cross_table(P=60.0, rf_d=60.0))["d_only_generalise_worst"]
     assert sensitivity.rf_verdicts(cross_table(time=None))["time_features_degrade"] is None
     assert sensitivity.rf_verdicts(cross_table())["sim_to_real"] is None
+    # The paper's row implies balanced accuracy 87.21 (transfer.paper_balance).
     assert sensitivity.rf_verdicts(cross_table(), real_rows(80.0))["sim_to_real"] is False
-    assert sensitivity.rf_verdicts(cross_table(), real_rows(83.3))["sim_to_real"] is True
-    assert sensitivity.rf_verdicts(cross_table(), real_rows(83.2))["sim_to_real"] is False
+    assert sensitivity.rf_verdicts(cross_table(), real_rows(87.3))["sim_to_real"] is True
+    assert sensitivity.rf_verdicts(cross_table(), real_rows(87.1))["sim_to_real"] is False
     # Only a CNN row on the real data: RF's sim_to_real cannot be judged.
     assert sensitivity.rf_verdicts(cross_table(), real_rows(99.0, "CNN"))["sim_to_real"] is None
+    # A forest trained on anything but the Panda does not decide it.
+    assert sensitivity.rf_verdicts(cross_table(),
+                                   real_rows(99.0, train="real"))["sim_to_real"] is None
     assert set(sensitivity.rf_verdicts([]).values()) == {None}
     assert sensitivity.rf_verdicts(pd.DataFrame(cross_table())) == sensitivity.rf_verdicts(
         cross_table()
@@ -145,7 +151,7 @@ def test_cache_key_with_and_without_physics(written):
     old = {
         "setup": "rig2020", "n_per_class": 2, "seed": 0, "px_per_m": 4000.0,
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
-        "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(), "version": 2,
+        "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(), "version": datasets.DATASET_VERSION,
     }  # fmt: skip
     assert params == old and folder == datasets.dataset_folder("rig2020", old)
     assert load(physics="")[0] == folder and load(physics={})[0] == folder

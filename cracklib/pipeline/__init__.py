@@ -31,6 +31,8 @@ suite
     The notebook suite runner: every notebook, in order, through papermill.
 training
     The learned segmenter's training data and weights on disk.
+transfer
+    The cross-setup test on real recordings as a transfer matrix.
 """
 
 from __future__ import annotations
@@ -51,6 +53,7 @@ _LAZY = (
     "sensitivity",
     "suite",
     "training",
+    "transfer",
 )
 
 

@@ -25,7 +25,6 @@ __all__ = [
     "offline_experiment",
     "predict",
     "pretrain",
-    "real_rows",
     "prepare_setup",
     "score_groups",
     "score_models",
@@ -505,32 +504,6 @@ def summarise(results, *, evaluation: str = "cross", operating: str = "0.5"):
     out = out.fillna(0.0)
     out.insert(0, "n_seeds", g.size())
     return out.reset_index()
-
-
-def real_rows(summary) -> list[dict]:
-    """The ``sim_to_real`` rows of a results file, from :func:`summarise`.
-
-    Returns
-    -------
-    list of dict
-        ``{model, sensors, accuracy, precision, recall, f1, f1_std, n_seeds}``,
-        percent, means over seeds.
-
-    Examples
-    --------
-    >>> import pandas as pd
-    >>> s = pd.DataFrame([{"model": "RF", "sensors": "P", "n_seeds": 2, "accuracy_mean": 90.0,
-    ...                    "precision_mean": 80.0, "recall_mean": 100.0, "f1_mean": 88.9,
-    ...                    "f1_std": 0.5}])
-    >>> real_rows(s)[0]["f1"], real_rows(s)[0]["n_seeds"]
-    (88.9, 2)
-    """
-    return [
-        {"model": r["model"], "sensors": r["sensors"], "accuracy": float(r["accuracy_mean"]),
-         "precision": float(r["precision_mean"]), "recall": float(r["recall_mean"]),
-         "f1": float(r["f1_mean"]), "f1_std": float(r["f1_std"]), "n_seeds": int(r["n_seeds"])}
-        for _, r in summary.iterrows()
-    ]  # fmt: skip
 
 
 def trained_model(model: str, sensors: str, seed: int, train: SetupData, *, epochs: int = 50,

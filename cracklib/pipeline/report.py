@@ -277,43 +277,57 @@ def sim_to_real_finding(rows) -> dict:
     Parameters
     ----------
     rows : pandas.DataFrame, list of dict or None
-        Notebook 50's ``sim_to_real`` rows (``model``, ``sensors``, ``f1``,
-        ``recall``...; percent, means over seeds): models trained on emulated
-        Panda data only, tested on the real recordings.
+        Notebook 50's ``sim_to_real`` rows, the transfer matrix of
+        :func:`cracklib.pipeline.transfer.transfer_matrix` (``train``, ``model``,
+        ``sensors``, ``balanced_accuracy``, ``f1``, ``recall``...; percent, means
+        over seeds). Rows without ``train`` count as trained on the Panda.
 
     Returns
     -------
     dict
-        The finding ``sim_to_real``: reproduced when the paper's best row
-        (RF, D2,3+P) reaches the paper's F1 minus :data:`SCORE_TOLERANCE`.
+        The finding ``sim_to_real``: reproduced when RF D2,3+P, trained on
+        emulated Panda data, reaches on the real slides the balanced accuracy
+        the paper's row implies (87.2: :func:`~cracklib.pipeline.transfer.paper_balance`
+        of its accuracy, precision and recall). Balanced accuracy, not F1: the
+        public files hold 25 % cracks where the paper's set holds ~56 %, and F1
+        moves with the balance.
 
     Examples
     --------
-    >>> sim_to_real_finding([{"model": "RF", "sensors": "D2,3+P", "f1": 85.0, "recall": 99.0,
-    ...                       "precision": 74.0, "accuracy": 90.0}])["reproduced"]
+    >>> row = {"train": "panda", "model": "RF", "sensors": "D2,3+P", "balanced_accuracy": 90.0,
+    ...        "f1": 85.0, "recall": 99.0, "specificity": 81.0, "f1_paper_balance": 89.0}
+    >>> sim_to_real_finding([row])["reproduced"]
     True
+    >>> sim_to_real_finding([{**row, "balanced_accuracy": 80.0}])["reproduced"]
+    False
     >>> sim_to_real_finding(None)["reproduced"] is None
     True
     """
+    from cracklib.pipeline.transfer import PAPER_REAL_ROW, paper_balance
+
+    target = paper_balance(**PAPER_REAL_ROW)["balanced_accuracy"]
     claim = ("a model trained on the Panda's data classifies the 2020 rig's real recordings "
              "(RF, DWT + FFT, D2,3+P)")  # fmt: skip
-    paper = "F1 88.27, recall 99.2 (trained on the real Panda data)"
-    criterion = (
-        f"F1 of RF D2,3+P, trained on emulated Panda data only, >= 88.27 - {SCORE_TOLERANCE:g}"
-    )
+    paper = (f"F1 88.27, recall 99.2, accuracy 88.56: balanced accuracy {target:.1f} "
+             "(trained on the real Panda data)")  # fmt: skip
+    criterion = (f"balanced accuracy of RF D2,3+P, trained on emulated Panda data only, on the "
+                 f"real slides >= {target:.1f}")  # fmt: skip
     frame = _frame(rows) if rows is not None else None
-    if frame is None or frame.empty or "f1" not in frame:
+    if frame is None or frame.empty or "balanced_accuracy" not in frame:
         return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion)
+    if "train" in frame:
+        frame = frame[frame["train"] == "panda"]
     best = frame[(frame["model"] == "RF") & (frame["sensors"] == "D2,3+P")]
     if best.empty:
         return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion)
     r = best.iloc[0]
-    top = frame.sort_values("f1", ascending=False).iloc[0]
-    measured = (f"RF D2,3+P F1 {r['f1']:.1f} (recall {r['recall']:.1f}, precision "
-                f"{r['precision']:.1f}); best row {top['model']} {top['sensors']} "
-                f"F1 {top['f1']:.1f}")  # fmt: skip
+    top = frame.sort_values("balanced_accuracy", ascending=False).iloc[0]
+    measured = (f"RF D2,3+P balanced accuracy {r['balanced_accuracy']:.1f} (recall "
+                f"{r['recall']:.1f}, F1 {r['f1']:.1f}, F1 at the paper's balance "
+                f"{r.get('f1_paper_balance', float('nan')):.1f}); best row {top['model']} "
+                f"{top['sensors']} {top['balanced_accuracy']:.1f}")  # fmt: skip
     return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion, measured,
-                    bool(r["f1"] >= 88.27 - SCORE_TOLERANCE))  # fmt: skip
+                    bool(r["balanced_accuracy"] >= target))  # fmt: skip
 
 
 def _planning(results, paper):

@@ -71,9 +71,8 @@ def rf_verdicts(cross, real=None) -> dict:
       > its D1,2,3 F1 + 10;
     - ``time_features_degrade``: RF-time's mean F1 over the subsets with P <
       RF's - 5;
-    - ``sim_to_real``: RF D2,3+P, trained on emulated Panda data, reaches the
-      paper's F1 on the real 2020 recordings minus
-      :data:`~cracklib.pipeline.report.SCORE_TOLERANCE`.
+    - ``sim_to_real``: RF D2,3+P, trained on emulated Panda data, reaches on the
+      real 2020 recordings the balanced accuracy the paper's row implies (87.2).
 
     Parameters
     ----------
@@ -82,8 +81,8 @@ def rf_verdicts(cross, real=None) -> dict:
         ``model``, ``sensors``, ``f1_mean``, ``f1_std``); rows of other
         models are ignored.
     real : pandas.DataFrame, list of dict or None
-        Notebook 50's ``sim_to_real`` rows (``model``, ``sensors``, ``f1``,
-        ``recall``, ``precision``); None: no real test.
+        Notebook 50's ``sim_to_real`` rows (the transfer matrix: ``train``,
+        ``model``, ``sensors``, ``balanced_accuracy``...); None: no real test.
 
     Returns
     -------
@@ -102,8 +101,8 @@ def rf_verdicts(cross, real=None) -> dict:
     (True, True, True)
     >>> v["sim_to_real"] is None  # no real test given
     True
-    >>> real = [{"model": "RF", "sensors": "D2,3+P", "f1": 70.0, "recall": 99.0,
-    ...          "precision": 55.0}]
+    >>> real = [{"train": "panda", "model": "RF", "sensors": "D2,3+P", "balanced_accuracy": 70.0,
+    ...          "f1": 70.0, "recall": 99.0}]
     >>> rf_verdicts(cross, real)["sim_to_real"]
     False
     """
