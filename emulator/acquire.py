@@ -527,8 +527,10 @@ def _setups(noise_scale: float = 1.0, physics=None):
 
     from emulator.finger import apply_overrides, load_params
 
+    from emulator.tiles import split_tile_overrides
+
     params, setups = load_params()
-    overrides = _physics(physics)
+    _, overrides = split_tile_overrides(_physics(physics))  # the tiles' keys: checked there
     if overrides:
         params, setups = apply_overrides(params, setups, overrides)
     if noise_scale != 1.0:
@@ -559,7 +561,7 @@ def _physics(physics) -> dict:
     return parse_overrides(physics)
 
 
-def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
+def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups, tiles=None):
     from cracklib.progress import progress_bar as tqdm
     from emulator.finger import FingerSensor
     from emulator.surfaces import TilePose
@@ -578,7 +580,7 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
         done, session = 0, 0
         while done < n_per_class:
             tile_id = pool[session % len(pool)]
-            surface = build_tile(tile_id, px_per_m=px_per_m)
+            surface = build_tile(tile_id, px_per_m=px_per_m, **(tiles or {}))
             pose = TilePose(
                 centre_m=(0.5 + rng.uniform(-0.03, 0.03), rng.uniform(-0.05, 0.05)),
                 yaw_rad=rng.uniform(-np.pi, np.pi),
@@ -610,7 +612,7 @@ def _panda_dataset(n_per_class, rng, px_per_m, progress, params, setups):
     return recs
 
 
-def _rig2020_dataset(n_per_class, rng, px_per_m, progress, params, setups):
+def _rig2020_dataset(n_per_class, rng, px_per_m, progress, params, setups, tiles=None):
     from cracklib.progress import progress_bar as tqdm
     from emulator.finger import FingerSensor
     from emulator.tiles import build_tile, tile_definition, tile_ids
@@ -759,7 +761,8 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
         :func:`emulator.finger.parse_overrides` and applied by
         :func:`emulator.finger.apply_overrides` before ``noise_scale``: keys
         ``'finger.<field>'``, ``'<setup>.<field>'``,
-        ``'<setup>.finger.<field>'``, e.g.
+        ``'<setup>.finger.<field>'``, and the tiles' :data:`emulator.tiles.TILE_OVERRIDES`
+        (the Panda's bumpy domes' height and width scales), e.g.
         ``'panda.rest_gap_sd_m=1e-3; finger.tip_radius_m=5e-3'``. None or
         empty: the documented sensor. The knob of the sensitivity sweep
         (``notebooks/grids/sensitivity.yaml``).
@@ -789,7 +792,10 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
     n_per_class = check_int("n_per_class", n_per_class, low=1)
     check_positive("px_per_m", px_per_m)
     check_positive("noise_scale", noise_scale, allow_zero=True)
+    from emulator.tiles import split_tile_overrides
+
+    tiles, _ = split_tile_overrides(_physics(physics))
     params, setups = _setups(float(noise_scale), physics)  # a bad key fails before any work
     rng = check_rng(seed)
     build = _panda_dataset if setup == "panda" else _rig2020_dataset
-    return build(n_per_class, rng, px_per_m, progress, params, setups)
+    return build(n_per_class, rng, px_per_m, progress, params, setups, tiles)

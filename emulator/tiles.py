@@ -29,7 +29,8 @@ from emulator.surfaces import (
     procedural_crack,
 )
 
-__all__ = ["SETUPS", "build_tile", "tile_definition", "tile_ids"]
+__all__ = ["SETUPS", "TILE_OVERRIDES", "build_tile", "split_tile_overrides", "tile_definition",
+           "tile_ids", "tile_relief"]
 
 SETUPS = ("panda", "rig2020")
 #: Default map resolution: 0.25 mm per pixel (a fifth of the thinnest crack).
@@ -77,13 +78,52 @@ def tile_definition(tile_id: str) -> dict:
     )
 
 
-def build_tile(tile_id: str, *, px_per_m: float = PX_PER_M) -> Surface:
+#: Physics-override keys of the tiles (:func:`split_tile_overrides`): the Panda's bumpy
+#: domes are an assumption (the paper gives no geometry), so the sensitivity sweep moves them.
+TILE_OVERRIDES = ("tiles.bumpy_height_scale", "tiles.bumpy_sigma_scale")
+
+
+def split_tile_overrides(overrides: dict) -> tuple[dict, dict]:
+    """``overrides`` -> (the tiles' ``{'bumpy_height_scale': ..}``, the finger's rest).
+
+    Raises
+    ------
+    ValueError
+        A ``tiles.`` key that is not one of :data:`TILE_OVERRIDES`, or a scale <= 0.
+    """
+    tiles, rest = {}, {}
+    for key, value in dict(overrides).items():
+        if not key.startswith("tiles."):
+            rest[key] = value
+            continue
+        if key not in TILE_OVERRIDES:
+            raise ValueError(f"'overrides': unknown key {key!r}; the tiles' keys are "
+                             f"{', '.join(map(repr, TILE_OVERRIDES))}.")  # fmt: skip
+        if not (isinstance(value, float | int) and value > 0):
+            raise ValueError(f"'overrides': {key!r} must be a number > 0, got {value!r}.")
+        tiles[key.partition(".")[2]] = float(value)
+    return tiles, rest
+
+
+def build_tile(tile_id: str, *, px_per_m: float = PX_PER_M, bumpy_height_scale: float = 1.0,
+               bumpy_sigma_scale: float = 1.0) -> Surface:  # fmt: skip
     """Build a tile's :class:`~emulator.surfaces.Surface` from its definition.
 
     Deterministic: the definition's seed fixes the shape and the texture.
     Results are cached (surfaces are immutable).
+
+    Parameters
+    ----------
+    tile_id : str
+        One of :func:`tile_ids`.
+    px_per_m : float
+        Resolution of the maps.
+    bumpy_height_scale, bumpy_sigma_scale : float
+        Multiply the bumpy tiles' dome heights and widths
+        (:data:`BUMPY_HEIGHT_M`, :data:`BUMPY_SIGMA_M`; the same domes, placed by
+        the same seed): their slope scales as height / width. Other tiles ignore them.
     """
-    return _build(tile_id, float(px_per_m))
+    return _build(tile_id, float(px_per_m), float(bumpy_height_scale), float(bumpy_sigma_scale))
 
 
 def tile_relief(seed):
@@ -102,14 +142,16 @@ def tile_relief(seed):
 
 
 @lru_cache(maxsize=32)
-def _build(tile_id: str, px_per_m: float) -> Surface:
+def _build(tile_id: str, px_per_m: float, height_scale: float = 1.0,
+           sigma_scale: float = 1.0) -> Surface:  # fmt: skip
     from dataclasses import replace
 
-    return replace(_build_maps(tile_id, px_per_m),
+    return replace(_build_maps(tile_id, px_per_m, height_scale, sigma_scale),
                    relief=tile_relief(tile_definition(tile_id)["seed"]))  # fmt: skip
 
 
-def _build_maps(tile_id: str, px_per_m: float) -> Surface:
+def _build_maps(tile_id: str, px_per_m: float, height_scale: float = 1.0,
+                sigma_scale: float = 1.0) -> Surface:  # fmt: skip
     d = tile_definition(tile_id)
     size = tuple(v / 1000.0 for v in d["size_mm"])
     rng = np.random.default_rng(d["seed"])
@@ -139,6 +181,7 @@ def _build_maps(tile_id: str, px_per_m: float) -> Surface:
         for _ in range(int(rng.integers(8, 16))):
             c = rng.uniform(0.1, 0.9, 2) * np.array(size)
             a, sig = rng.uniform(*BUMPY_HEIGHT_M), rng.uniform(*BUMPY_SIGMA_M)
+            a, sig = a * height_scale, sig * sigma_scale
             height += a * np.exp(-((u - c[0]) ** 2 + (v - c[1]) ** 2) / (2 * sig**2))
     elif kind == "bump":
         sig = d["width_mm"] / 1000.0 / 2.355  # width as full width at half maximum

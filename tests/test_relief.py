@@ -163,3 +163,24 @@ def test_the_electronic_noise_has_its_spectrum(theta):
     low, high = (f > 2) & (f < 10), (f > 100) & (f < 190)
     assert 10 * np.log10(p2[low].mean() / p1[low].mean()) > 3.0
     assert abs(10 * np.log10(p2[high].mean() / p1[high].mean())) < 1.0
+
+
+def test_the_bumpy_domes_are_a_swept_assumption():
+    """tiles.bumpy_*_scale: the same domes, higher or narrower; a new data set key; bad keys named."""
+    from cracklib.pipeline.datasets import dataset_params
+
+    base = build_tile("bumpy-1", px_per_m=2000)
+    high = build_tile("bumpy-1", px_per_m=2000, bumpy_height_scale=2.0)
+    narrow = build_tile("bumpy-1", px_per_m=2000, bumpy_sigma_scale=0.5)
+    np.testing.assert_allclose(high.height_m, 2.0 * base.height_m)
+    assert narrow.height_m.max() <= base.height_m.max() * 1.01  # the same heights...
+    slope = lambda s: np.abs(np.gradient(s.height_m)).max()  # noqa: E731
+    assert slope(narrow) > 1.3 * slope(base)  # ...steeper (overlapping domes: less than 2x)
+    flat = build_tile("flat", px_per_m=500, bumpy_height_scale=3.0)
+    np.testing.assert_array_equal(flat.height_m, build_tile("flat", px_per_m=500).height_m)
+    key = dataset_params("panda", n_per_class=2, physics="tiles.bumpy_height_scale=2")
+    assert key["physics"] == {"tiles.bumpy_height_scale": 2.0}
+    with pytest.raises(ValueError, match="tiles.bumpy_width"):
+        dataset_params("panda", n_per_class=2, physics="tiles.bumpy_width=2")
+    with pytest.raises(ValueError, match="must be a number > 0"):
+        acquire.make_dataset("panda", n_per_class=1, physics="tiles.bumpy_sigma_scale=0")

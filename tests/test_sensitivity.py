@@ -197,10 +197,13 @@ def test_the_sensitivity_grid():
     assert sensitivity.FOLDER.name == f"batch-{spec['name']}"
     points = sensitivity.sweep_points()
     assert [p["parameter"] for p in points].count(None) == 1 and points[0]["parameter"] is None
+    from emulator.acquire import _physics, _setups
+    from emulator.tiles import split_tile_overrides
+
     params, setups = load_params()
     swept = {}
     for p in points[1:]:
-        apply_overrides(params, setups, p["emulator_physics"])  # every key exists
+        _setups(1.0, p["emulator_physics"])  # every key exists (the finger's and the tiles')
         swept.setdefault(p["parameter"], []).append(float(p["value"]))
     # The instrument physics of the mounting and of P's optics are all swept...
     assert {
@@ -211,8 +214,11 @@ def test_the_sensitivity_grid():
     } <= set(swept)
     # ...and no point repeats the nominal constants (it would cost a run and say nothing).
     for p in points[1:]:
-        moved = apply_overrides(params, setups, p["emulator_physics"])
-        assert moved != (params, setups), p["emulator_physics"]
+        tiles, finger = split_tile_overrides(_physics(p["emulator_physics"]))
+        moved = apply_overrides(params, setups, finger)
+        assert moved != (params, setups) or any(v != 1.0 for v in tiles.values()), p
+    # The Panda's assumed negatives are swept too (their domes' height and slope).
+    assert {"tiles.bumpy_height_scale", "tiles.bumpy_sigma_scale"} <= set(swept)
     # Each value says where its range comes from.
     for line in sensitivity.GRID.read_text().splitlines():
         if line.strip().startswith("- "):

@@ -35,6 +35,11 @@ grid:
     # notebook 60's occluded scenes are where it acts.)
     # Gloss of the Panda's tiles in P (documented 0: a matte print; the 2020 build's fitted 1.0)
     - "panda.finger.proximity_specular_gain=1.0"  # the 2020 prints' fitted gloss, on the Panda's tiles
+    # The Panda's bumpy tiles, its only negatives besides the flat one (the paper: 3 bumpy
+    # tiles, geometry not given; the emulator's 8-15 Gaussian domes 0.3-0.8 mm high, sigma
+    # 3-8 mm, are an assumption). The sim_to_real verdict is the transfer matrix's Panda row.
+    - "tiles.bumpy_height_scale=2.5"  # estimate: domes 0.75-2 mm high, the order of the real 2020 bump (~1.5 mm)
+    - "tiles.bumpy_sigma_scale=0.33"  # estimate: domes 1-2.7 mm wide (sigma), 3x the slope: the real 2020 bump is a narrow ridge
     # Tip radius (documented 4 mm: the ~8 mm wide finger)
     - "finger.tip_radius_m=3e-3"  # estimate: a 6 mm wide printed tip
     - "finger.tip_radius_m=5e-3"  # estimate: a 10 mm wide printed tip
