@@ -628,7 +628,7 @@ def _rig2020_dataset(n_per_class, rng, px_per_m, progress, params, setups, tiles
         done, recording = 0, 0
         while done < n_per_class:
             tile_id = pool[recording % len(pool)]
-            surface = build_tile(tile_id, px_per_m=px_per_m)
+            surface = build_tile(tile_id, px_per_m=px_per_m, **(tiles or {}))
             size = np.array(surface.size_m)
             width = surface.cracks[0].width_m if surface.cracks else 0.0
             edge = size[0] / 2 - width / 2
@@ -762,7 +762,7 @@ def make_dataset(setup: str, *, n_per_class: int = 150, seed=0, px_per_m: float 
         :func:`emulator.finger.apply_overrides` before ``noise_scale``: keys
         ``'finger.<field>'``, ``'<setup>.<field>'``,
         ``'<setup>.finger.<field>'``, and the tiles' :data:`emulator.tiles.TILE_OVERRIDES`
-        (the Panda's bumpy domes' height and width scales), e.g.
+        (the Panda's bumpy domes' height and width scales, the print relief's scale), e.g.
         ``'panda.rest_gap_sd_m=1e-3; finger.tip_radius_m=5e-3'``. None or
         empty: the documented sensor. The knob of the sensitivity sweep
         (``notebooks/grids/sensitivity.yaml``).

@@ -80,7 +80,7 @@ def tile_definition(tile_id: str) -> dict:
 
 #: Physics-override keys of the tiles (:func:`split_tile_overrides`): the Panda's bumpy
 #: domes are an assumption (the paper gives no geometry), so the sensitivity sweep moves them.
-TILE_OVERRIDES = ("tiles.bumpy_height_scale", "tiles.bumpy_sigma_scale")
+TILE_OVERRIDES = ("tiles.bumpy_height_scale", "tiles.bumpy_sigma_scale", "tiles.relief_scale")
 
 
 def split_tile_overrides(overrides: dict) -> tuple[dict, dict]:
@@ -99,14 +99,16 @@ def split_tile_overrides(overrides: dict) -> tuple[dict, dict]:
         if key not in TILE_OVERRIDES:
             raise ValueError(f"'overrides': unknown key {key!r}; the tiles' keys are "
                              f"{', '.join(map(repr, TILE_OVERRIDES))}.")  # fmt: skip
-        if not (isinstance(value, float | int) and value > 0):
-            raise ValueError(f"'overrides': {key!r} must be a number > 0, got {value!r}.")
+        low_ok = value >= 0 if key == "tiles.relief_scale" else value > 0
+        if not (isinstance(value, float | int) and low_ok):
+            bound = ">= 0" if key == "tiles.relief_scale" else "> 0"
+            raise ValueError(f"'overrides': {key!r} must be a number {bound}, got {value!r}.")
         tiles[key.partition(".")[2]] = float(value)
     return tiles, rest
 
 
 def build_tile(tile_id: str, *, px_per_m: float = PX_PER_M, bumpy_height_scale: float = 1.0,
-               bumpy_sigma_scale: float = 1.0) -> Surface:  # fmt: skip
+               bumpy_sigma_scale: float = 1.0, relief_scale: float = 1.0) -> Surface:  # fmt: skip
     """Build a tile's :class:`~emulator.surfaces.Surface` from its definition.
 
     Deterministic: the definition's seed fixes the shape and the texture.
@@ -122,32 +124,35 @@ def build_tile(tile_id: str, *, px_per_m: float = PX_PER_M, bumpy_height_scale: 
         Multiply the bumpy tiles' dome heights and widths
         (:data:`BUMPY_HEIGHT_M`, :data:`BUMPY_SIGMA_M`; the same domes, placed by
         the same seed): their slope scales as height / width. Other tiles ignore them.
+    relief_scale : float
+        Multiplies the print's micro-relief (:func:`tile_relief`; 0: a smooth print).
     """
-    return _build(tile_id, float(px_per_m), float(bumpy_height_scale), float(bumpy_sigma_scale))
+    return _build(tile_id, float(px_per_m), float(bumpy_height_scale), float(bumpy_sigma_scale),
+                  float(relief_scale))  # fmt: skip
 
 
-def tile_relief(seed):
+def tile_relief(seed, scale: float = 1.0):
     """The print's micro-relief of one tile (:mod:`emulator.relief`, constants ``print:``).
 
     Its own random stream (the tile's seed and a fixed tag), so the relief
-    changes nothing else the seed draws.
+    changes nothing else the seed draws; ``scale`` multiplies its height.
     """
     from emulator.relief import print_params, print_relief
 
     c = print_params()
-    return print_relief(rms_m=c["relief_rms_m"], length_m=c["relief_length_m"],
+    return print_relief(rms_m=scale * c["relief_rms_m"], length_m=c["relief_length_m"],
                         smoothness=c["relief_smoothness"], cutoff_m=c["relief_cutoff_m"],
                         n_modes=c["relief_modes"],
                         rng=np.random.default_rng([int(seed), 0x7E11EF]))  # fmt: skip
 
 
 @lru_cache(maxsize=32)
-def _build(tile_id: str, px_per_m: float, height_scale: float = 1.0,
-           sigma_scale: float = 1.0) -> Surface:  # fmt: skip
+def _build(tile_id: str, px_per_m: float, height_scale: float = 1.0, sigma_scale: float = 1.0,
+           relief_scale: float = 1.0) -> Surface:  # fmt: skip
     from dataclasses import replace
 
     return replace(_build_maps(tile_id, px_per_m, height_scale, sigma_scale),
-                   relief=tile_relief(tile_definition(tile_id)["seed"]))  # fmt: skip
+                   relief=tile_relief(tile_definition(tile_id)["seed"], relief_scale))  # fmt: skip
 
 
 def _build_maps(tile_id: str, px_per_m: float, height_scale: float = 1.0,

@@ -457,7 +457,7 @@ def rig_groove_scans():
 
 
 def test_half_level_on_the_panda_finger_across_rig_grooves(rig_groove_scans):
-    errors = {"paper": [], "half": []}
+    errors = {"paper": [], "half": [], "half_all": []}
     for rec in rig_groove_scans:
         # The real path's invariants first: the finger touched, P dipped.
         assert rec.meta["physics"]["contact_fraction"] > 0.95, rec.name
@@ -469,14 +469,24 @@ def test_half_level_on_the_panda_finger_across_rig_grooves(rig_groove_scans):
             est = tactile.estimate_width(rec, method="half")
             assert est.width_m is None or est.width_m > true, (rec.name, est.width_m)
             continue
-        for method in errors:
-            est = tactile.estimate_width(rec, method=method)
-            assert est.width_m is not None, (rec.name, method, est.reason)
-            errors[method].append((est.width_m - true) / true)
+        ests = {m: tactile.estimate_width(rec, method=m) for m in ("paper", "half")}
+        # The half level always measures from 2 mm up. The paper's rule (the steepest slopes
+        # of raw P) may refuse, saying why: the print's relief moves the Panda's P by ~3x its
+        # electronic noise, and the raw derivative's noise level then reaches a sixth of the
+        # edges' slope (the 0.17 physics; before it the rule measured every groove).
+        assert ests["half"].width_m is not None, (rec.name, ests["half"].reason)
+        if ests["paper"].width_m is None:
+            assert "no clear edges" in ests["paper"].reason, (rec.name, ests["paper"].reason)
+        for method, est in ests.items():
+            if est.width_m is not None and ests["paper"].width_m is not None:
+                errors[method].append((est.width_m - true) / true)
+        errors["half_all"].append((ests["half"].width_m - true) / true)
         # The spot's blur adds about a millimetre: within 15 % from 5 mm on.
-        assert errors["half"][-1] > 0, rec.name
+        assert errors["half_all"][-1] > 0, rec.name
         if true >= 5e-3:
-            assert errors["half"][-1] <= 0.15, (rec.name, errors["half"][-1])
+            assert errors["half_all"][-1] <= 0.15, (rec.name, errors["half_all"][-1])
+    # Where both measured, the half level is the better estimate.
+    assert len(errors["paper"]) >= 2
     half, paper = np.abs(errors["half"]), np.abs(errors["paper"])
     assert half.mean() <= paper.mean(), (half.mean(), paper.mean())
 

@@ -184,3 +184,7 @@ def test_the_bumpy_domes_are_a_swept_assumption():
         dataset_params("panda", n_per_class=2, physics="tiles.bumpy_width=2")
     with pytest.raises(ValueError, match="must be a number > 0"):
         acquire.make_dataset("panda", n_per_class=1, physics="tiles.bumpy_sigma_scale=0")
+    smooth = build_tile("flat", px_per_m=500, relief_scale=0.0)
+    assert smooth.relief.rms_m == 0.0
+    half = build_tile("flat", px_per_m=500, relief_scale=0.5)
+    assert half.relief.rms_m == pytest.approx(0.5 * build_tile("flat", px_per_m=500).relief.rms_m)

@@ -47,11 +47,11 @@ __all__ = [
     "write_sample_recordings",
 ]
 
-#: Version of an emulated data set (part of its key). 2: ``meta["physics"]`` (the contact audit);
-#: 3: the print's relief, the mounting's compliance, the coloured electronic noise.
-DATASET_VERSION = 3
+#: Version of an emulated data set (part of its key). 2: ``meta["physics"]`` (the contact audit).
+#: (A change of the emulator's constants changes the key through the YAML texts.)
+DATASET_VERSION = 2
 #: Format of a cached exploration (part of its key).
-EXPLORATIONS_FORMAT = "online/4"
+EXPLORATIONS_FORMAT = "online/3"
 
 
 def _emulator_constants() -> dict:

@@ -19,8 +19,8 @@ wavy): what the model mistakes for a crack.
 
 Examples
 --------
->>> round(f1_at_balance(recall=99.2, specificity=75.2, prevalence=0.5564), 1)
-88.3
+>>> round(f1_at_balance(recall=99.2, specificity=75.2, prevalence=0.5564), 1)  # the paper's row
+90.6
 >>> balance = paper_balance(accuracy=88.56, precision=83.39, recall=99.2)
 >>> round(balance["prevalence"], 2), round(balance["balanced_accuracy"], 1)
 (0.56, 87.2)

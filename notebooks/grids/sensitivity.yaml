@@ -40,6 +40,11 @@ grid:
     # 3-8 mm, are an assumption). The sim_to_real verdict is the transfer matrix's Panda row.
     - "tiles.bumpy_height_scale=2.5"  # estimate: domes 0.75-2 mm high, the order of the real 2020 bump (~1.5 mm)
     - "tiles.bumpy_sigma_scale=0.33"  # estimate: domes 1-2.7 mm wide (sigma), 3x the slope: the real 2020 bump is a narrow ridge
+    # The print's micro-relief (data/samples/tiles.yaml print:, fitted on the 2020 rig's flat P
+    # as the tip's ride over the print). Whether the Panda's pressed tip and its P at a 2 mm
+    # stand-off see it as much (P sd ~14 counts on its flat tile) no recording shows.
+    - "tiles.relief_scale=0"  # lower end: a texture P sees optically (or none), nothing under the tip: the 0.16 emulator
+    - "tiles.relief_scale=0.5"  # estimate: half the fitted relief under the Panda's pressed tip
     # Tip radius (documented 4 mm: the ~8 mm wide finger)
     - "finger.tip_radius_m=3e-3"  # estimate: a 6 mm wide printed tip
     - "finger.tip_radius_m=5e-3"  # estimate: a 10 mm wide printed tip
