@@ -27,8 +27,11 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--statistics-only", action="store_true",
-                    help="the summary statistics and the audit only (no two-sample test)")
+    ap.add_argument(
+        "--statistics-only",
+        action="store_true",
+        help="the summary statistics and the audit only (no two-sample test)",
+    )
     args = ap.parse_args()
     pd.set_option("display.width", 200)
     pd.set_option("display.max_rows", 100)
@@ -55,18 +58,34 @@ def main() -> None:
     two = audit.real_vs_emulated(real, emulated, n_jobs=-1, seed=args.seed)
     print(f"\ntwo-sample test, RF features, real vs emulated ({time.perf_counter() - t0:.0f} s):")
     print(two.drop(columns=["separating", "null_q95"]).round(3).to_string(index=False))
-    print(f"mean AUC {two['auc'].mean():.3f}; control mean {two['auc_control'].mean():.3f}, "
-          f"worst {two['auc_control_max'].max():.3f}")
+    print(
+        f"mean AUC {two['auc'].mean():.3f}; control mean {two['auc_control'].mean():.3f}, "
+        f"worst {two['auc_control_max'].max():.3f}"
+    )
     print(two[["kind", "sensors", "separating"]].to_string(index=False))
-    track = pd.concat([audit.track_statistics(real).assign(source="real"),
-                       audit.track_statistics(emulated).assign(source="emulated")])
+    track = pd.concat(
+        [
+            audit.track_statistics(real).assign(source="real"),
+            audit.track_statistics(emulated).assign(source="emulated"),
+        ]
+    )
     print("\nlocked to the track (5-20 Hz) and the out/back shift, means over recordings:")
-    print(track.groupby(["kind", "source"], sort=False)[
-        ["P_locked", "D1_locked", "D2_locked", "D3_locked", "pass_shift_mm"]].mean().round(2))
+    print(
+        track.groupby(["kind", "source"], sort=False)[
+            ["P_locked", "D1_locked", "D2_locked", "D3_locked", "pass_shift_mm"]
+        ]
+        .mean()
+        .round(2)
+    )
     diff = audit.spectra_difference(audit.spectra(real), audit.spectra(emulated))
     print("\nspectra, emulated - real (dB):")
-    print(diff.pivot_table(index=["kind", "channel"], columns="band", values="difference_db",
-                           sort=False).round(1).to_string())
+    print(
+        diff.pivot_table(
+            index=["kind", "channel"], columns="band", values="difference_db", sort=False
+        )
+        .round(1)
+        .to_string()
+    )
     print("\nelectronic noise fitted on the real flat slides (above 40 Hz, MA(1)):")
     print(audit.fit_noise(real).round(3).to_string(index=False))
 

@@ -769,9 +769,9 @@ def _feature_matrix(name, table):
 
 def two_sample_test(a, b, *, n_splits: int = 5, n_permutations: int = 0, n_estimators: int = 50,
                     seed=0, n_jobs=None) -> dict:  # fmt: skip
-    """Can a forest tell two sets of recordings apart from their features?
+    """A classifier two-sample test: can a forest tell two feature tables apart.
 
-    A classifier two-sample test: a random forest learns to tell the rows of
+    A random forest learns to tell the rows of
     ``a`` from those of ``b`` (stratified ``n_splits``-fold cross-validation);
     its out-of-fold ROC AUC is 0.5 when the two sets are drawn from one
     distribution and 1.0 when every row gives its set away. The p-value: the
@@ -870,9 +870,11 @@ def two_sample_test(a, b, *, n_splits: int = 5, n_permutations: int = 0, n_estim
     features = pd.DataFrame(rows).sort_values("auc", ascending=False, kind="stable")
     return {
         "auc": auc,
-        "p_value": (float((1 + np.sum(null >= auc)) / (1 + len(null))) if len(null) else
-                    float(mannwhitneyu(scores[y == 1], scores[y == 0],
-                                       alternative="greater").pvalue)),
+        "p_value": (
+            float((1 + np.sum(null >= auc)) / (1 + len(null)))
+            if len(null)
+            else float(mannwhitneyu(scores[y == 1], scores[y == 0], alternative="greater").pvalue)
+        ),
         "null_mean": float(null.mean()) if len(null) else np.nan,
         "null_q95": float(np.quantile(null, 0.95)) if len(null) else np.nan,
         "n_a": int(len(fa)),

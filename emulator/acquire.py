@@ -526,7 +526,6 @@ def _setups(noise_scale: float = 1.0, physics=None):
     import dataclasses
 
     from emulator.finger import apply_overrides, load_params
-
     from emulator.tiles import split_tile_overrides
 
     params, setups = load_params()

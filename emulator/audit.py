@@ -400,8 +400,9 @@ def _by_kind(recordings, kinds):
 
 
 def real_vs_emulated(real, emulated, *, sensors=TWO_SAMPLE_SENSORS, kinds=None,
-                     n_permutations: int = 0, seed: int = 0, n_top: int = 3, n_jobs=None):  # fmt: skip
-    """Can a forest on the paper's features tell real slides from emulated ones?
+                     n_permutations: int = 0, seed: int = 0, n_top: int = 3,
+                     n_jobs=None):  # fmt: skip
+    """Real against emulated slides: a two-sample test of the paper's features.
 
     Per surface kind and sensor set, :func:`cracklib.metrics.two_sample_test`
     of the RF features (FFT + DWT peak statistics,
@@ -552,7 +553,7 @@ def spectra_difference(real, emulated, *, bands=SPECTRUM_BANDS):
 
 
 def _forward(rec):
-    """x from the slide's start (mm) and the samples of its outward pass."""
+    """X from the slide's start (mm) and the samples of its outward pass."""
     x = np.asarray(rec.pose_m[:, 0], float)
     turn = int(np.argmax(x))
     return (x[: turn + 1] - x[0]) * 1e3, slice(0, turn + 1)
@@ -638,6 +639,15 @@ def profile_rmse(real, emulated, *, max_shift_mm: float = 4.0):
     return pd.DataFrame(rows)
 
 
+def _on_grid(rec, y, grid, outward=True):
+    """One pass of ``y`` (outward or return) resampled on an x grid (mm), repeats averaged."""
+    x = np.asarray(rec.pose_m[:, 0], float) * 1e3
+    turn = int(np.argmax(x))
+    sl = slice(0, turn + 1) if outward else slice(turn, None)
+    ux, inv = np.unique(x[sl], return_inverse=True)
+    return np.interp(grid, ux, np.bincount(inv, y[sl]) / np.bincount(inv))
+
+
 #: Band of :func:`track_statistics`' position-locking test, Hz.
 LOCK_BAND_HZ = (5.0, 20.0)
 
@@ -687,23 +697,16 @@ def track_statistics(recordings, *, band_hz=LOCK_BAND_HZ, grid_mm: float = 0.01)
         grid = np.arange(lo, hi, grid_mm)
         row = {"kind": kind, "session": session, "n_slides": len(recs)}
 
-        def on_grid(rec, y, outward=True):
-            x = np.asarray(rec.pose_m[:, 0], float) * 1e3
-            turn = int(np.argmax(x))
-            sl = slice(0, turn + 1) if outward else slice(turn, None)
-            xs, ys = x[sl], y[sl]
-            ux, inv = np.unique(xs, return_inverse=True)
-            return np.interp(grid, ux, np.bincount(inv, ys) / np.bincount(inv))
-
         for c in CHANNELS:
-            prof = np.array([on_grid(r, sosfiltfilt(sos, np.asarray(r.channels[c], float)))
-                             for r in recs])  # fmt: skip
+            prof = np.array([_on_grid(r, sosfiltfilt(sos, np.asarray(r.channels[c], float)),
+                                      grid) for r in recs])  # fmt: skip
             cc = np.corrcoef(prof)
             row[f"{c}_locked"] = float(np.nanmean(cc[np.triu_indices(len(cc), 1)]))
         hp = butter(2, 1 / 2.0, btype="high", fs=1 / grid_mm, output="sos")
-        fwd = sosfiltfilt(hp, np.mean([on_grid(r, np.asarray(r.channels["P"], float))
+        fwd = sosfiltfilt(hp, np.mean([_on_grid(r, np.asarray(r.channels["P"], float), grid)
                                        for r in recs], axis=0))  # fmt: skip
-        bwd = sosfiltfilt(hp, np.mean([on_grid(r, np.asarray(r.channels["P"], float), False)
+        bwd = sosfiltfilt(hp, np.mean([_on_grid(r, np.asarray(r.channels["P"], float), grid,
+                                                outward=False)
                                        for r in recs], axis=0))  # fmt: skip
         n = min(int(2.0 / grid_mm), len(grid) // 4)
         lags = np.arange(-n, n + 1)
@@ -750,9 +753,10 @@ def fit_noise(real, emulated=None, *, kinds=("flat",), above_hz: float = 40.0,
         m = (f >= above_hz) & (f < f.max())
         w = 2 * np.pi * f[m] / fs
 
-        def res(q, w=w, pm=p[m]):
+        def res(q, w=w, pm=p[m], fs=fs):
             s2, th = q
-            return 10 * np.log10(s2 * (1 + th * th + 2 * th * np.cos(w)) * 2 / fs) - 10 * np.log10(pm)
+            model = s2 * (1 + th * th + 2 * th * np.cos(w)) * 2 / fs
+            return 10 * np.log10(model) - 10 * np.log10(pm)
 
         s2, th = least_squares(res, [1.0, 0.0], bounds=([1e-9, -0.9], [1e6, 0.9])).x
         row = {"channel": c, "sd": float(np.sqrt(s2 * (1 + th * th))), "theta": float(th),
@@ -762,7 +766,7 @@ def fit_noise(real, emulated=None, *, kinds=("flat",), above_hz: float = 40.0,
             pe = np.interp(f, e.index.to_numpy(), e.to_numpy())
             band = (f >= red_band_hz[0]) & (f <= red_band_hz[1])
 
-            def red(q, band=band, pe=pe):
+            def red(q, band=band, pe=pe, f=f, p=p, fs=fs):
                 sd, fc = q
                 sos = butter(2, fc, fs=fs, output="sos")
                 _, h = sosfreqz(sos, worN=f[band], fs=fs)
@@ -771,8 +775,11 @@ def fit_noise(real, emulated=None, *, kinds=("flat",), above_hz: float = 40.0,
                         - 10 * np.log10(p[band]))  # fmt: skip
 
             q = least_squares(red, [1.0, 15.0], bounds=([0.0, 2.0], [50.0, 0.45 * fs])).x
-            row.update(red_sd=float(q[0]), red_corner_hz=float(q[1]),
-                       red_residual_db=float(np.sqrt(np.mean(red(q) ** 2))),
-                       residual_db_without=float(np.sqrt(np.mean(red([0.0, q[1]]) ** 2))))
+            row.update(
+                red_sd=float(q[0]),
+                red_corner_hz=float(q[1]),
+                red_residual_db=float(np.sqrt(np.mean(red(q) ** 2))),
+                residual_db_without=float(np.sqrt(np.mean(red([0.0, q[1]]) ** 2))),
+            )
         rows.append(row)
     return pd.DataFrame(rows)

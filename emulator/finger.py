@@ -424,7 +424,9 @@ class SetupParams:
             check_positive("noise_red_corner_hz", x)
         for x in self.noise_lag1:
             if not -1.0 <= x <= 1.0:
-                raise ValueError(f"'noise_lag1' of setup {self.name!r} must lie in [-1, 1], got {x!r}.")
+                raise ValueError(
+                    f"'noise_lag1' of setup {self.name!r} must lie in [-1, 1], got {x!r}."
+                )
         for name in ("gain_median_counts", "noise_sd_counts"):
             for x in getattr(self, name):
                 check_positive(name, x, allow_zero=name == "noise_sd_counts")
@@ -1108,7 +1110,7 @@ class FingerSensor:
         return out
 
     def _contact_forces(self, surface, h_eff, uv, drive_uv, z, t, k_t, *, relief=True):
-        """Contact, normal load and tangential force with the tip at ``uv``, driven along ``drive_uv``."""
+        """Contact, load and tangential force: the tip at ``uv``, driven along ``drive_uv``."""
         from scipy.ndimage import uniform_filter1d
 
         p, s = self.params, self.setup

@@ -29,8 +29,15 @@ from emulator.surfaces import (
     procedural_crack,
 )
 
-__all__ = ["SETUPS", "TILE_OVERRIDES", "build_tile", "split_tile_overrides", "tile_definition",
-           "tile_ids", "tile_relief"]
+__all__ = [
+    "SETUPS",
+    "TILE_OVERRIDES",
+    "build_tile",
+    "split_tile_overrides",
+    "tile_definition",
+    "tile_ids",
+    "tile_relief",
+]
 
 SETUPS = ("panda", "rig2020")
 #: Default map resolution: 0.25 mm per pixel (a fifth of the thinnest crack).

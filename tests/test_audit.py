@@ -257,9 +257,12 @@ def track_slides(*, n=6, shift_mm=0.0, seed=0, theta=0.0):
         back = t > 4.0
         seen = x + np.where(back, shift_mm * 1e-3 / 2, -shift_mm * 1e-3 / 2)
         e = rng.normal(0, 2.0, t.size + 1)
-        chans = {"P": 500 + np.interp(seen, grid, texture) + rng.normal(0, 0.5, t.size),
-                 "D1": 600 + (e[1:] + theta * e[:-1]) / np.sqrt(1 + theta**2),
-                 "D2": 400 + rng.normal(0, 2, t.size), "D3": 700 + rng.normal(0, 2, t.size)}
+        chans = {
+            "P": 500 + np.interp(seen, grid, texture) + rng.normal(0, 0.5, t.size),
+            "D1": 600 + (e[1:] + theta * e[:-1]) / np.sqrt(1 + theta**2),
+            "D2": 400 + rng.normal(0, 2, t.size),
+            "D3": 700 + rng.normal(0, 2, t.size),
+        }
         pose = np.column_stack([x, np.zeros((t.size, 2))])
         out.append(Recording(t, chans, {"acquisition_id": f"s{k}", "surface_kind": "flat",
                                         "repetition": 1}, pose))  # fmt: skip

@@ -44,8 +44,14 @@ def test_a_line_cut_follows_its_spectrum():
         acc.append(p)
     p = np.mean(acc, axis=0)
     k = 2 * np.pi * f / speed  # rad/m
-    expected = line_spectrum(k, **{k_: v for k_, v in RELIEF.items() if k_ != "rms_m"},
-                             rms_m=RELIEF["rms_m"]) * 2 * np.pi / speed  # per Hz
+    expected = (
+        line_spectrum(
+            k, **{k_: v for k_, v in RELIEF.items() if k_ != "rms_m"}, rms_m=RELIEF["rms_m"]
+        )
+        * 2
+        * np.pi
+        / speed
+    )  # per Hz
     band = (f >= 2) & (f <= 60)
     ratio_db = 10 * np.log10(p[band] / expected[band])  # both one-sided, integrals = variance
     assert np.median(np.abs(ratio_db)) < 1.5, ratio_db
@@ -106,8 +112,13 @@ def test_the_mountings_compliance_trails_the_tip_and_ramps_the_reversal():
     for k in (s.mount_stiffness_n_per_m, 0.0):
         sensor = FingerSensor(params, dataclasses.replace(s, mount_stiffness_n_per_m=k, **quiet),
                               rng=0)  # fmt: skip
-        t, uv, z = line_trajectory((0.015, 0.03), (0.03, 0.03), speed_m_s=s.scan_speed_m_s,
-                                   tip_z_m=acquire.scan_height_m(sensor), return_pass=True)
+        t, uv, z = line_trajectory(
+            (0.015, 0.03),
+            (0.03, 0.03),
+            speed_m_s=s.scan_speed_m_s,
+            tip_z_m=acquire.scan_height_m(sensor),
+            return_pass=True,
+        )
         out[k] = sensor.measure(surface, t_s=t, tip_uv_m=uv, tip_z_m=z, rng=1, heading_rad=0.0)
     k_m = s.mount_stiffness_n_per_m
     mu_w = sensor.params.friction_kinetic * s.weight_n
@@ -130,7 +141,7 @@ def test_the_mountings_compliance_trails_the_tip_and_ramps_the_reversal():
 
 
 def test_the_pass_shift_is_twice_the_lag():
-    """Out and back over one track: P's profile shifts by 2 mu_k W / k_mount (audit.track_statistics)."""
+    """Out and back over one track: P's profile shifts by 2 mu_k W / k_mount (track_statistics)."""
     from emulator import audit
 
     recs = acquire.emulate_palermo2020(n_repetitions=1, n_slides=4, seed=0, px_per_m=2000,
@@ -152,7 +163,8 @@ def test_the_electronic_noise_has_its_spectrum(theta):
     sensor = FingerSensor(params, setup, rng=0)
     n = 40000
     t = np.arange(n) / 400.0
-    noise = sensor._adc(np.zeros((4, n)), t, np.random.default_rng(2)) - sensor.offset_counts[:, None]
+    counts = sensor._adc(np.zeros((4, n)), t, np.random.default_rng(2))
+    noise = counts - sensor.offset_counts[:, None]
     d1 = noise[0] - noise[0].mean()
     assert d1.std() == pytest.approx(3.0, rel=0.05)
     r1 = np.corrcoef(d1[:-1], d1[1:])[0, 1]
@@ -166,7 +178,7 @@ def test_the_electronic_noise_has_its_spectrum(theta):
 
 
 def test_the_bumpy_domes_are_a_swept_assumption():
-    """tiles.bumpy_*_scale: the same domes, higher or narrower; a new data set key; bad keys named."""
+    """tiles.*_scale: domes higher or narrower, a scaled relief; new data keys, bad ones named."""
     from cracklib.pipeline.datasets import dataset_params
 
     base = build_tile("bumpy-1", px_per_m=2000)

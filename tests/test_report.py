@@ -64,7 +64,7 @@ def mre_rows(length=17.0, width=25.0, orientation=12.0, branches=8.0, physical=N
 
 
 def real_rows(rf=87.5):
-    """Notebook 50's ``sim_to_real`` transfer matrix on real data: the Panda rows and a real row."""
+    """Notebook 50's ``sim_to_real`` transfer matrix: the Panda rows and a real row."""
     rows = [{"train": "panda", "model": m, "sensors": s, "accuracy": 90.0, "precision": 80.0,
              "recall": 99.0, "balanced_accuracy": rf if m == "RF" else 70.0, "f1": 80.0,
              "f1_paper_balance": 85.0, "f1_std": 1.0, "n_seeds": 3}

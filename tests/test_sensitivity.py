@@ -85,8 +85,10 @@ def test_rf_verdicts_boundaries_and_missing_rows():
     # Only a CNN row on the real data: RF's sim_to_real cannot be judged.
     assert sensitivity.rf_verdicts(cross_table(), real_rows(99.0, "CNN"))["sim_to_real"] is None
     # A forest trained on anything but the Panda does not decide it.
-    assert sensitivity.rf_verdicts(cross_table(),
-                                   real_rows(99.0, train="real"))["sim_to_real"] is None
+    assert (
+        sensitivity.rf_verdicts(cross_table(), real_rows(99.0, train="real"))["sim_to_real"]
+        is None
+    )
     assert set(sensitivity.rf_verdicts([]).values()) == {None}
     assert sensitivity.rf_verdicts(pd.DataFrame(cross_table())) == sensitivity.rf_verdicts(
         cross_table()

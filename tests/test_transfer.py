@@ -65,9 +65,18 @@ def slides(rng, n_per_kind=12, reps=(1, 2, 3)):
             if kind == "bump":
                 p += 20 * np.exp(-((t - 1.5) ** 2) / 0.1)
             chans = {c: (p if c == "P" else 600 + rng.normal(0, 2, t.size)) for c in CHANNELS}
-            out.append(Recording(t, chans, {"acquisition_id": f"{kind}-{k}", "surface_kind": kind,
-                                            "repetition": reps[k % len(reps)],
-                                            "label": "crack" if kind == "crack" else "no_crack"}))
+            out.append(
+                Recording(
+                    t,
+                    chans,
+                    {
+                        "acquisition_id": f"{kind}-{k}",
+                        "surface_kind": kind,
+                        "repetition": reps[k % len(reps)],
+                        "label": "crack" if kind == "crack" else "no_crack",
+                    },
+                )
+            )
     return out
 
 
@@ -76,7 +85,8 @@ def test_the_real_rows_leave_one_repetition_out():
     data = experiments.prepare_setup("real", recs, with_images=False)
     kinds = [r.meta["surface_kind"] for r in recs]
     reps = [r.meta["repetition"] for r in recs]
-    rows = transfer.transfer_matrix(data, kinds, groups=reps, subsets=["P", "D1,2,3"], seeds=(0, 1))
+    rows = transfer.transfer_matrix(data, kinds, groups=reps, subsets=["P", "D1,2,3"],
+                                    seeds=(0, 1))  # fmt: skip
     by = {r["sensors"]: r for r in rows}
     assert {r["train"] for r in rows} == {"real"} and by["P"]["n_seeds"] == 2
     assert by["P"]["balanced_accuracy"] > 95 and by["P"]["called_crack"]["crack"] > 95

@@ -87,7 +87,8 @@ def _row(train, model, sensors, preds, y, kinds) -> dict:
         m["balanced_accuracy"] = 0.5 * (m["recall"] + spec)
         m["f1_paper_balance"] = f1_at_balance(recall=m["recall"], specificity=spec,
                                               prevalence=balance["prevalence"])  # fmt: skip
-        m["called"] = {str(k): 100.0 * float(np.mean(pred[kinds == k])) for k in sorted(set(kinds))}
+        m["called"] = {str(k): 100.0 * float(np.mean(pred[kinds == k]))
+                       for k in sorted(set(kinds))}  # fmt: skip
         per_seed.append(m)
     keys = ("accuracy", "balanced_accuracy", "precision", "recall", "specificity", "f1",
             "f1_paper_balance")  # fmt: skip
@@ -96,9 +97,8 @@ def _row(train, model, sensors, preds, y, kinds) -> dict:
         vals = np.array([m[k] for m in per_seed], float)
         out[k] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
     out["f1_std"] = float(np.std([m["f1"] for m in per_seed], ddof=1)) if len(preds) > 1 else 0.0
-    out["balanced_accuracy_std"] = (
-        float(np.std([m["balanced_accuracy"] for m in per_seed], ddof=1)) if len(preds) > 1 else 0.0
-    )
+    bal = [m["balanced_accuracy"] for m in per_seed]
+    out["balanced_accuracy_std"] = float(np.std(bal, ddof=1)) if len(preds) > 1 else 0.0
     out["called_crack"] = {k: float(np.mean([m["called"][k] for m in per_seed]))
                            for k in per_seed[0]["called"]}  # fmt: skip
     return out
@@ -168,7 +168,9 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
         raise ValueError("the test set holds unlabelled recordings: nothing to score.")
     kinds = np.asarray(kinds, str)
     if kinds.shape != y.shape:
-        raise ValueError(f"'kinds' must hold one kind per test recording ({len(y)}), got {kinds.shape}.")
+        raise ValueError(
+            f"'kinds' must hold one kind per test recording ({len(y)}), got {kinds.shape}."
+        )
     for m in models:
         check_option("models", m, experiments.MODELS)
     subsets = list(SENSOR_SUBSETS) if subsets is None else list(subsets)
@@ -200,8 +202,10 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
                 preds.append(pred)
         else:
             for seed in seeds:
-                net, _ = experiments.trained_model(model, sensors, seed, trains[name],
-                                                   epochs=epochs, batch_size=batch_size)  # fmt: skip
-                preds.append((experiments.predict(model, net, sensors, test) >= threshold).astype(int))
+                net, _ = experiments.trained_model(
+                    model, sensors, seed, trains[name], epochs=epochs, batch_size=batch_size
+                )
+                proba = experiments.predict(model, net, sensors, test)
+                preds.append((proba >= threshold).astype(int))
         rows.append(_row(name, model, sensors, preds, y, kinds))
     return rows
