@@ -757,7 +757,7 @@ def _add_relief(surface, uv, height, slope):
     tip's compliant skin spans many of them at once and carries them as the
     Coulomb friction it already feels. That is measured, not assumed away:
     on the real flat 2020 slides the D channels' 5-20 Hz fluctuation is not
-    locked to the position (cross-slide correlation 0.02-0.09, P's 0.6),
+    locked to the position (cross-slide correlation 0.02-0.10, P's 0.65),
     which a slope force of the relief's size would make it.
     """
     relief = getattr(surface, "relief", None)

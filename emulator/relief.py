@@ -71,22 +71,17 @@ class PrintRelief:
         """The relief's root-mean-square height, m."""
         return float(np.sqrt(0.5 * np.sum(self.amplitudes_m**2)))
 
-    def _eval(self, uv_m, fn, tail=()):
+    def _eval(self, uv_m, fn):
         uv = np.asarray(uv_m, float)
         flat = uv.reshape(-1, 2)
-        out = np.empty((len(flat),) + tail)
+        out = np.empty(len(flat))
         for i in range(0, len(flat), _CHUNK):
             out[i : i + _CHUNK] = fn(flat[i : i + _CHUNK] @ self.wavevectors.T + self.phases)
-        return out.reshape(uv.shape[:-1] + tail)
+        return out.reshape(uv.shape[:-1])
 
     def height_at(self, uv_m) -> np.ndarray:
         """Relief height (m) at tile points ``uv_m`` (..., 2), m."""
         return self._eval(uv_m, lambda a: np.cos(a) @ self.amplitudes_m)
-
-    def gradient_at(self, uv_m) -> np.ndarray:
-        """Relief slope (d/du, d/dv) at tile points ``uv_m`` (..., 2), dimensionless."""
-        k = self.wavevectors * self.amplitudes_m[:, None]
-        return self._eval(uv_m, lambda a: -(np.sin(a) @ k), tail=(2,))
 
 
 def _radial_density(k, length_m, smoothness, cutoff_m):
