@@ -11,8 +11,10 @@ import numpy as np
 from cracklib.types import CrackGraph
 
 __all__ = [
+    "interval_errors",
     "plot_beside_paper",
     "plot_crack_graph",
+    "plot_cross_setup_forest",
     "plot_exploration",
     "plot_midpoint_graph",
     "plot_processing_stages",
@@ -22,7 +24,12 @@ __all__ = [
     "plot_scan_on_map",
     "plot_spectra",
     "plot_timings",
+    "plot_verdicts",
 ]
+
+#: The colour of each three-way verdict (:mod:`cracklib.pipeline.intervals`).
+VERDICT_COLOURS = {"reproduced": "#1a7f37", "not reproduced": "#cf222e", "undecided": "#bf8700",
+                   None: "#8c959f"}  # fmt: skip
 
 
 def _axes(ax):
@@ -535,4 +542,119 @@ def plot_scan_on_map(height_m, px_per_m: float, scan_uv_m, *, branches=(), highl
     ax.set_ylabel("v (mm)")
     if title:
         ax.set_title(title, fontsize=8)
+    return ax
+
+
+def interval_errors(mean, low, high):
+    """``yerr`` / ``xerr`` for matplotlib from a mean and its interval (0 where the interval is NaN).
+
+    Examples
+    --------
+    >>> interval_errors([5.0, 3.0], [4.0, float("nan")], [7.0, float("nan")]).tolist()
+    [[1.0, 0.0], [2.0, 0.0]]
+    """
+    mean, low, high = (np.asarray(v, float) for v in (mean, low, high))
+    below = np.where(np.isfinite(low), mean - low, 0.0)
+    above = np.where(np.isfinite(high), high - mean, 0.0)
+    return np.vstack([below, above])
+
+
+def plot_cross_setup_forest(cross, paper_rows, *, metric: str = "f1", ax=None):
+    """Forest plot: each (model, subset)'s mean and 95 % interval here, the paper's mean ± std beside.
+
+    Parameters
+    ----------
+    cross : pandas.DataFrame or list of dict
+        :func:`cracklib.pipeline.experiments.summarise` rows (``model``, ``sensors``,
+        ``<metric>_mean``, ``<metric>_low``, ``<metric>_high``).
+    paper_rows : list of dict
+        The paper's rows (``model``, ``sensors``, ``mean``, ``std``: accuracy,
+        precision, recall, F1), ``io.paper_results()["cross_setup"]["rows"]``.
+    metric : {'accuracy', 'precision', 'recall', 'f1'}
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    import pandas as pd
+
+    metrics = ("accuracy", "precision", "recall", "f1")
+    if metric not in metrics:
+        raise ValueError(f"'metric' must be one of {', '.join(metrics)}, got {metric!r}.")
+    frame = pd.DataFrame(cross).reset_index(drop=True)
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(7.5, 0.3 * len(frame) + 1.2))
+    paper = {(r["model"], r["sensors"]): r for r in paper_rows}
+    k = metrics.index(metric)
+    y = np.arange(len(frame))[::-1].astype(float)
+    mean = frame[f"{metric}_mean"].to_numpy(float)
+    err = interval_errors(mean, frame.get(f"{metric}_low", mean), frame.get(f"{metric}_high", mean))
+    ax.errorbar(mean, y + 0.15, xerr=err, fmt="o", ms=4, capsize=2, color="C0",
+                label="here: mean, 95 % interval")  # fmt: skip
+    pm = [paper.get((m, s)) for m, s in zip(frame["model"], frame["sensors"], strict=True)]
+    has = np.array([p is not None for p in pm])
+    if has.any():
+        pmean = np.array([p["mean"][k] if p else np.nan for p in pm], float)
+        pstd = np.array([p["std"][k] if p else np.nan for p in pm], float)
+        ax.errorbar(pmean[has], y[has] - 0.15, xerr=pstd[has], fmt="s", ms=4, capsize=2,
+                    color="0.35", label="paper: mean ± std")  # fmt: skip
+    ax.set_yticks(y, [f"{m} {s}" for m, s in zip(frame["model"], frame["sensors"], strict=True)],
+                  fontsize=7)  # fmt: skip
+    for i, (a, b) in enumerate(zip(frame["model"], frame["model"][1:], strict=False)):
+        if a != b:
+            ax.axhline(y[i] - 0.5, color="0.85", lw=0.8)
+    ax.set_xlabel(f"{'F1' if metric == 'f1' else metric} (%)")
+    ax.set_xlim(-2, 102)
+    ax.legend(fontsize=7, loc="lower left")
+    ax.grid(axis="x", color="0.92")
+    return ax
+
+
+def plot_verdicts(findings, *, ax=None):
+    """Each finding's deciding comparison: its margin and interval, coloured by verdict.
+
+    A finding holds when its margin is above 0 (:mod:`cracklib.pipeline.intervals`):
+    green when the whole interval is, red when none of it is, amber when it
+    straddles 0; grey: not run. Margins are in the comparison's own units (F1
+    points, balanced-accuracy points, MRE points; spreads as 1 - a variance ratio).
+
+    Parameters
+    ----------
+    findings : list of dict
+        :func:`cracklib.pipeline.report.findings` (``id``, ``verdict``, ``interval``).
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    rows = list(findings)
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(7.5, 0.3 * len(rows) + 1.0))
+    y = np.arange(len(rows))[::-1]
+    for yi, f in zip(y, rows, strict=True):
+        iv = f.get("interval") or {}
+        colour = VERDICT_COLOURS.get(f.get("verdict"), VERDICT_COLOURS[None])
+        m = iv.get("mean")
+        if m is None or not np.isfinite(m):
+            ax.text(0, yi, "not run" if f.get("verdict") is None else "decided on its point",
+                    va="center", ha="center", fontsize=7, color=colour)  # fmt: skip
+            continue
+        lo, hi = iv.get("low"), iv.get("high")
+        lo = m if lo is None else lo
+        hi = m if hi is None else hi
+        ax.plot([lo, hi], [yi, yi], color=colour, lw=2)
+        ax.plot([m], [yi], "o", color=colour, ms=5)
+    ax.axvline(0, color="k", lw=0.8)
+    ax.set_yticks(y, [f["id"] for f in rows], fontsize=7)
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_xlabel("margin of the deciding comparison (> 0: the finding holds)")
+    handles = [ax.plot([], [], color=c, lw=2, label=str(v or "not run"))[0]
+               for v, c in VERDICT_COLOURS.items()]  # fmt: skip
+    ax.legend(handles=handles, fontsize=7, loc="lower right")
     return ax

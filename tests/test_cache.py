@@ -58,7 +58,8 @@ def _old_explore_params(key_params):
 
 # Entry names written by 0.13.0 (features.cached_table, models.cached_fit,
 # detect.load_or_train_detector) for the notebooks' parameters; computed with that
-# version's code, which these names must never drift from.
+# version's code, which these names must never drift from. The two model entries are
+# those of cracklib-models/2 (0.18.0: the key hashes the training labels too).
 @pytest.mark.parametrize(
     ("params", "name"),
     [
@@ -71,12 +72,12 @@ def _old_explore_params(key_params):
         (
             cache.model_params("rf_D12P", train_ids=IDS[:240], model="RF", sensors="D1,2+P",
                                seed=0, data="0123456789abcdef"),
-            "7aa5040146d75ade",
+            "3ef3e097b9355e93",
         ),
         (
             cache.model_params("cnn_D12P", train_ids=IDS[:240], model="CNN", sensors="D1,2+P",
                                seed=1, data="0123456789abcdef", epochs=50, batch_size=16),
-            "eb85a0cbc1c6b09f",
+            "7a8ac373ac671b03",
         ),
         (
             cache.detector_params(dataset_params={"generator": "emulator.scenes/1", "n": 400,
@@ -118,7 +119,7 @@ def test_exploration_keys_match_the_old_ones(detector):
 def test_model_key_tag_is_the_trained_nets_state_format():
     from cracklib.tactile import models
 
-    assert cache.MODEL_FORMAT == models._MODEL_FORMAT == "cracklib-models/1"
+    assert cache.MODEL_FORMAT == models._MODEL_FORMAT == "cracklib-models/2"
 
 
 def test_key_checks_its_input():
@@ -298,3 +299,40 @@ def test_no_cache_left_in_the_core():
                       (detect, ("load_or_train_detector",))):  # fmt: skip
         assert not any(hasattr(mod, g) for g in gone)
     # the emulator's imports: tests/test_layers.py
+
+
+def test_a_relabelled_training_row_is_a_new_training(tmp_path):
+    """The model key hashes the labels: relabelled truth never reads the old model."""
+    import dataclasses
+
+    from cracklib.pipeline import experiments
+    from cracklib.pipeline.evaluate import split_indices
+
+    rng = np.random.default_rng(0)
+    table = pd.DataFrame(rng.normal(size=(40, 3)), columns=["P_fft_max", "P_fft_mean", "P_a"],
+                         index=[f"acq{i:03d}" for i in range(40)])  # fmt: skip
+    y = np.tile([0, 1], 20)
+    setup = experiments.SetupData("panda", tuple(table.index), y, table, table, None, "f" * 16)
+    tr, va, _ = split_indices(y, fractions=(0.6, 0.2, 0.2), seed=0)
+    params = experiments._fit_params("RF", "P", 0, setup, tr, epochs=1, batch_size=16)
+    relabelled = y.copy()
+    relabelled[tr[0]] = 1 - relabelled[tr[0]]
+    other = dataclasses.replace(setup, y=relabelled)
+    changed = experiments._fit_params("RF", "P", 0, other, tr, epochs=1, batch_size=16)
+    assert params["train_ids"] == changed["train_ids"]  # the same acquisitions, in order
+    assert cache.key(params) != cache.key(changed)
+    calls = []
+
+    def fit():
+        from cracklib import tactile
+
+        calls.append(1)
+        return tactile.fit_rf(table.to_numpy()[tr], y[tr], seed=0)
+
+    cache.cached_fit(params, fit, folder=tmp_path)
+    cache.cached_fit(params, fit, folder=tmp_path)
+    assert len(calls) == 1  # the same labels: read back
+    assert cache.has_model(params, folder=tmp_path) and not cache.has_model(changed,
+                                                                            folder=tmp_path)
+    cache.cached_fit(changed, fit, folder=tmp_path)
+    assert len(calls) == 2  # one relabelled training row: trained again

@@ -43,11 +43,11 @@ def real_rows(balanced, model="RF", train="panda"):
 def test_rf_verdicts_hold_on_rf_rows_alone():
     cross = cross_table()
     v = sensitivity.rf_verdicts(cross, real_rows(90.0))
-    assert v == {"d_only_generalise_worst": True, "p_fixes_d_only": True,
-                 "time_features_degrade": True, "sim_to_real": True}  # fmt: skip
+    assert v == {"d_only_generalise_worst": "reproduced", "p_fixes_d_only": "reproduced",
+                 "time_features_degrade": "reproduced", "sim_to_real": "reproduced"}  # fmt: skip
     # The CNN rows (whose D1,2,3 beats their D+P) fail the all-model findings, not RF's.
-    full = {f["id"]: f["reproduced"] for f in report.offline_findings(cross)}
-    assert full["d_only_generalise_worst"] is False and full["p_fixes_d_only"] is False
+    full = {f["id"]: f["verdict"] for f in report.offline_findings(cross)}
+    assert full["d_only_generalise_worst"] == "not reproduced" and full["p_fixes_d_only"] == "not reproduced"
     # Without the CNN rows the same RF verdicts.
     rf_only = [r for r in cross if r["model"] in ("RF", "RF-time")]
     assert sensitivity.rf_verdicts(rf_only, real_rows(90.0)) == v
@@ -67,21 +67,22 @@ def test_rf_verdicts_hold_on_rf_rows_alone():
 def test_rf_verdicts_flip(change, finding):
     before = sensitivity.rf_verdicts(cross_table())
     after = sensitivity.rf_verdicts(cross_table(**change))
-    assert before[finding] is True and after[finding] is False
+    assert before[finding] == "reproduced" and after[finding] == "not reproduced"
     others = {k for k in sensitivity.VERDICTS if k != finding} - {"sim_to_real"}
     if finding != "d_only_generalise_worst":  # a D1,2,3 row that high also fails P's fix
-        assert all(after[k] is True for k in others)
+        assert all(after[k] == "reproduced" for k in others)
 
 
 def test_rf_verdicts_boundaries_and_missing_rows():
     # D1,2,3 equal to the lowest with P still "generalises worst" (<=).
-    assert sensitivity.rf_verdicts(cross_table(P=60.0, rf_d=60.0))["d_only_generalise_worst"]
+    verdicts = sensitivity.rf_verdicts(cross_table(P=60.0, rf_d=60.0))
+    assert verdicts["d_only_generalise_worst"] == "reproduced"
     assert sensitivity.rf_verdicts(cross_table(time=None))["time_features_degrade"] is None
     assert sensitivity.rf_verdicts(cross_table())["sim_to_real"] is None
     # The paper's row implies balanced accuracy 87.21 (transfer.paper_balance).
-    assert sensitivity.rf_verdicts(cross_table(), real_rows(80.0))["sim_to_real"] is False
-    assert sensitivity.rf_verdicts(cross_table(), real_rows(87.3))["sim_to_real"] is True
-    assert sensitivity.rf_verdicts(cross_table(), real_rows(87.1))["sim_to_real"] is False
+    assert sensitivity.rf_verdicts(cross_table(), real_rows(80.0))["sim_to_real"] == "not reproduced"
+    assert sensitivity.rf_verdicts(cross_table(), real_rows(87.3))["sim_to_real"] == "reproduced"
+    assert sensitivity.rf_verdicts(cross_table(), real_rows(87.1))["sim_to_real"] == "not reproduced"
     # Only a CNN row on the real data: RF's sim_to_real cannot be judged.
     assert sensitivity.rf_verdicts(cross_table(), real_rows(99.0, "CNN"))["sim_to_real"] is None
     # A forest trained on anything but the Panda does not decide it.
@@ -100,6 +101,7 @@ def test_offline_findings_models_argument():
     assert [f["reproduced"] for f in report.offline_findings(rows)] == [None] * 4
     got = report.offline_findings(rows, models=("RF",))
     assert [f["reproduced"] for f in got] == [None, True, True, True]
+    assert [f["verdict"] for f in got] == [None] + ["reproduced"] * 3
     assert "CNN" not in got[1]["measured"]
     with pytest.raises(ValueError, match="'models' must be among RF, CNN, M-CNN, got 'SVM'"):
         report.offline_findings(rows, models=("RF", "SVM"))
@@ -194,7 +196,8 @@ def test_the_sensitivity_grid():
     spec = batch.load_grid(sensitivity.GRID)
     assert spec["name"] == "sensitivity" and spec["notebook"] == sensitivity.NOTEBOOK
     assert spec["profile"] == "quick"
-    assert spec["parameters"] == {"n_seeds_cnn": 0, "n_seeds_rf": 3, "n_per_class": 60,
+    assert spec["parameters"] == {"n_seeds_cnn": 0, "n_seeds_rf": 3, "n_data_seeds": 3,
+                                  "n_per_class": 60,
                                   "real_2020_source": ""}  # fmt: skip
     assert sensitivity.FOLDER.name == f"batch-{spec['name']}"
     points = sensitivity.sweep_points()
@@ -293,7 +296,7 @@ def test_summarise_sweep(tmp_path):
     assert list(s[s["finding"] == "p_fixes_d_only"]["parameter"]) == params
     # d_only: the same verdict everywhere it was measured; one point failed.
     d = by[("d_only_generalise_worst", "panda.rest_gap_sd_m")]
-    assert d["nominal"] is True and d["flips_at"] == ""
+    assert d["nominal"] == "reproduced" and d["flips_at"] == ""
     assert d["verdicts"] == "0: reproduced; 1.5e-3: reproduced"
     assert d["over_range"] == (
         "holds where measured (not measured: panda.proximity_ambient_counts 100)"
@@ -312,7 +315,7 @@ def test_summarise_sweep(tmp_path):
         "(not measured: panda.proximity_ambient_counts 100)"
     )
     t = by[("time_features_degrade", "finger.tip_radius_m")]
-    assert t["nominal"] is False and t["over_range"].startswith(
+    assert t["nominal"] == "not reproduced" and t["over_range"].startswith(
         "depends on finger.tip_radius_m (flips at 3e-3)"
     )
     assert by[("sim_to_real", "panda.rest_gap_sd_m")]["over_range"] == (
@@ -376,7 +379,7 @@ def test_findings_over_range(tmp_path):
     assert got["sim_to_real"] == "not judged: no nominal verdict"
     assert got["rf_most_balanced"] is None and got["planning_speed"] is None
     frame = report.findings_frame(rows)
-    assert "over_range" in frame and frame.columns.get_loc("over_range") == 5
+    assert "over_range" in frame and frame.columns.get_loc("over_range") == 6
     s = report.summary({"results": {}, "suite": {}}, profile="quick", seed=0, sweep=sweep)
     assert s["sensitivity"][0]["finding"] == "d_only_generalise_worst"
     assert (
@@ -385,3 +388,42 @@ def test_findings_over_range(tmp_path):
     )
     with pytest.raises(ValueError, match="needs the columns finding and over_range"):
         report.findings({}, sweep=pd.DataFrame({"finding": ["p_fixes_d_only"]}))
+
+
+# What each swept constant acts on, physically: the channels it leaves alone must come out
+# bit-identical (the same noise, drift and mounting draws), and the scan geometry every point.
+_P_ONLY = ("proximity_ambient_counts", "proximity_numerical_aperture", "proximity_standoff_sd_m",
+           "proximity_specular_gain")  # fmt: skip
+_D_ONLY = ("rest_gap_sd_m",)
+
+
+@pytest.fixture(scope="module")
+def nominal_panda():
+    return acquire.make_dataset("panda", n_per_class=1, seed=3)
+
+
+@pytest.mark.parametrize(
+    "point", [p for p in sensitivity.sweep_points() if p["parameter"] is not None],
+    ids=lambda p: p["emulator_physics"],
+)  # fmt: skip
+def test_sweep_points_share_every_other_draw(point, nominal_panda):
+    """Common random numbers: a point that changes one constant changes nothing else drawn."""
+    moved = acquire.make_dataset("panda", n_per_class=1, seed=3, physics=point["emulator_physics"])
+    assert [r.name for r in moved] == [r.name for r in nominal_panda]
+    for a, b in zip(nominal_panda, moved, strict=True):
+        for key in ("tile_id", "tile_pose", "scan_start_m", "scan_end_m", "truth", "session"):
+            assert a.meta[key] == b.meta[key], (point, key)
+        np.testing.assert_array_equal(a.t_s, b.t_s)  # the clock's jitter: drawn, shared
+    name = point["parameter"].rsplit(".", 1)[-1]
+    same = (("D1", "D2", "D3") if name in _P_ONLY else ("P",) if name in _D_ONLY else ())
+    for a, b in zip(nominal_panda, moved, strict=True):
+        for ch in same:
+            np.testing.assert_array_equal(a.channels[ch], b.channels[ch], err_msg=f"{point} {ch}")
+    if name == "proximity_ambient_counts":  # P differs by the lamps' term alone: the noise is shared
+        from emulator.finger import AMBIENT_FLICKER, load_params
+
+        level = abs(load_params()[1]["panda"].proximity_ambient_counts - float(point["value"]))
+        for a, b in zip(nominal_panda, moved, strict=True):
+            diff = a.channels["P"].astype(float) - b.channels["P"]
+            assert np.all(np.abs(diff) <= level * (1 + AMBIENT_FLICKER) + 1.0)
+            assert np.all(np.abs(diff) >= level * (1 - AMBIENT_FLICKER) - 1.0)

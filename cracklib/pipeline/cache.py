@@ -36,9 +36,12 @@ Examples
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+
+import numpy as np
 
 from cracklib.pipeline import io, paths
 
@@ -68,7 +71,7 @@ __all__ = [
 
 #: Format tags in the keys (part of the hashed parameters: changing one changes every key).
 TABLE_FORMAT = "cracklib-features/1"
-MODEL_FORMAT = "cracklib-models/1"  # also the state format of cracklib.tactile.TrainedNet
+MODEL_FORMAT = "cracklib-models/2"  # also the state format of cracklib.tactile.TrainedNet
 #: Features and images of a setup (bump when prepare_setup's computation changes).
 SETUP_FORMAT = "cracklib-setup/1"
 #: Table of an explorations entry, beside the data set's own table.
@@ -415,8 +418,8 @@ def cached_setup(key_params: Mapping, compute_fn: Callable, *, folder=None) -> d
 # ---------------------------------------------------------------------------
 # Trained models
 # ---------------------------------------------------------------------------
-def model_params(name: str, *, train_ids: Sequence[str], **settings) -> dict:
-    """The parameters that identify a trained model: name, training data, settings.
+def model_params(name: str, *, train_ids: Sequence[str], train_labels=None, **settings) -> dict:
+    """The parameters that identify a trained model: name, training data, labels, settings.
 
     Parameters
     ----------
@@ -425,6 +428,11 @@ def model_params(name: str, *, train_ids: Sequence[str], **settings) -> dict:
     train_ids : sequence of str
         The training acquisitions' ids, in training order (the data
         fingerprint).
+    train_labels : array_like of int, optional
+        The labels the model is trained on, in the same order: hashed into
+        the key, so relabelled truth, a changed split or another data
+        realisation with the same ids never reads a model trained on other
+        labels (``cracklib-models/2``).
     **settings
         Everything else that changes the model: model kind, seed, epochs,
         sensors, wavelet, feature and image parameters...
@@ -443,12 +451,19 @@ def model_params(name: str, *, train_ids: Sequence[str], **settings) -> dict:
         raise ValueError(f"'name' must be a short alphanumeric name (and _), got {name!r}.")
     if isinstance(train_ids, str):
         raise TypeError("'train_ids' must be a sequence of acquisition ids, got a str.")
-    return {
+    out = {
         "format": MODEL_FORMAT,
         "name": name,
         "train_ids": [str(i) for i in train_ids],
         "settings": dict(settings),
     }
+    if train_labels is not None:
+        labels = np.asarray(train_labels)
+        if labels.shape != (len(out["train_ids"]),):
+            raise ValueError(f"'train_labels' must hold one label per training id "
+                             f"({len(out['train_ids'])}), got shape {labels.shape}.")  # fmt: skip
+        out["train_labels"] = hashlib.sha256(labels.astype(np.int64).tobytes()).hexdigest()[:16]
+    return out
 
 
 def _model_stem(params: Mapping) -> str:

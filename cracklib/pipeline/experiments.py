@@ -22,10 +22,13 @@ from cracklib.check import check_option
 __all__ = [
     "MODELS",
     "SetupData",
+    "node_decisions",
     "offline_experiment",
+    "offline_experiments",
     "predict",
     "pretrain",
     "prepare_setup",
+    "runs_table",
     "score_groups",
     "score_models",
     "summarise",
@@ -152,7 +155,7 @@ def _fit_params(model, sensors, seed, train: SetupData, tr, *, epochs, batch_siz
     if model in ("CNN", "M-CNN"):
         settings.update(epochs=int(epochs), batch_size=int(batch_size))
     ids = [train.ids[i] for i in tr]
-    return model_params(name, train_ids=ids, **settings)
+    return model_params(name, train_ids=ids, train_labels=np.asarray(train.y)[tr], **settings)
 
 
 def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, cache,
@@ -488,22 +491,128 @@ def _score_jobs(jobs, train, test, tests, epochs, batch_size, min_recall, cache,
     return pd.DataFrame(rows)
 
 
-def summarise(results, *, evaluation: str = "cross", operating: str = "0.5"):
-    """Mean and standard deviation over seeds, one row per (model, sensors).
+def offline_experiments(realisations, *, models=MODELS, subsets=None, seeds_rf=range(10),
+                        seeds_cnn=range(3), **kwargs):  # fmt: skip
+    """:func:`offline_experiment` over several data realisations, one table.
+
+    The forests train on every realisation with every one of ``seeds_rf``;
+    network seed k trains on realisation k (its data and its initialisation
+    both change with k), so the networks' number of trainings stays that of
+    one realisation while their spread covers both sources of variance.
+
+    Parameters
+    ----------
+    realisations : sequence of (int, SetupData, SetupData)
+        ``(data_seed, train, test)`` per realisation (:func:`prepare_setup`;
+        a realisation's train setup needs images only when a network trains
+        on it).
+    models, subsets, seeds_rf, seeds_cnn
+        As for :func:`offline_experiment`; ``seeds_cnn`` may not be longer
+        than ``realisations`` when a network is among ``models``.
+    **kwargs
+        Passed to :func:`offline_experiment` (``epochs``, ``tests``, ``cache``...).
 
     Returns
     -------
     pandas.DataFrame
-        Columns ``model``, ``sensors``, ``n_seeds`` and ``<metric>_mean`` /
-        ``<metric>_std`` for accuracy, precision, recall and F1 (percent).
+        :func:`offline_experiment`'s rows with a ``data_seed`` column.
+    """
+    import pandas as pd
+
+    realisations = list(realisations)
+    if not realisations:
+        raise ValueError("'realisations' is empty: there is no data to train on.")
+    seeds_cnn = [int(v) for v in seeds_cnn]
+    if any(m in _NETS for m in models) and len(seeds_cnn) > len(realisations):
+        raise ValueError(f"'seeds_cnn' ({len(seeds_cnn)} seeds) needs as many data realisations "
+                         f"(network seed k trains on realisation k), got {len(realisations)}.")  # fmt: skip
+    frames = []
+    for k, (data_seed, train, test) in enumerate(realisations):
+        nets = seeds_cnn[k : k + 1]
+        run = [m for m in models if m not in _NETS or nets]
+        frame = offline_experiment(train, test, models=run, subsets=subsets, seeds_rf=seeds_rf,
+                                   seeds_cnn=nets, **kwargs)  # fmt: skip
+        frame.insert(2, "data_seed", int(data_seed))
+        frames.append(frame)
+    return pd.concat(frames, ignore_index=True)
+
+
+_METRICS = ("accuracy", "precision", "recall", "f1")
+
+
+def summarise(results, *, evaluation: str = "cross", operating: str = "0.5"):
+    """Mean, spread and 95 % interval over data and model seeds, one row per (model, sensors).
+
+    Parameters
+    ----------
+    results : pandas.DataFrame
+        :func:`offline_experiment` or :func:`offline_experiments` rows (without a
+        ``data_seed`` column: one data realisation).
+    evaluation, operating : str
+        Which rows.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``model``, ``sensors``, ``n_seeds`` (model seeds),
+        ``n_data_seeds``, ``n_runs``, and per metric (accuracy, precision,
+        recall, F1; percent) ``<metric>_mean`` (the mean of the data seeds'
+        means), ``<metric>_std`` (over all runs), ``<metric>_low`` /
+        ``<metric>_high`` (:func:`cracklib.pipeline.intervals.nested_interval`:
+        t over data seeds, clipped to 0-100; NaN for one run) and, for F1,
+        ``f1_std_between_data`` / ``f1_std_between_model`` (NaN where the
+        design cannot split them); ``interval`` names the F1 interval's method.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> runs = pd.DataFrame([{"model": "RF", "sensors": "P", "data_seed": d, "seed": s,
+    ...                       "evaluation": "cross", "operating": "0.5", "accuracy": 80 + d + s,
+    ...                       "precision": 80.0, "recall": 80.0, "f1": 80.0 + d + s}
+    ...                      for d in (0, 2, 4) for s in (0, 1)])
+    >>> row = summarise(runs).iloc[0]
+    >>> int(row["n_seeds"]), int(row["n_data_seeds"]), float(row["f1_mean"]), row["interval"]
+    (2, 3, 82.5, 't over 3 data seeds (each the mean of up to 2 model seeds)')
+    """
+    import pandas as pd
+
+    from cracklib.pipeline.intervals import nested_interval
+
+    sel = results[(results["evaluation"] == evaluation) & (results["operating"] == operating)]
+    if "data_seed" not in sel:
+        sel = sel.assign(data_seed=0)
+    rows = []
+    for (model, sensors), g in sel.groupby(["model", "sensors"], sort=False):
+        row = {"model": model, "sensors": sensors, "n_seeds": int(g["seed"].nunique()),
+               "n_data_seeds": int(g["data_seed"].nunique()), "n_runs": len(g)}  # fmt: skip
+        for metric in _METRICS:
+            iv = nested_interval(g, metric)
+            row[f"{metric}_mean"] = iv["mean"]
+            row[f"{metric}_std"] = iv["std"] if iv["std"] is not None else 0.0
+            # a percentage's interval stays within 0-100 (t's symmetric interval can leave it)
+            row[f"{metric}_low"] = np.nan if iv["low"] is None else max(0.0, iv["low"])
+            row[f"{metric}_high"] = np.nan if iv["high"] is None else min(100.0, iv["high"])
+            if metric == "f1":
+                for part in ("std_between_data", "std_between_model"):
+                    row[f"f1_{part}"] = np.nan if iv[part] is None else iv[part]
+                row["interval"] = iv["method"]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def runs_table(results, *, evaluation: str = "cross", operating: str = "0.5"):
+    """The per-run scores of one evaluation, for a results file (what the intervals come from).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``model``, ``sensors``, ``data_seed``, ``seed`` and the four
+        metrics (percent), one row per training.
     """
     sel = results[(results["evaluation"] == evaluation) & (results["operating"] == operating)]
-    g = sel.groupby(["model", "sensors"], sort=False)
-    out = g[["accuracy", "precision", "recall", "f1"]].agg(["mean", "std"])
-    out.columns = [f"{a}_{b}" for a, b in out.columns]
-    out = out.fillna(0.0)
-    out.insert(0, "n_seeds", g.size())
-    return out.reset_index()
+    if "data_seed" not in sel:
+        sel = sel.assign(data_seed=0)
+    return sel[["model", "sensors", "data_seed", "seed", *_METRICS]].reset_index(drop=True)
 
 
 def trained_model(model: str, sensors: str, seed: int, train: SetupData, *, epochs: int = 50,
@@ -645,3 +754,55 @@ def score_groups(recordings, group, train: SetupData, *, column: str = "group", 
         scores.insert(0, column, name)
         frames.append(scores)
     return pd.concat(frames, ignore_index=True)
+
+
+def node_decisions(recordings, train: SetupData, classifiers, *, seed: int = 0, epochs: int = 50,
+                   batch_size: int = 16, threshold: float = 0.5):  # fmt: skip
+    """Each classifier's crack decision on each scanned node, with the node's exploration.
+
+    What the bootstrap over explorations resamples
+    (:func:`cracklib.pipeline.report.online_intervals`).
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        The scanned nodes, labelled, each with ``meta['exploration']`` (and
+        ``meta['modality']`` where there are several).
+    train : SetupData
+        The training setup the models were trained on.
+    classifiers : iterable of (str, str)
+        ``(model, sensors)`` pairs.
+    seed, epochs, batch_size : int
+        The models' seed and training settings (their cache keys).
+    threshold : float
+        Decision threshold on P(crack).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per node (index: its name): ``exploration``, ``modality``,
+        ``crack`` (bool, the truth) and one bool column per classifier,
+        named ``'<model> <sensors>'``.
+    """
+    import pandas as pd
+
+    recordings = list(recordings)
+    if not recordings:
+        raise ValueError("'recordings' is empty: there is nothing to decide.")
+    missing = [r.name for r in recordings if "exploration" not in r.meta]
+    if missing:
+        raise ValueError(f"{len(missing)} recordings have no meta['exploration'] (e.g. "
+                         f"{missing[0]!r}): the nodes' explorations are the bootstrap's units.")  # fmt: skip
+    classifiers = [(str(m), str(s)) for m, s in classifiers]
+    for m, _ in classifiers:
+        check_option("model", m, MODELS)
+    data = prepare_setup("nodes", recordings, with_images=any(m in _NETS for m, _ in classifiers))
+    out = pd.DataFrame({
+        "exploration": [str(r.meta["exploration"]) for r in recordings],
+        "modality": [str(r.meta.get("modality", "")) for r in recordings],
+        "crack": [r.label == "crack" for r in recordings],
+    }, index=pd.Index([r.name for r in recordings], name="node"))  # fmt: skip
+    for model, sensors in classifiers:
+        net, _ = trained_model(model, sensors, seed, train, epochs=epochs, batch_size=batch_size)
+        out[f"{model} {sensors}"] = predict(model, net, sensors, data) >= threshold
+    return out

@@ -19,6 +19,7 @@ quick:
     cv_folds: 3
   50_model_training:
     n_per_class: 20
+    n_data_seeds: 2
     n_seeds_rf: 2
     n_seeds_cnn: 1
     epochs: 2
@@ -54,6 +55,7 @@ paper:
     cv_folds: 5
   50_model_training:
     n_per_class: 150
+    n_data_seeds: 5
     n_seeds_rf: 10
     n_seeds_cnn: 3
     epochs: 50

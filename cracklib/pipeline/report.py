@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cracklib.pipeline.intervals import difference_interval
 from cracklib.pipeline.suite import (
     FEATURE_EXTRACTION,
     GEOMETRY_MRE,
@@ -59,11 +60,15 @@ __all__ = [
     "comparison_tables",
     "findings",
     "findings_frame",
+    "geometry_intervals",
+    "interval_text",
     "offline_findings",
     "online_comparison",
+    "online_intervals",
     "parameters_table",
     "sim_to_real_finding",
     "summary",
+    "table_style",
     "timings",
 ]
 
@@ -106,7 +111,23 @@ def _frame(records):
     return pd.DataFrame(records if records is not None else [])
 
 
-def _finding(id_, claim, source, paper, criterion, measured=None, reproduced=None):
+def _finding(id_, claim, source, paper, criterion, measured=None, reproduced=None, *,
+             components=None):  # fmt: skip
+    """A finding's record; its verdict from ``components`` (the comparisons it joins).
+
+    Without components the verdict is the boolean ``reproduced`` (a point
+    judgement: figures without a draw, or a table without its runs).
+    """
+    from cracklib.pipeline import intervals as iv
+
+    if components is not None and measured is not None:
+        verdict = iv.all_of(c["verdict"] for c in components)
+        interval = _deciding(components)
+    else:
+        verdict = (None if reproduced is None
+                   else iv.REPRODUCED if reproduced else iv.NOT_REPRODUCED)  # fmt: skip
+        interval = None
+        components = None
     return {
         "id": id_,
         "claim": claim,
@@ -114,14 +135,47 @@ def _finding(id_, claim, source, paper, criterion, measured=None, reproduced=Non
         "paper": paper,
         "measured": measured,
         "criterion": criterion,
-        "reproduced": None if reproduced is None else bool(reproduced),
+        "verdict": verdict,
+        "reproduced": iv.as_bool(verdict),
+        "interval": interval,
+        "components": components,
     }
+
+
+def _component(what: str, interval: dict, op: str = ">=") -> dict:
+    """One comparison of a finding: ``interval <op> 0`` (a margin), judged three ways."""
+    from cracklib.pipeline.intervals import compare
+
+    keep = ("mean", "low", "high", "level", "method")
+    out = {"what": what, "op": op, **{k: interval.get(k) for k in keep}}
+    out["verdict"] = compare(interval, op, 0.0)
+    return out
+
+
+def _deciding(components) -> dict | None:
+    """The component that decides the joined verdict: the one with the least margin."""
+    if not components:
+        return None
+
+    def margin(c):
+        lo = c.get("low")
+        v = lo if lo is not None and np.isfinite(lo) else c.get("mean")
+        return float(v) if v is not None and np.isfinite(v) else np.inf
+
+    failing = [c for c in components if c["verdict"] == "not reproduced"]
+    pool = failing or [c for c in components if c["verdict"] == "undecided"] or components
+    return dict(min(pool, key=margin))
+
+
+def _point(value: float) -> dict:
+    """A margin without runs behind it: judged on its value (``method`` 'point')."""
+    return {"mean": float(value), "low": None, "high": None, "method": "point"}
 
 
 # ---------------------------------------------------------------------------
 # The offline table's findings (notebook 50): shared with that notebook
 # ---------------------------------------------------------------------------
-def offline_findings(cross, *, models=_MODELS) -> list[dict]:
+def offline_findings(cross, *, models=_MODELS, runs=None) -> list[dict]:
     """The four findings of the cross-setup table (train panda, test rig 2020).
 
     Parameters
@@ -161,6 +215,7 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
     [None, True, True, True]
     """
     cross = _frame(cross)
+    runs = None if runs is None else _frame(runs)
     out = []
     claim = {
         "rf_most_balanced": "RF with DWT + FFT features is the most balanced model across setups "
@@ -179,11 +234,15 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
         "time_features_degrade": "the authors' earlier time-domain features did not transfer",
     }
     criterion = {
-        "rf_most_balanced": "RF's mean F1 over subsets with P is the highest and its mean seed "
-        "std the lowest of the three models",
-        "d_only_generalise_worst": "each model's D1,2,3 F1 is at most its lowest F1 with P",
-        "p_fixes_d_only": "each model's lowest D+P F1 > its D1,2,3 F1 + 10",
-        "time_features_degrade": "RF-time mean F1 (subsets with P) < RF mean F1 - 5",
+        "rf_most_balanced": "RF's mean F1 over subsets with P is the highest and its spread over "
+        "seeds the lowest of the three models (each difference's interval; the spreads by an F "
+        "interval of their ratio)",
+        "d_only_generalise_worst": "each model's D1,2,3 F1 is at most its F1 on every subset with "
+        "P (each paired difference's interval)",
+        "p_fixes_d_only": "each model's F1 on every D+P subset > its D1,2,3 F1 + 10 (each paired "
+        "difference's interval)",
+        "time_features_degrade": "RF-time mean F1 (subsets with P) < RF mean F1 - 5 (the paired "
+        "difference's interval)",
     }
     models = tuple(models)
     for m in models:
@@ -197,20 +256,42 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
         return [_finding(k, claim[k], MODEL_TRAINING, paper[k], criterion[k]) for k in claim]
     f1 = cross.set_index(["model", "sensors"])["f1_mean"]
     std = cross.set_index(["model", "sensors"])["f1_std"]
+    if runs is not None and not {"model", "sensors", "seed", "f1"} <= set(runs.columns):
+        raise ValueError("'runs' needs the columns model, sensors, seed and f1 "
+                         "(cracklib.pipeline.experiments.runs_table).")  # fmt: skip
 
     def subset(series, model, sensors):
         return series[model].reindex(list(sensors)).dropna()
+
+    def per_run(model, sensors):
+        """The model's runs, F1 averaged over ``sensors`` per (data seed, model seed)."""
+        sel = runs[(runs["model"] == model) & runs["sensors"].isin(list(sensors))]
+        if "data_seed" not in sel:
+            sel = sel.assign(data_seed=0)
+        return sel.groupby(["data_seed", "seed"], as_index=False)["f1"].mean()
+
+    def difference(a, sa, b, sb, offset=0.0):
+        """Interval of mean F1 of (a over sa) - (b over sb) - offset."""
+        if runs is None:
+            return _point(float(subset(f1, a, sa).mean()) - float(subset(f1, b, sb).mean())
+                          - offset)  # fmt: skip
+        return difference_interval(per_run(a, sa), per_run(b, sb), "f1", offset=offset)
 
     balance = {
         m: (float(subset(f1, m, WITH_P).mean()), float(subset(std, m, WITH_P).mean()))
         for m in dict.fromkeys(("RF", *models))
         if m in have
     }
-    rf_best = None
+    comps = None
     if "RF" in models and len(models) > 1:
-        top_f1 = max(b[0] for b in balance.values())
-        low_std = min(b[1] for b in balance.values())
-        rf_best = balance["RF"][0] >= top_f1 and balance["RF"][1] <= low_std
+        comps = []
+        for m in models:
+            if m == "RF":
+                continue
+            comps.append(_component(f"mean F1 with P: RF - {m}",
+                                    difference("RF", WITH_P, m, WITH_P)))  # fmt: skip
+            comps.append(_component(f"spread: 1 - var(RF) / var({m}) (seeds, subsets with P)",
+                                    _spread_margin(cross, runs, "RF", m)))  # fmt: skip
     out.append(
         _finding(
             "rf_most_balanced",
@@ -219,11 +300,12 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
             paper["rf_most_balanced"],
             criterion["rf_most_balanced"],
             "; ".join(f"{m}: F1 {b[0]:.1f}, seed std {b[1]:.1f}" for m, b in balance.items()),
-            rf_best,
+            components=comps,
         )  # fmt: skip
     )
     d_only = {m: float(f1.get((m, "D1,2,3"), np.nan)) for m in models}
-    worst = all(d_only[m] <= subset(f1, m, WITH_P).min() for m in models)
+    comps = [_component(f"{m}: F1 {s} - D1,2,3", difference(m, [s], m, ["D1,2,3"]))
+             for m in models for s in WITH_P if (m, s) in f1.index]  # fmt: skip
     out.append(
         _finding(
             "d_only_generalise_worst",
@@ -232,11 +314,12 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
             paper["d_only_generalise_worst"],
             criterion["d_only_generalise_worst"],
             "D1,2,3 F1: " + ", ".join(f"{m} {d_only[m]:.1f}" for m in models),
-            worst,
+            components=comps,
         )  # fmt: skip
     )
     dp_min = {m: float(subset(f1, m, D_PLUS_P).min()) for m in models}
-    fixes = all(dp_min[m] > d_only[m] + 10 for m in models)
+    comps = [_component(f"{m}: F1 {s} - D1,2,3 - 10", difference(m, [s], m, ["D1,2,3"], 10.0), ">")
+             for m in models for s in D_PLUS_P if (m, s) in f1.index]  # fmt: skip
     out.append(
         _finding(
             "p_fixes_d_only",
@@ -245,15 +328,16 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
             paper["p_fixes_d_only"],
             criterion["p_fixes_d_only"],
             "lowest D+P F1: " + ", ".join(f"{m} {dp_min[m]:.1f}" for m in models),
-            fixes,
+            components=comps,
         )  # fmt: skip
     )
     if "RF-time" in have and "RF" in balance:
         t_mean = float(subset(f1, "RF-time", WITH_P).mean())
         measured = f"RF-time {t_mean:.1f} vs RF {balance['RF'][0]:.1f}"
-        degrades = t_mean < balance["RF"][0] - 5
+        comps = [_component("mean F1 with P: RF - RF-time - 5",
+                            difference("RF", WITH_P, "RF-time", WITH_P, 5.0), ">")]  # fmt: skip
     else:
-        measured = degrades = None
+        measured = comps = None
     out.append(
         _finding(
             "time_features_degrade",
@@ -262,10 +346,31 @@ def offline_findings(cross, *, models=_MODELS) -> list[dict]:
             paper["time_features_degrade"],
             criterion["time_features_degrade"],
             measured,
-            degrades,
+            components=comps,
         )  # fmt: skip
     )
     return out
+
+
+def _spread_margin(cross, runs, a: str, b: str) -> dict:
+    """``1 - var(a) / var(b)``: the variance over seeds averaged over the subsets with P."""
+    from cracklib.pipeline.intervals import ratio_interval
+
+    if runs is None:
+        sa = cross[(cross["model"] == a) & cross["sensors"].isin(WITH_P)]["f1_std"]
+        sb = cross[(cross["model"] == b) & cross["sensors"].isin(WITH_P)]["f1_std"]
+        return _point(float(sb.mean()) - float(sa.mean()))
+
+    def var_n(model):
+        sel = runs[(runs["model"] == model) & runs["sensors"].isin(WITH_P)]
+        g = sel.groupby("sensors")["f1"]
+        return float(g.var(ddof=1).mean()), int(g.size().min())
+
+    (va, na), (vb, nb) = var_n(a), var_n(b)
+    r = ratio_interval(va, na, vb, nb)
+    low = None if r["high"] is None else 1.0 - r["high"]
+    high = None if r["low"] is None else 1.0 - r["low"]
+    return {"mean": 1.0 - r["mean"], "low": low, "high": high, "method": r["method"]}
 
 
 # ---------------------------------------------------------------------------
@@ -326,8 +431,18 @@ def sim_to_real_finding(rows) -> dict:
                 f"{r['recall']:.1f}, F1 {r['f1']:.1f}, F1 at the paper's balance "
                 f"{r.get('f1_paper_balance', float('nan')):.1f}); best row {top['model']} "
                 f"{top['sensors']} {top['balanced_accuracy']:.1f}")  # fmt: skip
+    low, high = r.get("balanced_accuracy_low"), r.get("balanced_accuracy_high")
+    if "balanced_accuracy_low" in r:
+        ok = low is not None and np.isfinite(low) and high is not None and np.isfinite(high)
+        margin = {"mean": float(r["balanced_accuracy"]) - target,
+                  "low": float(low) - target if ok else None,
+                  "high": float(high) - target if ok else None,
+                  "method": r.get("interval") or "no interval"}  # fmt: skip
+    else:
+        margin = _point(float(r["balanced_accuracy"]) - target)
+    comps = [_component(f"RF D2,3+P balanced accuracy - {target:.1f}", margin)]
     return _finding("sim_to_real", claim, MODEL_TRAINING, paper, criterion, measured,
-                    bool(r["balanced_accuracy"] >= target))  # fmt: skip
+                    components=comps)  # fmt: skip
 
 
 def _planning(results, paper):
@@ -471,9 +586,27 @@ def _by_cover(table) -> str:
     return f" (recall: {', '.join(parts)})" if parts else ""
 
 
+def _shifted(iv, by: float, what: str) -> dict:
+    """An interval of a statistic -> the margin ``statistic - by`` (a component's input)."""
+    def sub(v):
+        return None if v is None or not np.isfinite(v) else float(v) - by
+
+    return {"what": what, "mean": sub(iv.get("mean")), "low": sub(iv.get("low")),
+            "high": sub(iv.get("high")), "method": iv.get("method", "")}  # fmt: skip
+
+
+def _stat_margin(stats, finding, statistic, value, by, what):
+    """The margin of one statistic from 60's bootstrap intervals, or its point without them."""
+    for row in stats:
+        if row.get("finding") == finding and row.get("statistic") == statistic:
+            return _shifted(row, by, what)
+    return {**_point(float(value) - by), "what": what}
+
+
 def _online(results, paper):
     res = results.get(ONLINE_EXPERIMENT, {})
     scores = _frame(res.get("scores"))
+    stats = list(res.get("intervals") or [])
     p = paper.get("online", {})
     m1 = p.get("modality1", {})
     out = []
@@ -485,40 +618,51 @@ def _online(results, paper):
     ):  # fmt: skip
         r = _online_row(scores, "1", model, sensors)
         name = "F1" if metric == "f1" else metric
-        measured = None
+        measured = comps = None
+        limit = float(ref) - SCORE_TOLERANCE
         if r is not None:
             measured = (f"F1 {r['f1']:.1f}, recall {r['recall']:.1f}, precision "
                         f"{r['precision']:.1f} on {int(r['n'])} nodes")  # fmt: skip
+            m = _stat_margin(stats, id_, f"{model} {sensors} {name}", r[metric], limit,
+                             f"{model} {sensors} {name} - {limit:g}")  # fmt: skip
+            comps = [_component(m["what"], m)]
         out.append(
             _finding(
                 id_,
                 claim,
                 ONLINE_EXPERIMENT,
                 f"{name} {float(ref):.1f}",
-                f"{name} >= {float(ref) - SCORE_TOLERANCE:.1f} (paper - {SCORE_TOLERANCE:g})",
+                f"{name} >= {limit:.1f} (paper - {SCORE_TOLERANCE:g}; the interval: bootstrap "
+                f"over explorations)",
                 measured,
-                None if r is None else r[metric] >= float(ref) - SCORE_TOLERANCE,
+                components=comps,
             )  # fmt: skip
         )
     r = _online_row(scores, "2", "RF", "D1,2,3+P")
+    comps = None
+    if r is not None:
+        m = _stat_margin(stats, "occluded_found", "RF D1,2,3+P recall", r["recall"], 90.0,
+                         "RF D1,2,3+P recall - 90")  # fmt: skip
+        comps = [_component(m["what"], m)]
     out.append(
         _finding(
             "occluded_found",
             "occluded cracks (screws, textile over the crack) are still found (modality 2)",
             ONLINE_EXPERIMENT,
             "RF D1,2,3+P: accuracy 100, F1 100 on 54 nodes",
-            "RF D1,2,3+P recall >= 90 on the occluded tiles' nodes",
+            "RF D1,2,3+P recall >= 90 on the occluded tiles' nodes (bootstrap over explorations)",
             None
             if r is None
             else (
                 f"RF D1,2,3+P recall {r['recall']:.1f}, F1 {r['f1']:.1f} on {int(r['n'])} nodes"
                 + _by_cover(_frame(res.get("occluded_by_cover")))
             ),
-            None if r is None else r["recall"] >= 90,
+            components=comps,
         )  # fmt: skip
     )
     m3 = scores[scores["modality"].str.startswith("3")] if "modality" in scores else scores
-    crit = "D1,2,3 models' mean accuracy >= 90 and at least 10 points above the models with P"
+    crit = ("D1,2,3 models' mean accuracy >= 90 and at least 10 points above the models with P "
+            "(bootstrap over explorations)")  # fmt: skip
     claim = "painted cracks (no groove) fool the models with P but not the deformation-only models"
     paper_text = "D-only models 100 % accuracy; models with P give false positives"
     if m3.empty:
@@ -526,6 +670,10 @@ def _online(results, paper):
     else:
         n_nodes = int(m3["n"].iloc[0])
         d_only, with_p = (float(a) for a in _painted_accuracy(m3))
+        a = _stat_margin(stats, "painted_fool_p", "accuracy of the D1,2,3 models", d_only, 90.0,
+                         "D1,2,3 models' accuracy - 90")  # fmt: skip
+        b = _stat_margin(stats, "painted_fool_p", "accuracy: D1,2,3 models - models with P",
+                         d_only - with_p, 10.0, "accuracy: D1,2,3 - with P - 10")  # fmt: skip
         out.append(
             _finding(
                 "painted_fool_p",
@@ -534,9 +682,184 @@ def _online(results, paper):
                 paper_text,
                 crit,
                 f"accuracy: D-only {d_only:.1f}, with P {with_p:.1f} ({n_nodes} nodes)",
-                d_only >= 90 and with_p <= d_only - 10,
+                components=[_component(a["what"], a), _component(b["what"], b)],
             )  # fmt: skip
         )
+    return out
+
+
+_SUBSETS = ("P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P")
+#: The classifiers whose node decisions the online findings' intervals resample.
+ONLINE_CLASSIFIERS = tuple((m, s) for m in _MODELS for s in _SUBSETS)
+
+
+def _counts(frame, column):
+    """(tp, fp, fn, tn) of one classifier's decisions per exploration: an (E, 4) array."""
+    pred = frame[column].to_numpy(bool)
+    truth = frame["crack"].to_numpy(bool)
+    cells = np.stack([pred & truth, pred & ~truth, ~pred & truth, ~pred & ~truth], axis=1)
+    groups = frame["exploration"].to_numpy()
+    keys, inverse = np.unique(groups, return_inverse=True)
+    out = np.zeros((len(keys), 4))
+    np.add.at(out, inverse, cells.astype(float))
+    return out
+
+
+def _rate(c, what):
+    tp, fp, fn, tn = c
+    if what == "f1":
+        return 100 * 2 * tp / (2 * tp + fp + fn) if 2 * tp + fp + fn > 0 else np.nan
+    if what == "recall":
+        return 100 * tp / (tp + fn) if tp + fn > 0 else np.nan
+    return 100 * (tp + tn) / (tp + fp + fn + tn) if tp + fp + fn + tn > 0 else np.nan
+
+
+def online_intervals(decisions, *, n_boot: int = 1000, seed: int = 0) -> list[dict]:
+    """The online findings' figures with bootstrap intervals over explorations.
+
+    The nodes of one exploration share its scene, its detection and its
+    mounting, so they are not independent: the bootstrap resamples whole
+    explorations and pools their nodes.
+
+    Parameters
+    ----------
+    decisions : pandas.DataFrame
+        :func:`cracklib.pipeline.experiments.node_decisions` with the columns of
+        :data:`ONLINE_CLASSIFIERS` (``exploration``, ``modality`` starting ``1``,
+        ``2``, ``3``, ``crack``).
+    n_boot, seed : int
+        Resamples and their seed.
+
+    Returns
+    -------
+    list of dict
+        ``finding``, ``statistic`` (``'RF D1,2+P F1'``...), ``mean``, ``low``,
+        ``high``, ``method``, ``n_units``: modality 1's RF D1,2+P F1 and
+        M-CNN D1,2,3+P recall, modality 2's RF D1,2,3+P recall, modality 3's
+        mean accuracy of the D1,2,3 models and its difference to the models
+        with P (percent). A modality without nodes gives no rows.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> rows = [{"exploration": f"e{i // 4}", "modality": "2 occluded", "crack": i % 2 == 0,
+    ...          "RF D1,2,3+P": i % 2 == 0 or i == 5} for i in range(24)]
+    >>> out = online_intervals(pd.DataFrame(rows), n_boot=200)
+    >>> [(r["statistic"], r["mean"], r["low"], r["high"]) for r in out]
+    [('RF D1,2,3+P recall', 100.0, 100.0, 100.0)]
+    """
+    from cracklib.pipeline.intervals import bootstrap_interval
+
+    frame = decisions
+    out = []
+
+    def add(finding, statistic, rows, stat):
+        units = list(range(rows.shape[0]))
+        iv = bootstrap_interval(units, lambda idx: stat(rows[idx].sum(axis=0)), n_boot=n_boot,
+                                seed=seed, what="explorations")  # fmt: skip
+        out.append({"finding": finding, "statistic": statistic,
+                    **{k: iv[k] for k in ("mean", "low", "high", "method", "n_units")}})  # fmt: skip
+
+    mod = frame["modality"].astype(str)
+    m1, m2, m3 = (frame[mod.str.startswith(k)] for k in ("1", "2", "3"))
+    if len(m1):
+        for finding, column, what in (("online_f1", "RF D1,2+P", "f1"),
+                                      ("online_recall", "M-CNN D1,2,3+P", "recall")):  # fmt: skip
+            if column in m1:
+                add(finding, f"{column} {'F1' if what == 'f1' else what}", _counts(m1, column),
+                    lambda c, w=what: _rate(c, w))  # fmt: skip
+    if len(m2) and "RF D1,2,3+P" in m2:
+        add("occluded_found", "RF D1,2,3+P recall", _counts(m2, "RF D1,2,3+P"),
+            lambda c: _rate(c, "recall"))  # fmt: skip
+    if len(m3):
+        d_only = [f"{m} D1,2,3" for m in _MODELS if f"{m} D1,2,3" in m3]
+        with_p = [f"{m} {s}" for m in _MODELS for s in WITH_P if f"{m} {s}" in m3]
+        if d_only and with_p:
+            stack = np.stack([_counts(m3, c) for c in d_only + with_p])  # (C, E, 4)
+            k = len(d_only)
+
+            def painted(c, diff):
+                acc = np.array([_rate(ci, "accuracy") for ci in c])
+                return acc[:k].mean() - (acc[k:].mean() if diff else 0.0)
+
+            rows = np.transpose(stack, (1, 0, 2))  # (E, C, 4)
+            add("painted_fool_p", "accuracy of the D1,2,3 models", rows,
+                lambda c: painted(c, False))  # fmt: skip
+            add("painted_fool_p", "accuracy: D1,2,3 models - models with P", rows,
+                lambda c: painted(c, True))  # fmt: skip
+    return out
+
+
+#: The MRE columns of the four geometry findings, both protocols.
+_MRE_COLUMNS = ("length", "width (paper)", "orientation", "branches", "length [paper protocol]",
+                "width (paper) [paper protocol]", "orientation [paper protocol]",
+                "branches [paper protocol]")  # fmt: skip
+
+
+def geometry_intervals(nodes, is_crack, *, true_branches=None, n_boot: int = 500,
+                       seed: int = 0) -> list[dict]:  # fmt: skip
+    """The four MREs of one classifier, both protocols, with bootstrap intervals over cracks.
+
+    The nodes of one detection (one crack: its branches, its graph) share
+    its errors, so the bootstrap resamples whole detections (a crack drawn
+    twice counts twice, its branch count too).
+
+    Parameters
+    ----------
+    nodes : pandas.DataFrame
+        :func:`cracklib.tactile.characterise_nodes` (``detection``, the error columns).
+    is_crack : (N,) array_like of bool
+        The classifier's decisions.
+    true_branches : mapping, optional
+        As for :func:`cracklib.metrics.geometry_mre`.
+    n_boot, seed : int
+        Resamples and their seed.
+
+    Returns
+    -------
+    list of dict
+        ``quantity`` (a :func:`~cracklib.metrics.geometry_mre` column), ``mean``,
+        ``low``, ``high`` (percent), ``method``, ``n_units`` (cracks).
+    """
+    import pandas as pd
+
+    from cracklib.metrics import geometry_mre
+    from cracklib.pipeline.intervals import bootstrap_interval
+
+    decided = np.asarray(is_crack, bool)
+    if decided.shape != (len(nodes),):
+        raise ValueError(f"'is_crack' must hold one decision per node ({len(nodes)}), got "
+                         f"{decided.shape}.")  # fmt: skip
+    frame = nodes.assign(_decided=decided).reset_index(drop=True)
+    groups = [g for _, g in frame.groupby("detection", sort=True)]
+
+    def stat_all(units):
+        parts = [g.assign(detection=f"{g['detection'].iloc[0]}#{i}") for i, g in enumerate(units)]
+        sample = pd.concat(parts, ignore_index=True)
+        return geometry_mre(sample.drop(columns="_decided"), sample["_decided"].to_numpy(),
+                            true_branches=true_branches)  # fmt: skip
+
+    full = stat_all(groups)
+    rng = np.random.default_rng(seed)
+    draws = {q: [] for q in _MRE_COLUMNS}
+    if len(groups) >= 2:
+        for _ in range(n_boot):
+            idx = rng.integers(0, len(groups), len(groups))
+            got = stat_all([groups[i] for i in idx])
+            for q in _MRE_COLUMNS:
+                draws[q].append(got.get(q, np.nan))
+    out = []
+    for q in _MRE_COLUMNS:
+        v = np.asarray(draws[q], float)
+        v = v[np.isfinite(v)]
+        ok = len(v) >= max(2, n_boot // 2)
+        lo, hi = (np.quantile(v, [0.025, 0.975]) if ok else (None, None))
+        method = (f"bootstrap over {len(groups)} cracks ({n_boot} resamples)" if ok
+                  else f"{len(groups)} cracks: no interval")  # fmt: skip
+        out.append({"quantity": q, "mean": float(full.get(q, np.nan)),
+                    "low": None if lo is None else float(lo),
+                    "high": None if hi is None else float(hi), "method": method,
+                    "n_units": len(groups)})  # fmt: skip
     return out
 
 
@@ -549,6 +872,7 @@ def _geometry(results, paper):
     measures the geometry itself. Notebook 70 explains both.
     """
     mre = _frame(results.get(GEOMETRY_MRE, {}).get("mre_percent"))
+    stats = {r["quantity"]: r for r in results.get(GEOMETRY_MRE, {}).get("mre_intervals") or []}
     p = paper.get("geometry_mre_percent", {"length": 18, "width": [20, 30], "orientation": 15,
                                             "branches": 9})  # fmt: skip
     row = None
@@ -572,6 +896,19 @@ def _geometry(results, paper):
             value = None if row is None else row.get(column + column_suffix)
             measured = None if value is None or value != value else f"{value:.1f} % (RF D1,2+P)"
             limit = top + ERROR_TOLERANCE
+            comps = None
+            if measured is not None:
+                # the margin limit - MRE: > 0 where the error is within the limit
+                iv = stats.get(column + column_suffix)
+                name = f"{limit:g} - MRE {column + column_suffix}"
+                if iv is not None:
+                    neg = {k: (None if iv.get(k) is None else limit - float(iv[k]))
+                           for k in ("mean", "high", "low")}  # fmt: skip
+                    m = {"mean": neg["mean"], "low": neg["high"], "high": neg["low"],
+                         "method": iv.get("method", "")}  # fmt: skip
+                else:
+                    m = _point(limit - float(value))
+                comps = [_component(name, m)]
             out.append(
                 _finding(
                     f"mre_{key}{suffix}",
@@ -579,9 +916,10 @@ def _geometry(results, paper):
                     f"({protocol})",
                     GEOMETRY_MRE,
                     paper_text,
-                    f"MRE of RF D1,2+P <= {limit:g} % (paper + {ERROR_TOLERANCE:g})",
+                    f"MRE of RF D1,2+P <= {limit:g} % (paper + {ERROR_TOLERANCE:g}; the interval: "
+                    f"bootstrap over cracks)",
                     measured,
-                    None if measured is None else value <= limit,
+                    components=comps,
                 )  # fmt: skip
             )
     return out
@@ -634,7 +972,8 @@ def findings(results: Mapping, paper: Mapping | None = None, *, sweep=None) -> l
         paper = paper_results()
     cross = results.get(MODEL_TRAINING, {}).get("cross_setup")
     real = results.get(MODEL_TRAINING, {}).get("sim_to_real")
-    out = [_planning(results, paper), *offline_findings(cross), sim_to_real_finding(real),
+    runs = results.get(MODEL_TRAINING, {}).get("cross_runs")
+    out = [_planning(results, paper), *offline_findings(cross, runs=runs), sim_to_real_finding(real),
            *_online(results, paper)]  # fmt: skip
     out += _geometry(results, paper)
     assert tuple(f["id"] for f in out) == FINDING_IDS
@@ -660,8 +999,29 @@ def _over_range(sweep) -> dict:
     }
 
 
+def interval_text(interval) -> str:
+    """A finding's deciding comparison in words: ``'what: mean [low, high]'``, or a dash.
+
+    Examples
+    --------
+    >>> interval_text({"what": "RF - CNN", "mean": 4.0, "low": -1.0, "high": 9.04,
+    ...                "method": "paired t over 5 data seeds"})
+    'RF - CNN: 4.0 [-1.0, 9.0] (paired t over 5 data seeds)'
+    >>> interval_text(None)
+    '-'
+    """
+    if not interval or interval.get("mean") is None or not np.isfinite(interval["mean"]):
+        return "-"
+    lo, hi = interval.get("low"), interval.get("high")
+    what = f"{interval['what']}: " if interval.get("what") else ""
+    if lo is None or hi is None or not (np.isfinite(lo) and np.isfinite(hi)):
+        why = interval.get("method") or "no interval"
+        return f"{what}{interval['mean']:.1f} ({'a point: no runs behind it' if why == 'point' else why})"
+    return f"{what}{interval['mean']:.1f} [{lo:.1f}, {hi:.1f}] ({interval.get('method', '')})"
+
+
 def findings_frame(rows):
-    """Findings as a table for display: a verdict column in words.
+    """Findings as a table for display: the verdict in words, the deciding interval as text.
 
     Examples
     --------
@@ -671,13 +1031,48 @@ def findings_frame(rows):
     import pandas as pd
 
     frame = pd.DataFrame(rows)
-    verdict = {True: "reproduced", False: "not reproduced", None: "not run"}
-    frame["verdict"] = [verdict[v] for v in frame["reproduced"]]
-    columns = ["id", "claim", "paper", "measured", "verdict", "criterion", "source"]
+    words = {True: "reproduced", False: "not reproduced", None: "not run"}
+    if "verdict" in frame:
+        frame["verdict"] = [v if isinstance(v, str) else "not run" for v in frame["verdict"]]
+    else:  # an older summary: booleans only
+        frame["verdict"] = [words[v] for v in frame["reproduced"]]
+    frame["interval"] = [interval_text(v) for v in frame.get("interval", [None] * len(frame))]
+    frame["measured"] = frame["measured"].where(frame["measured"].notna(), "not run")
+    columns = ["id", "claim", "paper", "measured", "interval", "verdict", "criterion", "source"]
     if "over_range" in frame:  # the sensitivity sweep's words, beside the verdict
-        frame["over_range"] = frame["over_range"].where(frame["over_range"].notna(), None)
-        columns.insert(5, "over_range")
+        frame["over_range"] = frame["over_range"].where(frame["over_range"].notna(), "-")
+        columns.insert(6, "over_range")
     return frame[columns]
+
+
+def table_style(frame, *, precision: int = 1, na: str = "-"):
+    """A table as a paper prints it: no bare 0..N row index, a dash where there is no number.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+    precision : int
+        Decimals of the floats.
+    na : str
+        What a missing value shows (say once, beside the table, why it is missing).
+
+    Returns
+    -------
+    pandas.io.formats.style.Styler
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> html = table_style(pd.DataFrame({"a": [1.234, float("nan")]})).to_html()
+    >>> "1.2" in html and ">-<" in html and ">0<" not in html
+    True
+    """
+    import pandas as pd
+
+    styler = frame.style.format(precision=precision, na_rep=na)
+    if isinstance(frame.index, pd.RangeIndex):
+        styler = styler.hide(axis="index")
+    return styler
 
 
 def parameters_table(parameters: Mapping):
@@ -775,7 +1170,10 @@ def summary(run: Mapping, *, profile: str, seed: int, sweep=None) -> dict:
     Returns
     -------
     dict
-        ``findings``, ``n_reproduced``, ``n_findings``, ``profile``,
+        ``findings`` (each with its ``verdict``: reproduced, not reproduced,
+        undecided or None, and the ``interval`` that decides it),
+        ``n_reproduced``, ``n_not_reproduced``, ``n_undecided``, ``n_not_run``,
+        ``n_findings``, ``profile``,
         ``seed``, ``versions``, ``parameters`` (per notebook, without the
         run folder), ``notebooks`` (those with results) and ``sensitivity``
         (the sweep's rows, or None). Results only, so the same run twice
@@ -789,8 +1187,10 @@ def summary(run: Mapping, *, profile: str, seed: int, sweep=None) -> dict:
     return {
         "findings": rows,
         "n_findings": len(rows),
-        "n_reproduced": sum(bool(f["reproduced"]) for f in rows),
-        "n_not_run": sum(f["reproduced"] is None for f in rows),
+        "n_reproduced": sum(f["verdict"] == "reproduced" for f in rows),
+        "n_not_reproduced": sum(f["verdict"] == "not reproduced" for f in rows),
+        "n_undecided": sum(f["verdict"] == "undecided" for f in rows),
+        "n_not_run": sum(f["verdict"] is None for f in rows),
         "profile": profile,
         "seed": seed,
         "versions": record.get("versions") or package_versions(),

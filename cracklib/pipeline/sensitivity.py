@@ -58,7 +58,7 @@ FOLDER = paths.REPORTS / "batch-sensitivity"
 _NOT_RUN = "not run"  # a point that failed: no verdict
 
 
-def rf_verdicts(cross, real=None) -> dict:
+def rf_verdicts(cross, real=None, *, runs=None) -> dict:
     """The paper's findings that the Random Forest rows decide alone.
 
     The criteria of :mod:`cracklib.pipeline.report`, with "every model" meaning RF
@@ -83,12 +83,16 @@ def rf_verdicts(cross, real=None) -> dict:
     real : pandas.DataFrame, list of dict or None
         Notebook 50's ``sim_to_real`` rows (the transfer matrix: ``train``,
         ``model``, ``sensors``, ``balanced_accuracy``...); None: no real test.
+    runs : pandas.DataFrame, optional
+        Notebook 50's ``cross_runs`` (the per-run F1 behind ``cross``): the
+        verdicts are judged on intervals. None: on the means.
 
     Returns
     -------
-    dict of str to bool or None
-        :data:`VERDICTS` -> reproduced (True / False), or None where the rows
-        needed are missing (no RF-time rows, no real test).
+    dict of str to str or None
+        :data:`VERDICTS` -> the three-way verdict (``'reproduced'``, ``'not
+        reproduced'``, ``'undecided'``: :mod:`cracklib.pipeline.intervals`), or
+        None where the rows needed are missing (no RF-time rows, no real test).
 
     Examples
     --------
@@ -98,25 +102,25 @@ def rf_verdicts(cross, real=None) -> dict:
     ...          for m in ("RF", "RF-time") for s in subsets]
     >>> v = rf_verdicts(cross)
     >>> v["d_only_generalise_worst"], v["p_fixes_d_only"], v["time_features_degrade"]
-    (True, True, True)
+    ('reproduced', 'reproduced', 'reproduced')
     >>> v["sim_to_real"] is None  # no real test given
     True
     >>> real = [{"train": "panda", "model": "RF", "sensors": "D2,3+P", "balanced_accuracy": 70.0,
     ...          "f1": 70.0, "recall": 99.0}]
     >>> rf_verdicts(cross, real)["sim_to_real"]
-    False
+    'not reproduced'
     """
     import pandas as pd
 
     from cracklib.pipeline import report
 
-    findings = report.offline_findings(cross, models=("RF",))
-    out = {f["id"]: f["reproduced"] for f in findings if f["id"] in VERDICTS}
+    findings = report.offline_findings(cross, models=("RF",), runs=runs)
+    out = {f["id"]: f["verdict"] for f in findings if f["id"] in VERDICTS}
     rf_real = None
     if real is not None:
         frame = real if isinstance(real, pd.DataFrame) else pd.DataFrame(list(real))
         rf_real = frame[frame["model"] == "RF"] if "model" in frame else frame.iloc[0:0]
-    out["sim_to_real"] = report.sim_to_real_finding(rf_real)["reproduced"]
+    out["sim_to_real"] = report.sim_to_real_finding(rf_real)["verdict"]
     return {k: out[k] for k in VERDICTS}
 
 
@@ -191,18 +195,26 @@ def sweep_points(grid: str | os.PathLike | Mapping = GRID) -> list[dict]:
     return out
 
 
+_WORDS = ("reproduced", "not reproduced", "undecided")
+
+
 def _verdict(value):
-    """A verdict cell of the batch table (bool, 'True' / 'False', NaN) -> True, False or None."""
+    """A verdict cell of the batch table -> 'reproduced', 'not reproduced', 'undecided' or None.
+
+    Tables of earlier sweeps hold booleans (``True`` / ``'True'``: reproduced).
+    """
     if isinstance(value, str):
         word = value.strip().lower()
-        return {"true": True, "false": False}.get(word)
+        return {"true": "reproduced", "false": "not reproduced"}.get(
+            word, word if word in _WORDS else None
+        )
     if value is None or value != value:  # None, NaN
         return None
-    return bool(value)
+    return "reproduced" if bool(value) else "not reproduced"
 
 
 def _label(verdict) -> str:
-    return {True: "reproduced", False: "not reproduced", None: "not judged"}.get(verdict, verdict)
+    return "not judged" if verdict is None else str(verdict)
 
 
 def _read_table(table_or_folder):
@@ -234,10 +246,12 @@ def summarise_sweep(table_or_folder) -> object:
     pandas.DataFrame
         One row per (finding, parameter), findings in :data:`VERDICTS` order
         and parameters in the grid's: ``finding``, ``parameter``, ``nominal``
-        (the verdict as documented: True, False or None), ``verdicts``
+        (the three-way verdict as documented: reproduced, not reproduced,
+        undecided, or None), ``verdicts``
         (``'<value>: <verdict>; ...'``, verdicts in the report's words, or
         ``'not run'`` for a point that failed), ``flips_at`` (the values whose
-        verdict differs from the nominal one, comma-separated; ``''`` none)
+        verdict differs from the nominal one, undecided included,
+        comma-separated; ``''`` none)
         and ``over_range``, the same on each row of a finding:
         :data:`HOLDS` when the verdict equals the nominal one at every value
         of every parameter; ``'depends on <param> (flips at <values>), ...'``
@@ -309,13 +323,13 @@ def summarise_sweep(table_or_folder) -> object:
         for (parameter, value), verdict in zip(where_of, verdicts, strict=True):
             if parameter is not None:
                 swept.setdefault(parameter, []).append((value, verdict))
-        judged = nominal in (True, False)
+        judged = nominal in _WORDS
         flips = {
-            p: [v for v, got in vals if judged and got in (True, False) and got != nominal]
+            p: [v for v, got in vals if judged and got in _WORDS and got != nominal]
             for p, vals in swept.items()
         }
         unmeasured = [f"{p} {v}" for p, vals in swept.items() for v, got in vals
-                      if got not in (True, False)]  # fmt: skip
+                      if got not in _WORDS]  # fmt: skip
         text = _over_range(nominal, swept, flips, unmeasured)
         for parameter, vals in swept.items() or [(None, [])]:
             rows.append({
@@ -330,7 +344,7 @@ def summarise_sweep(table_or_folder) -> object:
 
 
 def _over_range(nominal, swept, flips, unmeasured) -> str:
-    if nominal not in (True, False):
+    if nominal not in _WORDS:
         why = "the nominal point did not run" if nominal == _NOT_RUN else "no nominal verdict"
         return f"not judged: {why}"
     if not swept:

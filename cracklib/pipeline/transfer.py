@@ -74,10 +74,19 @@ def f1_at_balance(*, recall: float, specificity: float, prevalence: float) -> fl
     return 100.0 * 2 * p * r / (p + r)
 
 
-def _row(train, model, sensors, preds, y, kinds) -> dict:
-    """Metrics of one (train, model, sensors) over its seeds' predictions (one array each)."""
-    from cracklib.metrics import classification_metrics
+def _row(train, model, sensors, preds, y, kinds, keys=None) -> dict:
+    """Metrics of one (train, model, sensors) over its runs' predictions (one array each).
 
+    ``keys``: each run's (data seed, model seed); the balanced accuracy's and
+    F1's means and intervals are over data seeds
+    (:func:`cracklib.pipeline.intervals.nested_interval`).
+    """
+    import pandas as pd
+
+    from cracklib.metrics import classification_metrics
+    from cracklib.pipeline.intervals import nested_interval
+
+    keys = [(0, k) for k in range(len(preds))] if keys is None else list(keys)
     balance = paper_balance(**PAPER_REAL_ROW)
     per_seed = []
     for pred in preds:
@@ -90,23 +99,47 @@ def _row(train, model, sensors, preds, y, kinds) -> dict:
         m["called"] = {str(k): 100.0 * float(np.mean(pred[kinds == k]))
                        for k in sorted(set(kinds))}  # fmt: skip
         per_seed.append(m)
-    keys = ("accuracy", "balanced_accuracy", "precision", "recall", "specificity", "f1",
-            "f1_paper_balance")  # fmt: skip
-    out = {"train": train, "model": model, "sensors": sensors, "n_seeds": len(preds)}
-    for k in keys:
+    keys_ = ("accuracy", "balanced_accuracy", "precision", "recall", "specificity", "f1",
+             "f1_paper_balance")  # fmt: skip
+    out = {"train": train, "model": model, "sensors": sensors,
+           "n_seeds": len({k[1] for k in keys}), "n_data_seeds": len({k[0] for k in keys}),
+           "n_runs": len(preds)}  # fmt: skip
+    for k in keys_:
         vals = np.array([m[k] for m in per_seed], float)
         out[k] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
-    out["f1_std"] = float(np.std([m["f1"] for m in per_seed], ddof=1)) if len(preds) > 1 else 0.0
-    bal = [m["balanced_accuracy"] for m in per_seed]
-    out["balanced_accuracy_std"] = float(np.std(bal, ddof=1)) if len(preds) > 1 else 0.0
+    runs = pd.DataFrame([{"data_seed": d, "seed": s, "f1": m["f1"],
+                          "balanced_accuracy": m["balanced_accuracy"]}
+                         for (d, s), m in zip(keys, per_seed, strict=True)])  # fmt: skip
+    for k in ("f1", "balanced_accuracy"):
+        iv = nested_interval(runs, k)
+        out[k] = iv["mean"]
+        out[f"{k}_std"] = iv["std"] if iv["std"] is not None else 0.0
+        out[f"{k}_low"] = None if iv["low"] is None else max(0.0, iv["low"])  # within 0-100
+        out[f"{k}_high"] = None if iv["high"] is None else min(100.0, iv["high"])
+        if k == "balanced_accuracy":
+            out["interval"] = iv["method"]
     out["called_crack"] = {k: float(np.mean([m["called"][k] for m in per_seed]))
                            for k in per_seed[0]["called"]}  # fmt: skip
     return out
 
 
+def _realisations(name, value):
+    """A ``trains`` value -> [(data_seed, SetupData)]."""
+    from cracklib.pipeline.experiments import SetupData
+
+    if isinstance(value, SetupData):
+        return [(0, value)]
+    out = [(int(d), v) for d, v in value]
+    if not out or not all(isinstance(v, SetupData) for _, v in out):
+        raise TypeError(f"'trains[{name!r}]' must be a SetupData or a sequence of "
+                        f"(data_seed, SetupData).")  # fmt: skip
+    return out
+
+
 def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), subsets=None,
                     seeds=(0,), real_seeds=None, epochs: int = 50, batch_size: int = 16,
-                    threshold: float = 0.5, progress: bool = False):  # fmt: skip
+                    threshold: float = 0.5, paired: bool = False,
+                    progress: bool = False):  # fmt: skip
     """Score models trained on each of several sources on one real test set.
 
     Parameters
@@ -115,11 +148,12 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
         The real recordings (labelled; :func:`~cracklib.pipeline.experiments.prepare_setup`).
     kinds : (N,) array_like of str
         Each test recording's surface kind (``flat``, ``crack``, ``bump``, ``wavy``).
-    trains : mapping of str to SetupData, optional
+    trains : mapping of str to SetupData or to a sequence of (int, SetupData), optional
         Emulated training setups by row name (``{'panda': ..., 'rig2020': ...}``): each
         model is the one :func:`~cracklib.pipeline.experiments.offline_experiment`
         trains on that setup for (model, sensors, seed), from the cache (trained
-        and stored when missing).
+        and stored when missing). A sequence of ``(data_seed, setup)``: one data
+        realisation each, the row's mean and interval over them.
     groups : (N,) array_like, optional
         The real recordings' repetition: adds the ``real`` rows, Random Forests
         trained on the other groups' recordings and scored on each group in turn
@@ -131,7 +165,10 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
     subsets : sequence of str, optional
         Sensor subsets (default: the paper's six).
     seeds : sequence of int
-        Model seeds of the emulated rows.
+        Model seeds of the emulated rows (each on every realisation).
+    paired : bool
+        Model seed k on realisation k only (the networks of
+        :func:`~cracklib.pipeline.experiments.offline_experiments`).
     real_seeds : sequence of int, optional
         Forest seeds of the ``real`` rows (default: ``seeds``).
     epochs, batch_size : int
@@ -145,7 +182,9 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
     -------
     list of dict
         One per (train, model, sensors): ``train``, ``model``, ``sensors``,
-        ``n_seeds``, ``accuracy``, ``balanced_accuracy`` (+ ``_std`` over seeds),
+        ``n_seeds``, ``n_data_seeds``, ``n_runs``, ``accuracy``, ``balanced_accuracy``
+        (+ ``_std`` over runs, ``_low`` / ``_high``: its 95 % interval, t over data
+        seeds, or over model seeds for one realisation; ``interval`` says which),
         ``precision``, ``recall``, ``specificity``, ``f1`` (+ ``f1_std``),
         ``f1_paper_balance`` (at the paper's crack share,
         :func:`paper_balance`), ``called_crack`` ``{kind: percent of its slides
@@ -177,6 +216,7 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
     trains = dict(trains or {})
     for name in trains:
         check_option("trains", name, TRAINS)
+    trains = {name: _realisations(name, v) for name, v in trains.items()}
     real_seeds = list(seeds if real_seeds is None else real_seeds)
     jobs = [(name, m, s) for name in trains for m in models for s in subsets]
     if groups is not None:
@@ -190,7 +230,7 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
         jobs += [("real", "RF", s) for s in subsets]
     rows = []
     for name, model, sensors in progress_bar(jobs, desc="transfer matrix", disable=not progress):
-        preds = []
+        preds, keys = [], []
         if name == "real":
             X = experiments._xy(test.table, sensors, slice(None))
             for seed in real_seeds:
@@ -200,12 +240,15 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
                     rf = tactile.fit_rf(X[~out], y[~out], seed=int(seed))
                     pred[out] = rf.predict_proba(X[out]) >= threshold
                 preds.append(pred)
+                keys.append((0, int(seed)))
         else:
-            for seed in seeds:
-                net, _ = experiments.trained_model(
-                    model, sensors, seed, trains[name], epochs=epochs, batch_size=batch_size
-                )
-                proba = experiments.predict(model, net, sensors, test)
-                preds.append((proba >= threshold).astype(int))
-        rows.append(_row(name, model, sensors, preds, y, kinds))
+            for k, (data_seed, setup) in enumerate(trains[name]):
+                for seed in list(seeds)[k : k + 1] if paired else seeds:
+                    net, _ = experiments.trained_model(
+                        model, sensors, seed, setup, epochs=epochs, batch_size=batch_size
+                    )
+                    proba = experiments.predict(model, net, sensors, test)
+                    preds.append((proba >= threshold).astype(int))
+                    keys.append((data_seed, int(seed)))
+        rows.append(_row(name, model, sensors, preds, y, kinds, keys))
     return rows

@@ -72,7 +72,7 @@ BLOCK_FILTERS = (16, 32, 64)
 FUSION_HIDDEN = (64, 32)
 
 
-_MODEL_FORMAT = "cracklib-models/1"
+_MODEL_FORMAT = "cracklib-models/2"
 
 
 # ---------------------------------------------------------------------------

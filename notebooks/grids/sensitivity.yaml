@@ -12,6 +12,7 @@ profile: quick
 parameters:
   n_seeds_cnn: 0
   n_seeds_rf: 3
+  n_data_seeds: 3  # data realisations per point: the verdicts are judged on their intervals
   n_per_class: 60
   real_2020_source: ""  # the shipped copy of the authors' 2020 recordings: judges sim_to_real
 grid:
