@@ -546,7 +546,7 @@ def plot_scan_on_map(height_m, px_per_m: float, scan_uv_m, *, branches=(), highl
 
 
 def interval_errors(mean, low, high):
-    """``yerr`` / ``xerr`` for matplotlib from a mean and its interval (0 where the interval is NaN).
+    """``yerr`` / ``xerr`` for matplotlib from a mean and its interval (0 where it is NaN).
 
     Examples
     --------
@@ -560,7 +560,7 @@ def interval_errors(mean, low, high):
 
 
 def plot_cross_setup_forest(cross, paper_rows, *, metric: str = "f1", ax=None):
-    """Forest plot: each (model, subset)'s mean and 95 % interval here, the paper's mean ± std beside.
+    """Forest plot: each (model, subset)'s mean and 95 % interval, the paper's mean ± std beside.
 
     Parameters
     ----------
@@ -591,7 +591,9 @@ def plot_cross_setup_forest(cross, paper_rows, *, metric: str = "f1", ax=None):
     k = metrics.index(metric)
     y = np.arange(len(frame))[::-1].astype(float)
     mean = frame[f"{metric}_mean"].to_numpy(float)
-    err = interval_errors(mean, frame.get(f"{metric}_low", mean), frame.get(f"{metric}_high", mean))
+    err = interval_errors(
+        mean, frame.get(f"{metric}_low", mean), frame.get(f"{metric}_high", mean)
+    )
     ax.errorbar(mean, y + 0.15, xerr=err, fmt="o", ms=4, capsize=2, color="C0",
                 label="here: mean, 95 % interval")  # fmt: skip
     pm = [paper.get((m, s)) for m, s in zip(frame["model"], frame["sensors"], strict=True)]
@@ -652,9 +654,11 @@ def plot_verdicts(findings, *, ax=None):
         ax.plot([m], [yi], "o", color=colour, ms=5)
     ax.axvline(0, color="k", lw=0.8)
     ax.set_yticks(y, [f["id"] for f in rows], fontsize=7)
-    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_ylim(-0.7, len(rows) - 0.3)
     ax.set_xlabel("margin of the deciding comparison (> 0: the finding holds)")
+    ax.grid(axis="x", color="0.92")
     handles = [ax.plot([], [], color=c, lw=2, label=str(v or "not run"))[0]
                for v, c in VERDICT_COLOURS.items()]  # fmt: skip
-    ax.legend(handles=handles, fontsize=7, loc="lower right")
+    ax.legend(handles=handles, fontsize=7, loc="upper center", ncol=4,
+              bbox_to_anchor=(0.5, -0.12 * 20 / max(len(rows), 1)), frameon=False)  # fmt: skip
     return ax

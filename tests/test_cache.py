@@ -332,7 +332,8 @@ def test_a_relabelled_training_row_is_a_new_training(tmp_path):
     cache.cached_fit(params, fit, folder=tmp_path)
     cache.cached_fit(params, fit, folder=tmp_path)
     assert len(calls) == 1  # the same labels: read back
-    assert cache.has_model(params, folder=tmp_path) and not cache.has_model(changed,
-                                                                            folder=tmp_path)
+    assert cache.has_model(params, folder=tmp_path) and not cache.has_model(
+        changed, folder=tmp_path
+    )
     cache.cached_fit(changed, fit, folder=tmp_path)
     assert len(calls) == 2  # one relabelled training row: trained again

@@ -62,7 +62,9 @@ def test_nested_interval_splits_the_spread():
 
 def test_nested_interval_designs_it_cannot_split():
     # One model seed per data seed (the networks: seed k on realisation k): no split.
-    runs = pd.DataFrame({"data_seed": [0, 1000, 2000], "seed": [0, 1, 2], "f1": [50., 60., 70.]})
+    runs = pd.DataFrame(
+        {"data_seed": [0, 1000, 2000], "seed": [0, 1, 2], "f1": [50.0, 60.0, 70.0]}
+    )
     iv = intervals.nested_interval(runs, "f1")
     assert iv["std_between_data"] is None and iv["std_between_model"] is None
     assert iv["low"] < 60 < iv["high"] and iv["std"] == pytest.approx(10.0)
@@ -106,7 +108,9 @@ def test_difference_on_one_realisation():
     # No shared seeds: Welch over the runs.
     c = b.assign(seed=b["seed"] + 10)
     w = intervals.difference_interval(a, c, "f1")
-    assert w["method"].startswith("Welch") and w["mean"] == pytest.approx(a.f1.mean() - c.f1.mean())
+    assert w["method"].startswith("Welch") and w["mean"] == pytest.approx(
+        a.f1.mean() - c.f1.mean()
+    )
     one = intervals.difference_interval(a.iloc[:1], c.iloc[:1], "f1")
     assert one["low"] is None and one["method"].startswith("one run")
 
@@ -179,9 +183,12 @@ def runs_table(rng, *, rf=86.0, rf_d=40.0, cnn=70.0, cnn_d=20.0, time=60.0, sd_d
     rows = []
     for d in range(n_data):
         shared = rng.normal(0, sd_data)
-        for model, base, d_only, seeds in (("RF", rf, rf_d, range(10)),
-                                           ("RF-time", time, time - 20, range(10)),
-                                           ("CNN", cnn, cnn_d, [d]), ("M-CNN", cnn, cnn_d, [d])):
+        for model, base, d_only, seeds in (
+            ("RF", rf, rf_d, range(10)),
+            ("RF-time", time, time - 20, range(10)),
+            ("CNN", cnn, cnn_d, [d]),
+            ("M-CNN", cnn, cnn_d, [d]),
+        ):
             for s in seeds:
                 for sub in SUBSETS:
                     if model == "RF-time" and sub == "D1,2,3":
@@ -221,8 +228,9 @@ def test_offline_findings_on_intervals():
     assert {x["id"]: x["verdict"] for x in means_say}["d_only_generalise_worst"] == REPRODUCED
     assert f["d_only_generalise_worst"]["verdict"] == UNDECIDED
     assert f["d_only_generalise_worst"]["reproduced"] is None  # a boolean only where decided
-    assert f["d_only_generalise_worst"]["interval"]["what"].startswith("CNN") or \
-        f["d_only_generalise_worst"]["interval"]["what"].startswith("M-CNN")
+    assert f["d_only_generalise_worst"]["interval"]["what"].startswith("CNN") or f[
+        "d_only_generalise_worst"
+    ]["interval"]["what"].startswith("M-CNN")
 
 
 def test_a_verdict_flips_through_undecided():
@@ -294,7 +302,7 @@ def test_geometry_intervals_count_a_redrawn_crack_twice():
     rng = np.random.default_rng(10)
     rows = []
     for c in range(8):
-        for n in range(4):
+        for _ in range(4):
             rows.append({"detection": f"e{c}-d0", "label": "crack",
                          "rel_err_length": rng.uniform(0, 0.4),
                          "rel_err_orientation": 0.1, "rel_err_orientation_of_90": 0.1,

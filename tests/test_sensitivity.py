@@ -47,7 +47,10 @@ def test_rf_verdicts_hold_on_rf_rows_alone():
                  "time_features_degrade": "reproduced", "sim_to_real": "reproduced"}  # fmt: skip
     # The CNN rows (whose D1,2,3 beats their D+P) fail the all-model findings, not RF's.
     full = {f["id"]: f["verdict"] for f in report.offline_findings(cross)}
-    assert full["d_only_generalise_worst"] == "not reproduced" and full["p_fixes_d_only"] == "not reproduced"
+    assert (
+        full["d_only_generalise_worst"] == "not reproduced"
+        and full["p_fixes_d_only"] == "not reproduced"
+    )
     # Without the CNN rows the same RF verdicts.
     rf_only = [r for r in cross if r["model"] in ("RF", "RF-time")]
     assert sensitivity.rf_verdicts(rf_only, real_rows(90.0)) == v
@@ -80,9 +83,13 @@ def test_rf_verdicts_boundaries_and_missing_rows():
     assert sensitivity.rf_verdicts(cross_table(time=None))["time_features_degrade"] is None
     assert sensitivity.rf_verdicts(cross_table())["sim_to_real"] is None
     # The paper's row implies balanced accuracy 87.21 (transfer.paper_balance).
-    assert sensitivity.rf_verdicts(cross_table(), real_rows(80.0))["sim_to_real"] == "not reproduced"
+    assert (
+        sensitivity.rf_verdicts(cross_table(), real_rows(80.0))["sim_to_real"] == "not reproduced"
+    )
     assert sensitivity.rf_verdicts(cross_table(), real_rows(87.3))["sim_to_real"] == "reproduced"
-    assert sensitivity.rf_verdicts(cross_table(), real_rows(87.1))["sim_to_real"] == "not reproduced"
+    assert (
+        sensitivity.rf_verdicts(cross_table(), real_rows(87.1))["sim_to_real"] == "not reproduced"
+    )
     # Only a CNN row on the real data: RF's sim_to_real cannot be judged.
     assert sensitivity.rf_verdicts(cross_table(), real_rows(99.0, "CNN"))["sim_to_real"] is None
     # A forest trained on anything but the Panda does not decide it.
@@ -415,11 +422,13 @@ def test_sweep_points_share_every_other_draw(point, nominal_panda):
             assert a.meta[key] == b.meta[key], (point, key)
         np.testing.assert_array_equal(a.t_s, b.t_s)  # the clock's jitter: drawn, shared
     name = point["parameter"].rsplit(".", 1)[-1]
-    same = (("D1", "D2", "D3") if name in _P_ONLY else ("P",) if name in _D_ONLY else ())
+    same = ("D1", "D2", "D3") if name in _P_ONLY else ("P",) if name in _D_ONLY else ()
     for a, b in zip(nominal_panda, moved, strict=True):
         for ch in same:
             np.testing.assert_array_equal(a.channels[ch], b.channels[ch], err_msg=f"{point} {ch}")
-    if name == "proximity_ambient_counts":  # P differs by the lamps' term alone: the noise is shared
+    if (
+        name == "proximity_ambient_counts"
+    ):  # P differs by the lamps' term alone: the noise is shared
         from emulator.finger import AMBIENT_FLICKER, load_params
 
         level = abs(load_params()[1]["panda"].proximity_ambient_counts - float(point["value"]))

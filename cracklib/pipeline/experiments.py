@@ -524,8 +524,10 @@ def offline_experiments(realisations, *, models=MODELS, subsets=None, seeds_rf=r
         raise ValueError("'realisations' is empty: there is no data to train on.")
     seeds_cnn = [int(v) for v in seeds_cnn]
     if any(m in _NETS for m in models) and len(seeds_cnn) > len(realisations):
-        raise ValueError(f"'seeds_cnn' ({len(seeds_cnn)} seeds) needs as many data realisations "
-                         f"(network seed k trains on realisation k), got {len(realisations)}.")  # fmt: skip
+        raise ValueError(
+            f"'seeds_cnn' ({len(seeds_cnn)} seeds) needs as many data realisations (network "
+            f"seed k trains on realisation k), got {len(realisations)}."
+        )
     frames = []
     for k, (data_seed, train, test) in enumerate(realisations):
         nets = seeds_cnn[k : k + 1]
@@ -791,8 +793,10 @@ def node_decisions(recordings, train: SetupData, classifiers, *, seed: int = 0, 
         raise ValueError("'recordings' is empty: there is nothing to decide.")
     missing = [r.name for r in recordings if "exploration" not in r.meta]
     if missing:
-        raise ValueError(f"{len(missing)} recordings have no meta['exploration'] (e.g. "
-                         f"{missing[0]!r}): the nodes' explorations are the bootstrap's units.")  # fmt: skip
+        raise ValueError(
+            f"{len(missing)} recordings have no meta['exploration'] (e.g. {missing[0]!r}): the "
+            f"nodes' explorations are the bootstrap's units."
+        )
     classifiers = [(str(m), str(s)) for m, s in classifiers]
     for m, _ in classifiers:
         check_option("model", m, MODELS)

@@ -172,7 +172,9 @@ def nested_interval(runs, value: str, *, data: str = "data_seed", model: str = "
             out.update(std_between_data=float(np.sqrt(b)), std_between_model=float(np.sqrt(w)))
     elif n >= 2:
         half = _t(level, n - 1) * float(vals.std(ddof=1)) / np.sqrt(n)
-        out["method"] = f"t over {n} model seeds (one data realisation: the data's spread is not in it)"
+        out["method"] = (
+            f"t over {n} model seeds (one data realisation: the data's spread is not in it)"
+        )
         out["std_between_model"] = out["std"]
     else:
         out["method"] = "one run: no interval"
@@ -274,7 +276,9 @@ def difference_interval(a, b, value: str, *, offset: float = 0.0, data: str = "d
     return out
 
 
-def ratio_interval(var_a: float, n_a: int, var_b: float, n_b: int, *, level: float = LEVEL) -> dict:
+def ratio_interval(
+    var_a: float, n_a: int, var_b: float, n_b: int, *, level: float = LEVEL
+) -> dict:
     """Interval of the variance ratio ``var_a / var_b`` (F, runs taken as independent).
 
     Examples
@@ -303,8 +307,8 @@ def ratio_interval(var_a: float, n_a: int, var_b: float, n_b: int, *, level: flo
     return out
 
 
-def bootstrap_interval(units: Sequence, statistic: Callable, *, n_boot: int = 1000,
-                       seed: int = 0, level: float = LEVEL, what: str = "units") -> dict:  # fmt: skip
+def bootstrap_interval(units: Sequence, statistic: Callable, *, n_boot: int = 1000, seed: int = 0,
+                       level: float = LEVEL, what: str = "units") -> dict:  # fmt: skip
     """Percentile bootstrap of ``statistic`` over resampled units.
 
     Parameters

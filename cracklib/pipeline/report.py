@@ -588,6 +588,7 @@ def _by_cover(table) -> str:
 
 def _shifted(iv, by: float, what: str) -> dict:
     """An interval of a statistic -> the margin ``statistic - by`` (a component's input)."""
+
     def sub(v):
         return None if v is None or not np.isfinite(v) else float(v) - by
 
@@ -757,8 +758,8 @@ def online_intervals(decisions, *, n_boot: int = 1000, seed: int = 0) -> list[di
         units = list(range(rows.shape[0]))
         iv = bootstrap_interval(units, lambda idx: stat(rows[idx].sum(axis=0)), n_boot=n_boot,
                                 seed=seed, what="explorations")  # fmt: skip
-        out.append({"finding": finding, "statistic": statistic,
-                    **{k: iv[k] for k in ("mean", "low", "high", "method", "n_units")}})  # fmt: skip
+        keep = ("mean", "low", "high", "method", "n_units")
+        out.append({"finding": finding, "statistic": statistic, **{k: iv[k] for k in keep}})
 
     mod = frame["modality"].astype(str)
     m1, m2, m3 = (frame[mod.str.startswith(k)] for k in ("1", "2", "3"))
@@ -824,7 +825,6 @@ def geometry_intervals(nodes, is_crack, *, true_branches=None, n_boot: int = 500
     import pandas as pd
 
     from cracklib.metrics import geometry_mre
-    from cracklib.pipeline.intervals import bootstrap_interval
 
     decided = np.asarray(is_crack, bool)
     if decided.shape != (len(nodes),):
@@ -853,7 +853,7 @@ def geometry_intervals(nodes, is_crack, *, true_branches=None, n_boot: int = 500
         v = np.asarray(draws[q], float)
         v = v[np.isfinite(v)]
         ok = len(v) >= max(2, n_boot // 2)
-        lo, hi = (np.quantile(v, [0.025, 0.975]) if ok else (None, None))
+        lo, hi = np.quantile(v, [0.025, 0.975]) if ok else (None, None)
         method = (f"bootstrap over {len(groups)} cracks ({n_boot} resamples)" if ok
                   else f"{len(groups)} cracks: no interval")  # fmt: skip
         out.append({"quantity": q, "mean": float(full.get(q, np.nan)),
@@ -973,8 +973,8 @@ def findings(results: Mapping, paper: Mapping | None = None, *, sweep=None) -> l
     cross = results.get(MODEL_TRAINING, {}).get("cross_setup")
     real = results.get(MODEL_TRAINING, {}).get("sim_to_real")
     runs = results.get(MODEL_TRAINING, {}).get("cross_runs")
-    out = [_planning(results, paper), *offline_findings(cross, runs=runs), sim_to_real_finding(real),
-           *_online(results, paper)]  # fmt: skip
+    out = [_planning(results, paper), *offline_findings(cross, runs=runs),
+           sim_to_real_finding(real), *_online(results, paper)]  # fmt: skip
     out += _geometry(results, paper)
     assert tuple(f["id"] for f in out) == FINDING_IDS
     ranges = _over_range(sweep)
@@ -1006,7 +1006,7 @@ def interval_text(interval) -> str:
     --------
     >>> interval_text({"what": "RF - CNN", "mean": 4.0, "low": -1.0, "high": 9.04,
     ...                "method": "paired t over 5 data seeds"})
-    'RF - CNN: 4.0 [-1.0, 9.0] (paired t over 5 data seeds)'
+    'RF - CNN: 4.0 [-1.0, 9.0]; paired t over 5 data seeds'
     >>> interval_text(None)
     '-'
     """
@@ -1016,8 +1016,9 @@ def interval_text(interval) -> str:
     what = f"{interval['what']}: " if interval.get("what") else ""
     if lo is None or hi is None or not (np.isfinite(lo) and np.isfinite(hi)):
         why = interval.get("method") or "no interval"
-        return f"{what}{interval['mean']:.1f} ({'a point: no runs behind it' if why == 'point' else why})"
-    return f"{what}{interval['mean']:.1f} [{lo:.1f}, {hi:.1f}] ({interval.get('method', '')})"
+        why = "a point: no runs behind it" if why == "point" else why
+        return f"{what}{interval['mean']:.1f}; {why}"
+    return f"{what}{interval['mean']:.1f} [{lo:.1f}, {hi:.1f}]; {interval.get('method', '')}"
 
 
 def findings_frame(rows):
