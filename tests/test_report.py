@@ -265,3 +265,28 @@ def test_online_comparison_and_findings_agree():
     assert found["online_f1"]["measured"].startswith("F1 91.2")
     assert found["painted_fool_p"]["measured"].startswith("accuracy: D-only 97.5, with P 42.5")
     assert report.online_comparison(pd.DataFrame(), n_nodes={}).empty
+
+
+def test_online_and_geometry_findings_are_judged_on_their_intervals():
+    """A point above the criterion, an interval across it: undecided, not reproduced."""
+    res = full_results()
+    assert verdicts(res)["online_f1"] is True and verdicts(res)["mre_length_physical"] is True
+    res["60_online_experiment"]["intervals"] = [
+        {"finding": "online_f1", "statistic": "RF D1,2+P F1", "mean": 95.0, "low": 80.0,
+         "high": 99.0, "method": "bootstrap over 10 explorations (1000 resamples)", "n_units": 10},
+    ]  # fmt: skip
+    res["70_geometry_mre"]["mre_intervals"] = [
+        {"quantity": "length", "mean": 17.0, "low": 30.0, "high": 40.0, "method": "bootstrap",
+         "n_units": 9},
+    ]  # fmt: skip
+    got = {f["id"]: f for f in report.findings(res)}
+    assert got["online_f1"]["verdict"] == "undecided" and got["online_f1"]["reproduced"] is None
+    iv = got["online_f1"]["interval"]
+    assert (iv["low"], iv["high"]) == (80.0 - 88.5, 99.0 - 88.5)
+    assert iv["method"].startswith("bootstrap over 10 explorations")
+    # An MRE interval wholly above its limit (23 %): not reproduced, whatever the point says.
+    assert got["mre_length_physical"]["verdict"] == "not reproduced"
+    assert got["mre_length_physical"]["interval"]["high"] == 23.0 - 30.0
+    # The findings without intervals in the file keep their point verdicts.
+    assert got["online_recall"]["verdict"] == "reproduced"
+    assert got["online_recall"]["interval"]["method"] == "point"

@@ -155,12 +155,20 @@ def test_whole_suite_quick_profile(quick_run, tmp_path):
     assert summary["profile"] == "quick" and summary["seed"] == 0
     assert [f["id"] for f in summary["findings"]] == list(report.FINDING_IDS)
     assert all(f["measured"] is not None for f in summary["findings"])
+    # Three-way verdicts on intervals; the boolean only where the verdict is decided.
+    for f in summary["findings"]:
+        assert f["verdict"] in ("reproduced", "not reproduced", "undecided"), f
+        assert f["reproduced"] == {"reproduced": True, "not reproduced": False}.get(f["verdict"])
+    assert summary["n_reproduced"] + summary["n_not_reproduced"] + summary["n_undecided"] == 18
     seconds = report.timings(io.read_run(result.run_dir)["suite"])["notebooks"]
     assert set(seconds) == set(names)
     assert summary["versions"]["torch"] != "not installed"
     html = (result.run_dir / "report.html").read_text()
     assert "planned exploration is much faster" in html
     assert "io.read_run(" not in html  # no code cells
+    # Tables as a paper prints them: no bare 0..N row index, no NaN cell (a dash instead).
+    assert not re.search(r'row_heading level0 row\d+"[^>]*>\d+<', html), "a bare row index"
+    assert not re.search(r">\s*(NaN|nan|None)\s*<", html), "a NaN or None cell in report.html"
     # The executed notebooks carry no progress lines and no library banners.
     for name in names:
         executed = nbformat.read(result.run_dir / f"{name}.ipynb", as_version=4)

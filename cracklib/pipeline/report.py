@@ -60,6 +60,7 @@ __all__ = [
     "comparison_tables",
     "findings",
     "findings_frame",
+    "findings_markdown",
     "geometry_intervals",
     "interval_text",
     "offline_findings",
@@ -1046,6 +1047,49 @@ def findings_frame(rows):
     return frame[columns]
 
 
+def findings_markdown(rows, *, other=None, other_label: str = "other run") -> str:
+    """The findings as a Markdown table (for a README or a paper's supplement), from a summary.
+
+    Parameters
+    ----------
+    rows : list of dict
+        ``summary.json``'s ``findings`` (:func:`findings`).
+    other : list of dict, optional
+        Another run's findings (another base seed): its verdict in a last column.
+    other_label : str
+        That column's heading.
+
+    Returns
+    -------
+    str
+        One row per finding: claim, paper, measured, the deciding comparison's margin and
+        95 % interval, the verdict (and ``other``'s verdict).
+
+    Examples
+    --------
+    >>> print(findings_markdown(findings({}))[:46])
+    | finding | paper | measured | deciding compar
+    """
+
+    def cell(v):
+        return str(v).replace("|", "\\|").replace("\n", " ")
+
+    head = ["finding", "paper", "measured", "deciding comparison: margin [95 % interval]",
+            "verdict"]  # fmt: skip
+    others = {}
+    if other is not None:
+        head.append(other_label)
+        others = {f["id"]: f.get("verdict") for f in other}
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for f in rows:
+        vals = [f["claim"], f["paper"], f["measured"] or "not run", interval_text(f.get("interval")),
+                f.get("verdict") or "not run"]  # fmt: skip
+        if other is not None:
+            vals.append(others.get(f["id"]) or "not run")
+        lines.append("| " + " | ".join(cell(v) for v in vals) + " |")
+    return "\n".join(lines)
+
+
 def table_style(frame, *, precision: int = 1, na: str = "-"):
     """A table as a paper prints it: no bare 0..N row index, a dash where there is no number.
 
@@ -1275,4 +1319,26 @@ def comparison_tables(results: Mapping, paper: Mapping | None = None) -> dict:
     if r70:
         out["geometry"] = _frame(r70["mre_percent"])
         out["geometry_goals"] = _frame(r70["goals"])
+    # A results file keeps a table's rows but not its columns' order (the JSON's keys are
+    # sorted): the keys first, then the columns in the order the notebook showed them.
+    for name, frame in out.items():
+        first = [c for c in _COLUMN_ORDER.get(name, ()) if c in frame.columns]
+        out[name] = frame[first + [c for c in frame.columns if c not in first]]
     return out
+
+
+_COLUMN_ORDER = {
+    "cross_setup": ("model", "sensors", "data seeds", "seeds", "accuracy", "paper accuracy",
+                    "precision", "paper precision", "recall", "paper recall", "f1", "paper f1",
+                    "F1 95 % interval", "F1 std: data / model"),
+    "sim_to_real": ("train", "model", "sensors", "n_data_seeds", "n_seeds", "balanced_accuracy",
+                    "balanced accuracy 95 % interval", "f1", "f1_paper_balance", "F1 paper",
+                    "recall", "specificity"),
+    "online": ("quantity", "paper", "here"),
+    "geometry": ("model", "sensors", "confirmed"),
+    "geometry_goals": ("quantity", "paper MRE %", "goal % (physical)", "best here % (physical)",
+                       "best model", "RF D1,2+P % (physical)", "goal met (best)",
+                       "best here % (paper protocol)"),
+    "planning": ("tile", "kind", "branches"),
+    "features_cross_setup": ("sensors",),
+}  # fmt: skip
