@@ -1082,8 +1082,8 @@ def findings_markdown(rows, *, other=None, other_label: str = "other run") -> st
         others = {f["id"]: f.get("verdict") for f in other}
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for f in rows:
-        vals = [f["claim"], f["paper"], f["measured"] or "not run", interval_text(f.get("interval")),
-                f.get("verdict") or "not run"]  # fmt: skip
+        vals = [f["claim"], f["paper"], f["measured"] or "not run",
+                interval_text(f.get("interval")), f.get("verdict") or "not run"]  # fmt: skip
         if other is not None:
             vals.append(others.get(f["id"]) or "not run")
         lines.append("| " + " | ".join(cell(v) for v in vals) + " |")
