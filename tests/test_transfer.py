@@ -100,3 +100,28 @@ def test_the_real_rows_leave_one_repetition_out():
         transfer.transfer_matrix(data, kinds, groups=[1] * len(kinds))
     with pytest.raises(ValueError, match="trains"):
         transfer.transfer_matrix(data, kinds, trains={"lab": data})
+
+
+def test_rows_over_data_realisations(tmp_path, monkeypatch):
+    """Emulated rows over realisations: n_data_seeds, an interval, networks paired k on k."""
+    from cracklib.pipeline import paths
+
+    monkeypatch.setattr(paths, "PROCESSED", tmp_path)  # the models' cache
+    test_recs = slides(np.random.default_rng(0))
+    test = experiments.prepare_setup("real", test_recs, with_images=False)
+    kinds = [r.meta["surface_kind"] for r in test_recs]
+    realisations = [(d, experiments.prepare_setup("panda", slides(np.random.default_rng(d + 1)),
+                                                  with_images=False))
+                    for d in (0, 1000, 2000)]  # fmt: skip
+    rows = transfer.transfer_matrix(test, kinds, trains={"panda": realisations},
+                                    subsets=["P"], seeds=(0, 1))  # fmt: skip
+    (row,) = rows
+    assert (row["n_data_seeds"], row["n_seeds"], row["n_runs"]) == (3, 2, 6)
+    low, high = row["balanced_accuracy_low"], row["balanced_accuracy_high"]
+    assert low <= row["balanced_accuracy"] <= high
+    assert row["interval"].startswith("t over 3 data seeds")
+    paired = transfer.transfer_matrix(test, kinds, trains={"panda": realisations[:2]},
+                                      subsets=["P"], seeds=(0, 1), paired=True)  # fmt: skip
+    assert (paired[0]["n_data_seeds"], paired[0]["n_runs"]) == (2, 2)
+    with pytest.raises(TypeError, match="trains\\['panda'\\]"):
+        transfer.transfer_matrix(test, kinds, trains={"panda": [(0, "not a setup")]})

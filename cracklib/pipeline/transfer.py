@@ -99,12 +99,12 @@ def _row(train, model, sensors, preds, y, kinds, keys=None) -> dict:
         m["called"] = {str(k): 100.0 * float(np.mean(pred[kinds == k]))
                        for k in sorted(set(kinds))}  # fmt: skip
         per_seed.append(m)
-    keys_ = ("accuracy", "balanced_accuracy", "precision", "recall", "specificity", "f1",
-             "f1_paper_balance")  # fmt: skip
+    metrics = ("accuracy", "balanced_accuracy", "precision", "recall", "specificity", "f1",
+               "f1_paper_balance")  # fmt: skip
     out = {"train": train, "model": model, "sensors": sensors,
            "n_seeds": len({k[1] for k in keys}), "n_data_seeds": len({k[0] for k in keys}),
            "n_runs": len(preds)}  # fmt: skip
-    for k in keys_:
+    for k in metrics:
         vals = np.array([m[k] for m in per_seed], float)
         out[k] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
     runs = pd.DataFrame([{"data_seed": d, "seed": s, "f1": m["f1"],
@@ -228,6 +228,11 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
         if len(np.unique(groups)) < 2:
             raise ValueError("'groups' must hold at least two groups to leave one out.")
         jobs += [("real", "RF", s) for s in subsets]
+    for realisations in trains.values():  # the models missing from the cache, in parallel
+        for k, (_, setup) in enumerate(realisations):
+            run = list(seeds)[k : k + 1] if paired else list(seeds)
+            experiments.pretrain([(m, s, seed) for m in models for s in subsets for seed in run],
+                                 setup, epochs=epochs, batch_size=batch_size)  # fmt: skip
     rows = []
     for name, model, sensors in progress_bar(jobs, desc="transfer matrix", disable=not progress):
         preds, keys = [], []
