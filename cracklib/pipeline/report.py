@@ -831,22 +831,25 @@ def geometry_intervals(nodes, is_crack, *, true_branches=None, n_boot: int = 500
     if decided.shape != (len(nodes),):
         raise ValueError(f"'is_crack' must hold one decision per node ({len(nodes)}), got "
                          f"{decided.shape}.")  # fmt: skip
-    frame = nodes.assign(_decided=decided).reset_index(drop=True)
-    groups = [g for _, g in frame.groupby("detection", sort=True)]
+    frame = nodes.reset_index(drop=True)
+    labels = frame["detection"].astype(str).to_numpy()
+    names, inverse = np.unique(labels, return_inverse=True)
+    members = [np.flatnonzero(inverse == g) for g in range(len(names))]
 
-    def stat_all(units):
-        parts = [g.assign(detection=f"{g['detection'].iloc[0]}#{i}") for i, g in enumerate(units)]
-        sample = pd.concat(parts, ignore_index=True)
-        return geometry_mre(sample.drop(columns="_decided"), sample["_decided"].to_numpy(),
-                            true_branches=true_branches)  # fmt: skip
+    def stat_all(picked):
+        # a crack drawn twice counts twice: each draw its own detection name
+        idx = np.concatenate([members[g] for g in picked])
+        tag = np.repeat(np.arange(len(picked)), [len(members[g]) for g in picked])
+        sample = frame.iloc[idx].assign(detection=pd.Series(labels[idx]).str.cat(
+            tag.astype(str), sep="#").to_numpy())  # fmt: skip
+        return geometry_mre(sample, decided[idx], true_branches=true_branches)
 
-    full = stat_all(groups)
+    full = stat_all(np.arange(len(names)))
     rng = np.random.default_rng(seed)
     draws = {q: [] for q in _MRE_COLUMNS}
-    if len(groups) >= 2:
+    if len(names) >= 2:
         for _ in range(n_boot):
-            idx = rng.integers(0, len(groups), len(groups))
-            got = stat_all([groups[i] for i in idx])
+            got = stat_all(rng.integers(0, len(names), len(names)))
             for q in _MRE_COLUMNS:
                 draws[q].append(got.get(q, np.nan))
     out = []
@@ -855,12 +858,12 @@ def geometry_intervals(nodes, is_crack, *, true_branches=None, n_boot: int = 500
         v = v[np.isfinite(v)]
         ok = len(v) >= max(2, n_boot // 2)
         lo, hi = np.quantile(v, [0.025, 0.975]) if ok else (None, None)
-        method = (f"bootstrap over {len(groups)} cracks ({n_boot} resamples)" if ok
-                  else f"{len(groups)} cracks: no interval")  # fmt: skip
+        method = (f"bootstrap over {len(names)} cracks ({n_boot} resamples)" if ok
+                  else f"{len(names)} cracks: no interval")  # fmt: skip
         out.append({"quantity": q, "mean": float(full.get(q, np.nan)),
                     "low": None if lo is None else float(lo),
                     "high": None if hi is None else float(hi), "method": method,
-                    "n_units": len(groups)})  # fmt: skip
+                    "n_units": len(names)})  # fmt: skip
     return out
 
 
