@@ -15,8 +15,22 @@ turns them into
 - :func:`online_comparison`: the online experiment's figures beside the
   paper's (notebook ``60_online_experiment`` shows and stores it).
 
-A finding whose notebook did not run has ``measured`` and ``reproduced`` set
-to ``None``: the report says "not run" rather than guessing.
+A finding whose notebook did not run has ``measured``, ``verdict`` and
+``reproduced`` set to ``None``: the report says "not run" rather than guessing.
+
+Verdicts
+--------
+A finding joins comparisons (its ``components``), each a *margin* that is
+above 0 where the comparison holds, with a 95 % interval
+(:mod:`cracklib.pipeline.intervals`): differences of notebook 50's rows paired
+by data realisation, a bootstrap over explorations for the online figures
+(:func:`online_intervals`) and over cracks for the MREs
+(:func:`geometry_intervals`). The ``verdict`` is ``'reproduced'`` when every
+comparison holds over its whole interval, ``'not reproduced'`` when one fails
+over its whole interval, else ``'undecided'``; ``interval`` is the deciding
+comparison and ``reproduced`` is True / False only where the verdict is
+decided. A results file without the runs or intervals (an older run) is
+judged on its means, and says so (``method`` ``'point'``).
 
 Tolerances
 ----------
