@@ -337,3 +337,20 @@ def test_a_relabelled_training_row_is_a_new_training(tmp_path):
     )
     cache.cached_fit(changed, fit, folder=tmp_path)
     assert len(calls) == 2  # one relabelled training row: trained again
+
+
+def test_missing_data_sets_made_side_by_side_are_the_ones_made_alone(tmp_path):
+    specs = [("rig2020", 0), ("panda", 3), ("rig2020", 0)]
+    made = datasets.make_missing_datasets(specs, n_per_class=1, px_per_m=2000,
+                                          folder=tmp_path / "two", n_workers=2)  # fmt: skip
+    assert made == 2  # the repeated spec once
+    assert datasets.make_missing_datasets(specs, n_per_class=1, px_per_m=2000,
+                                          folder=tmp_path / "two") == 0  # fmt: skip
+    for setup, seed in specs[:2]:
+        got = datasets.load_or_make_dataset(setup, n_per_class=1, seed=seed, px_per_m=2000,
+                                            folder=tmp_path / "two")  # fmt: skip
+        alone = acquire.make_dataset(setup, n_per_class=1, seed=seed, px_per_m=2000)
+        assert [r.name for r in got] == [r.name for r in alone]
+        for a, b in zip(got, alone, strict=True):
+            for ch in a.channels:
+                np.testing.assert_array_equal(a.channels[ch], b.channels[ch])

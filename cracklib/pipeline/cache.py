@@ -52,6 +52,7 @@ __all__ = [
     "cached_setup",
     "cached_table",
     "detector_params",
+    "has_dataset",
     "has_model",
     "key",
     "load_or_train_detector",
@@ -205,6 +206,11 @@ def read_dataset(folder: str | os.PathLike, entry_key: str):
         return io.read_dataset(folder)
     except Exception as err:
         raise _unreadable(folder, err) from err
+
+
+def has_dataset(folder: str | os.PathLike, entry_key: str) -> bool:
+    """Whether the data set of ``entry_key`` is stored in ``folder`` (its manifest matches)."""
+    return _manifest_key(Path(folder)) == entry_key
 
 
 def write_dataset(folder: str | os.PathLike, recordings, *, params: Mapping) -> Path:

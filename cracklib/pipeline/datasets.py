@@ -43,6 +43,7 @@ __all__ = [
     "explore_surface",
     "load_or_explore",
     "load_or_make_dataset",
+    "make_missing_datasets",
     "run_explorations",
     "write_sample_recordings",
 ]
@@ -152,6 +153,76 @@ def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
                                 progress=progress)  # fmt: skip
     cache.write_dataset(path, recs, params=params)
     return recs
+
+
+def _make_one(setup, kwargs):
+    load_or_make_dataset(setup, **kwargs)  # the worker writes the cache entry; nothing returned
+
+
+def make_missing_datasets(specs, *, n_per_class: int = 150, px_per_m: float = 4000.0,
+                          noise_scale: float = 1.0, physics=None, n_workers=None,
+                          progress: bool = False, folder=None) -> int:  # fmt: skip
+    """Make the data sets of several (setup, seed) missing from the cache, side by side.
+
+    Each missing data set is made in a worker process (spawned; one per core,
+    at most one per data set) by :func:`load_or_make_dataset` and written to
+    the cache, where :func:`load_or_make_dataset` then reads it: the same
+    recordings for any number of workers (the generator is seeded per data set).
+
+    Parameters
+    ----------
+    specs : sequence of (str, int)
+        ``(setup, seed)`` per data set.
+    n_per_class, px_per_m, noise_scale, physics, folder
+        As :func:`load_or_make_dataset`, the same for every data set.
+    n_workers : int, optional
+        Worker processes (default: the cores; 1: one after the other, here).
+    progress : bool
+        A progress bar over the data sets made.
+
+    Returns
+    -------
+    int
+        How many data sets were made.
+    """
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from multiprocessing import get_context
+
+    from cracklib.check import check_int
+    from cracklib.pipeline.experiments import _n_cores
+    from cracklib.progress import progress_bar
+
+    specs = [(str(setup), int(seed)) for setup, seed in specs]
+    folder = paths.RAW if folder is None else Path(folder)  # resolved here, for the workers
+    kwargs = {"n_per_class": n_per_class, "px_per_m": px_per_m, "noise_scale": noise_scale,
+              "physics": physics, "folder": folder}  # fmt: skip
+    missing = []
+    for setup, seed in dict.fromkeys(specs):
+        params, _ = _dataset_params(setup, n_per_class, seed, px_per_m, noise_scale, physics)
+        path = dataset_folder(setup, params, folder=folder)
+        if not cache.has_dataset(path, cache.key(params)):
+            missing.append((setup, seed))
+    workers = _n_cores() if n_workers is None else check_int("n_workers", n_workers, low=1)
+    workers = min(workers, len(missing))
+    if workers < 2:
+        for setup, seed in missing:
+            load_or_make_dataset(setup, seed=seed, progress=progress, **kwargs)
+    else:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+        try:
+            futures = [pool.submit(_make_one, setup, {**kwargs, "seed": seed})
+                       for setup, seed in missing]  # fmt: skip
+            for fut in progress_bar(as_completed(futures), total=len(futures),
+                                    desc=f"data sets ({workers} workers)",
+                                    disable=not progress):  # fmt: skip
+                fut.result()  # a worker's error is raised here
+        except BaseException:
+            # An error or an interrupt: nothing new starts; the running workers write a
+            # complete data set or none (atomic writes), then exit.
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+    return len(missing)
 
 
 def write_sample_recordings(folder, *, n_per_class: int = 10, seed: int = 0):
