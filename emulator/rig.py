@@ -298,17 +298,22 @@ def label_scans(rig, result, *, meta=None, paper_truth=None) -> list:
     """
     from cracklib.tactile.geometry import orientation_rad, polyline_length
     from cracklib.types import Recording
+    from cracklib.vision import branch_polyline
 
     surface, tile_pose = rig.world.surface, rig.world.tile_pose
     labelled = []
     for k, crack in enumerate(result.cracks):
         if not crack.recordings:
             continue
-        uvs = [
-            tile_pose.world_to_tile(rig.pixel_to_world(b.points_px + crack.offset_px))
-            for b in crack.graph.branches
-        ]
-        matched, detection = match_to_truth(uvs, surface.truth)
+
+        def to_tile(px, offset=crack.offset_px):
+            return tile_pose.world_to_tile(rig.pixel_to_world(px + offset))
+
+        # The skeleton chain covers the crack (matching, tangents); its simplified
+        # polyline is what a branch's length is measured over (as Branch.length_px).
+        uvs = [to_tile(b.points_px) for b in crack.graph.branches]
+        lengths = [polyline_length(to_tile(branch_polyline(b))) for b in crack.graph.branches]
+        matched, detection = match_to_truth(uvs, surface.truth, lengths_m=lengths)
         for rec, p in zip(crack.recordings, crack.proba, strict=True):
             node = int(rec.meta["node_id"])
             uv = uvs[node]
@@ -322,7 +327,7 @@ def label_scans(rig, result, *, meta=None, paper_truth=None) -> list:
                 "detection_truth": detection,
                 "tile_pose": {"centre_m": [float(c) for c in tile_pose.centre_m],
                               "yaw_rad": float(tile_pose.yaw_rad)},
-                "measured": {"length_m": polyline_length(uv),
+                "measured": {"length_m": lengths[node],
                              "orientation_rad": orientation_rad(uv[0], uv[-1]),
                              "crossing_angle_rad": _crossing_angle(uv, rec, tile_pose),
                              "online_proba": float(p)},
@@ -341,7 +346,7 @@ MATCH_TOL_M = 3e-3
 TANGENT_HALF_LENGTH_M = 4e-3
 
 
-def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M):
+def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M, lengths_m=None):
     """One detection's vision branches matched one-to-one to the surface's true graph.
 
     Parameters
@@ -352,6 +357,10 @@ def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M):
         The surface's true graph.
     tol_m : float
         Coverage distance of :func:`cracklib.tactile.match_branches`, m.
+    lengths_m : sequence of float, optional
+        The measured length of each vision branch, m (e.g. over its simplified
+        polyline, :func:`cracklib.vision.branch_polyline`); default the
+        polyline length of ``measured_uv``.
 
     Returns
     -------
@@ -373,7 +382,13 @@ def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M):
     edges = graph.edges
     m = match_branches(list(measured_uv), [e.points_m for e in edges], tol_m=tol_m)
     partner = dict(m.pairs)
-    lengths = np.array([polyline_length(u) for u in measured_uv])
+    if lengths_m is None:
+        lengths = np.array([polyline_length(u) for u in measured_uv])
+    else:
+        lengths = np.asarray(lengths_m, float).reshape(-1)
+        if len(lengths) != len(measured_uv):
+            raise ValueError(f"'lengths_m' must hold one length per branch ({len(measured_uv)}), "
+                             f"got {len(lengths)}.")  # fmt: skip
     matched = []
     group_of = {}
     for gm, gt in m.groups():
@@ -454,7 +469,7 @@ def _paper_node_truth(uv, ground) -> dict:
     j = int(np.argmin(d))
     g = ground[j]
     return {"branch": j, "n_branches": len(ground), "distance_m": d[j],
-            "length_m": polyline_length(g["points_m"]),
+            "length_m": g.get("length_m", polyline_length(g["points_m"])),
             "orientation_rad": orientation_rad(g["points_m"][0], g["points_m"][-1]),
             "width_m": g["width_m"]}  # fmt: skip
 
@@ -471,10 +486,12 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
     Returns
     -------
     list of dict
-        Per branch: ``points_m`` (tile frame), ``midpoint_m``, ``width_m``
-        (the mask's median width through the camera's scale).
+        Per branch: ``points_m`` (tile frame), ``midpoint_m``, ``length_m``
+        (over the simplified polyline, as the online nodes), ``width_m`` (the
+        mask's median width through the camera's scale).
     """
     from cracklib import vision
+    from cracklib.tactile.geometry import polyline_length
     from cracklib.vision.detector import crops, suppress_nested
     from emulator.surfaces import TilePose, crack_surface
     from emulator.world import World
@@ -503,10 +520,12 @@ def plain_render_truth(surface, *, detector, vision_method: str = "paper") -> li
                 uv = pose.world_to_tile(
                     world.camera.pixel_to_world(b.points_px + offset, z_m=pose.top_z_m)
                 )
+                poly = pose.world_to_tile(world.camera.pixel_to_world(
+                    vision.branch_polyline(b) + offset, z_m=pose.top_z_m))  # fmt: skip
                 mid = pose.world_to_tile(
                     world.camera.pixel_to_world((b.midpoint_px + offset)[None], z_m=pose.top_z_m)
                 )[0]
-                out.append({"points_m": uv, "midpoint_m": mid,
+                out.append({"points_m": uv, "midpoint_m": mid, "length_m": polyline_length(poly),
                             "width_m": float(b.width_px) / px_per_m})  # fmt: skip
     return out
 

@@ -47,12 +47,12 @@ def _old_dataset_params(setup, n_per_class, seed, px_per_m, noise_scale, physics
 
 
 def _old_explore_params(key_params):
-    """The parameters emulator.rig.load_or_explore hashed (0.13.0)."""
+    """The parameters emulator.rig.load_or_explore hashed (0.13.0; the format tag of 0.19.0)."""
     return {
         **dict(key_params),
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "format": "online/3",
+        "format": "online/4",
     }
 
 

@@ -30,6 +30,7 @@ from cracklib.vision.detector import (
 from cracklib.vision.graph import (
     METHODS,
     analyse,
+    branch_polyline,
     graph_from_mask,
     segment,
     segment_stages,
@@ -67,6 +68,7 @@ __all__ = [
     "segment",
     "analyse",
     "graph_from_mask",
+    "branch_polyline",
     "detector",
     "graph",
     "_robust",

@@ -42,7 +42,9 @@ __all__ = [
     "Branch",
     "CrackGraph",
     "METHODS",
+    "SIMPLIFY_EPSILON_PX",
     "analyse",
+    "branch_polyline",
     "graph_from_mask",
     "segment",
     "segment_stages",
@@ -594,7 +596,54 @@ def _render(nodes, edges, shape) -> np.ndarray:
     return skel
 
 
-def _simplify(points: np.ndarray, epsilon_px: float = 1.0) -> np.ndarray:
+#: Douglas-Peucker tolerance of a branch's polyline (:func:`branch_polyline`), pixels: one
+#: pixel takes out the 8-connected staircase of the skeleton chain (which reads a diagonal
+#: up to 8 % long) and keeps a bend whose sagitta exceeds a pixel.
+SIMPLIFY_EPSILON_PX = 1.0
+
+
+def branch_polyline(branch: Branch) -> np.ndarray:
+    """The simplified polyline of a branch: what its length is measured over.
+
+    The skeleton chain (``branch.points_px``) steps between 8-connected pixels,
+    so its polyline length reads every diagonal stretch long (up to 8 % at 22.5
+    degrees, on average ~5 % over the directions); Douglas-Peucker with
+    :data:`SIMPLIFY_EPSILON_PX` keeps the shape within a pixel and drops the
+    staircase. ``branch.length_px`` is this polyline's length; map its points
+    through a camera to measure the branch in metres.
+
+    Parameters
+    ----------
+    branch : Branch
+        A branch of :func:`analyse` or :func:`graph_from_mask`.
+
+    Returns
+    -------
+    (K, 2) ndarray of float
+        Vertices (x, y) in pixels, ordered as ``branch.points_px``, ends kept.
+
+    Examples
+    --------
+    A straight stroke 30 degrees off the rows: the skeleton chain is a
+    staircase; the simplified polyline is its chord.
+
+    >>> import cv2
+    >>> mask = np.zeros((80, 160), np.uint8)
+    >>> _ = cv2.line(mask, (20, 20), (140, 89), 1, thickness=5)
+    >>> b = graph_from_mask(mask.astype(bool)).branches[0]
+    >>> chain = float(np.sum(np.hypot(*np.diff(b.points_px, axis=0).T)))
+    >>> poly = branch_polyline(b)
+    >>> simplified = float(np.sum(np.hypot(*np.diff(poly, axis=0).T)))
+    >>> round(simplified, 6) == round(b.length_px, 6), chain > 1.04 * simplified
+    (True, True)
+    """
+    if not isinstance(branch, Branch):
+        raise TypeError(f"'branch' must be a Branch, got {type(branch).__name__}.")
+    poly = _simplify(np.asarray(branch.points_px, float), SIMPLIFY_EPSILON_PX)
+    return np.vstack([poly, poly]) if len(poly) == 1 else poly
+
+
+def _simplify(points: np.ndarray, epsilon_px: float = SIMPLIFY_EPSILON_PX) -> np.ndarray:
     import cv2
 
     if len(points) <= 2:
