@@ -17,6 +17,8 @@ evaluate
     Evaluation helpers of the pipeline: vision scores, splits, summaries.
 experiments
     The offline experiments: three models x six sensor subsets, within and across setups.
+intervals
+    Intervals and three-way verdicts: a finding judged on how far its figure could move.
 io
     File formats: results JSON and images.
 online
@@ -46,6 +48,7 @@ _LAZY = (
     "datasets",
     "evaluate",
     "experiments",
+    "intervals",
     "io",
     "online",
     "paths",
