@@ -614,7 +614,8 @@ def branch_count_per_crack(nodes, is_crack, *, truth: str = "true_crack_branches
 
 #: Column name of each width method in :func:`geometry_mre`'s tables.
 WIDTH_LABELS = {"paper": "width (paper)", "subsample": "width (sub-sample)",
-                "fused": "width (fused P + D)", "half": "width (half level)"}  # fmt: skip
+                "fused": "width (fused P + D)", "half": "width (half level)",
+                "calibrated": "width (calibrated)"}  # fmt: skip
 
 
 def geometry_mre(nodes, is_crack, *, true_branches=None) -> dict:
@@ -639,7 +640,9 @@ def geometry_mre(nodes, is_crack, *, true_branches=None) -> dict:
         (per crack; per exploration for a folder without detection truth),
         ``branches (per surface)``; the paper's protocol: the same names with
         `` [paper protocol]``; ``no width (half level)``: the share of
-        confirmed crack nodes without a half-level width. NaN where nothing
+        confirmed crack nodes without a half-level width (and ``no width
+        (calibrated)`` where the nodes have calibrated widths: below the
+        resolution besides). NaN where nothing
         can be scored.
     """
     decided = np.asarray(is_crack, bool)
@@ -687,6 +690,9 @@ def geometry_mre(nodes, is_crack, *, true_branches=None) -> dict:
     out["no width (half level)"] = (float(cracks["width_half_m"].isna().mean())
                                     if "width_half_m" in cracks and len(cracks)
                                     else float("nan"))  # fmt: skip
+    if "width_calibrated_m" in cracks:
+        out["no width (calibrated)"] = (float(cracks["width_calibrated_m"].isna().mean())
+                                        if len(cracks) else float("nan"))  # fmt: skip
     return out
 
 

@@ -16,6 +16,7 @@ __all__ = [
     "plot_crack_graph",
     "plot_cross_setup_forest",
     "plot_exploration",
+    "plot_line_spread",
     "plot_midpoint_graph",
     "plot_processing_stages",
     "plot_profiles",
@@ -288,6 +289,53 @@ def plot_recording(recording, *, axes=None, channels=("D1", "D2", "D3", "P"), ti
         ax.set_ylabel(f"{c}" + (f"\n({unit.replace('_', ' ')})" if unit else ""), fontsize=8)
     axes[0].set_title(title if title is not None else recording.name, fontsize=9)
     axes[len(channels) - 1].set_xlabel("time (s)")
+    return axes
+
+
+def plot_line_spread(line_spread, *, axes=None):
+    """The width calibration: seen against printed widths, and the fitted line-spread.
+
+    Parameters
+    ----------
+    line_spread : cracklib.tactile.LineSpread
+        From :func:`cracklib.tactile.calibrate_line_spread` (its scans drawn).
+    axes : (2,) sequence of matplotlib.axes.Axes, optional
+        Where to draw; a new row of two panels when omitted.
+
+    Returns
+    -------
+    list of matplotlib.axes.Axes
+        The calibration curve (scans, the fitted curve, the identity, the
+        resolution) and the line-spread function.
+    """
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+    axes = list(np.ravel(axes))
+    ls = line_spread
+    w, seen = 1e3 * np.asarray(ls.widths_m, float), 1e3 * np.asarray(ls.seen_m, float)
+    top = max(float(np.max(w)) if len(w) else 10.0, 1.0) * 1.05
+    grid = np.linspace(0.0, top, 200)
+    ax = axes[0]
+    ax.plot(w, seen, "o", ms=4, alpha=0.6, label="calibration scans (half level)")
+    ax.plot(grid, 1e3 * ls.seen_width(grid / 1e3), "-", label="fitted curve")
+    ax.plot(grid, grid, "k:", lw=0.8, label="seen = true")
+    res = 1e3 * ls.resolution_m
+    ax.axvline(res, color="0.5", ls="--", lw=0.8, label=f"resolution {res:.2f} mm")
+    missing = w[~np.isfinite(seen)]
+    if len(missing):
+        ax.plot(missing, np.zeros_like(missing), "x", color="C3", label="no seen width")
+    ax.set_xlabel("printed groove width (mm)")
+    ax.set_ylabel("seen width (mm)")
+    ax.legend(fontsize=7)
+    ax = axes[1]
+    x = np.linspace(-4 * ls.scale_m, 4 * ls.scale_m, 400)
+    ax.plot(1e3 * x, ls.lsf(x) / ls.lsf(0.0), "-")
+    ax.set_xlabel("across the groove (mm)")
+    ax.set_ylabel("line-spread (of its peak)")
+    ax.set_title(f"generalised normal: scale {1e3 * ls.scale_m:.2f} mm, shape {ls.shape:.2f}, "
+                 f"offset {1e3 * ls.offset_m:+.2f} mm", fontsize=8)  # fmt: skip
     return axes
 
 

@@ -66,7 +66,7 @@ def scan_recording(width_m, speed=0.005, rate=400.0):
     return Recording(t, chans, {"acquisition_id": "s", "speed_m_s": speed}, pose)
 
 
-@pytest.mark.parametrize("method", tactile.WIDTH_METHODS)
+@pytest.mark.parametrize("method", tactile.RAW_WIDTH_METHODS)
 def test_estimate_width_mean_of_both_passes(method):
     rec = scan_recording(0.004)
     est = tactile.estimate_width(rec, method=method)

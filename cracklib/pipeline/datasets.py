@@ -42,6 +42,7 @@ __all__ = [
     "explorations_params",
     "explore_surface",
     "load_or_explore",
+    "load_or_make_calibration",
     "load_or_make_dataset",
     "make_missing_datasets",
     "run_explorations",
@@ -154,6 +155,54 @@ def load_or_make_dataset(setup: str, *, n_per_class: int = 150, seed: int = 0,
                                 progress=progress)  # fmt: skip
     cache.write_dataset(path, recs, params=params)
     return recs
+
+
+def load_or_make_calibration(*, seed: int = 0, n_repeats: int = 3, noise_scale: float = 1.0,
+                             physics=None, angles_deg=None, progress: bool = False,
+                             folder=None):  # fmt: skip
+    """The width-calibration scans from ``data/raw/calibration-<key>/``, else scanned and saved.
+
+    :func:`emulator.calibration.calibration_scans`: the Panda finger across
+    the calibration print's grooves of known widths. The key covers its
+    parameters and the emulator's constants (the finger's YAML and the tile
+    definitions), so a finger with another spot is calibrated anew.
+
+    Parameters
+    ----------
+    seed : int
+        Random source (an int: part of the key).
+    n_repeats, noise_scale, physics, angles_deg, progress
+        As :func:`emulator.calibration.calibration_scans` (``angles_deg`` None:
+        its default).
+    folder : path-like, optional
+        Where the entries live (default ``data/raw/``).
+
+    Returns
+    -------
+    recordings : list of Recording
+    path : Path
+        The cached data set.
+    """
+    from emulator import acquire, calibration
+
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise TypeError(f"'seed' must be an int for cached scans, got {type(seed).__name__}.")
+    physics = acquire._physics(physics)
+    acquire._setups(float(noise_scale), physics)  # a bad key fails here, not after a cache miss
+    angles = calibration.CALIBRATION_ANGLES_DEG if angles_deg is None else tuple(angles_deg)
+    params = {**calibration.calibration_params(seed=seed, n_repeats=n_repeats,
+                                               noise_scale=noise_scale, physics=physics,
+                                               angles_deg=angles),
+              **_emulator_constants()}  # fmt: skip
+    path = dataset_folder("calibration", params, folder=folder)
+    recs = cache.read_dataset(path, cache.key(params))
+    if recs is not None:
+        return recs, path
+    recs = calibration.calibration_scans(seed=seed, n_repeats=n_repeats, noise_scale=noise_scale,
+                                         physics=physics, angles_deg=angles,
+                                         progress=progress)  # fmt: skip
+    cache.write_dataset(path, recs, params=params)
+    return recs, path
 
 
 def _make_one(setup, kwargs):

@@ -9,6 +9,8 @@ features
     Tactile features: FFT, wavelets, spectrograms, peak statistics, CNN images.
 geometry
     Crack characterisation: width, length, orientation, branch count, and their errors.
+linespread
+    The proximity spot's line-spread: what a groove of known width reads, and its inverse.
 images
     The CNN's input images: a CWT scalogram and a spectrogram per channel.
 models
@@ -29,6 +31,7 @@ from cracklib.tactile import (
     features,
     geometry,
     images,
+    linespread,
     models,
     recordings,
     selection,
@@ -46,9 +49,12 @@ from cracklib.tactile.features import (
     time_features,
 )
 from cracklib.tactile.geometry import (
+    RAW_WIDTH_METHODS,
     WIDTH_METHODS,
     PassWidth,
     WidthEstimate,
+    calibrate_line_spread,
+    calibrate_width,
     characterise_nodes,
     estimate_width,
     orientation_rad,
@@ -58,6 +64,7 @@ from cracklib.tactile.geometry import (
     width_half_level,
 )
 from cracklib.tactile.images import cnn_images, cnn_images_many
+from cracklib.tactile.linespread import LineSpread, fit_line_spread
 from cracklib.tactile.models import (
     BLOCK_FILTERS,
     FUSION_HIDDEN,
@@ -98,12 +105,17 @@ __all__ = [
     "rf_features",
     "time_features",
     "WIDTH_METHODS",
+    "RAW_WIDTH_METHODS",
     "PassWidth",
     "WidthEstimate",
     "width_from_pass",
     "width_half_level",
     "split_passes",
     "estimate_width",
+    "calibrate_width",
+    "calibrate_line_spread",
+    "LineSpread",
+    "fit_line_spread",
     "polyline_length",
     "orientation_rad",
     "characterise_nodes",
@@ -141,6 +153,7 @@ __all__ = [
     "spectrogram_image",
     "features",
     "geometry",
+    "linespread",
     "images",
     "models",
     "recordings",

@@ -15,6 +15,11 @@ The paper's section "Crack characterisation via geometrical inspection":
   half its depth below the plateau, at the planned crossing point, times the
   cosine of the crossing angle; it declines, with a reason, passes that show
   several dips, a level step instead of a groove, or a dip cut by the pass end;
+  ``method='calibrated'`` reads the half-level width through the instrument's
+  line-spread (:class:`~cracklib.tactile.linespread.LineSpread`, fitted by
+  :func:`calibrate_line_spread` to scans of known grooves): the groove that,
+  seen through the spot, gives the measured dip; below the instrument's
+  resolution, no width and the reason ``'below resolution: '``;
 - **length**: Euclidean polyline over the branch points (:func:`polyline_length`);
 - **orientation**: atan2 of end minus start, compared modulo pi
   (:func:`orientation_rad`, :func:`orientation_error_rad`);
@@ -34,21 +39,28 @@ import numpy as np
 
 from cracklib.check import check_option, check_points, check_positive
 from cracklib.metrics import _rel, orientation_error_rad, orientation_relative_error
+from cracklib.tactile.linespread import LineSpread, fit_line_spread
 
 __all__ = [
     "WIDTH_METHODS",
+    "RAW_WIDTH_METHODS",
     "PassWidth",
     "WidthEstimate",
     "width_from_pass",
     "width_half_level",
     "split_passes",
     "estimate_width",
+    "calibrate_width",
+    "calibrate_line_spread",
     "polyline_length",
     "orientation_rad",
     "characterise_nodes",
 ]
 
-WIDTH_METHODS = ("paper", "subsample", "fused", "half")
+WIDTH_METHODS = ("paper", "subsample", "fused", "half", "calibrated")
+#: The methods :func:`characterise_nodes` runs without a line-spread (``'calibrated'``
+#: needs one).
+RAW_WIDTH_METHODS = WIDTH_METHODS[:4]
 
 
 #: A slope counts as an edge when it exceeds this many robust standard deviations
@@ -505,7 +517,7 @@ def split_passes(recording, *, min_samples: int = 20):
 
 
 def estimate_width(recording, *, speed_m_s=None, method: str = "paper", processed=None,
-                   crossing_angle_rad=None):  # fmt: skip
+                   crossing_angle_rad=None, line_spread=None):  # fmt: skip
     """Width of the crack a scan crossed, mean of its forward and backward passes.
 
     Parameters
@@ -514,20 +526,26 @@ def estimate_width(recording, *, speed_m_s=None, method: str = "paper", processe
         A start -> end -> start scan with its pose.
     speed_m_s : float, optional
         Scan speed, m/s; default ``recording.meta['speed_m_s']``.
-    method : {'paper', 'subsample', 'fused', 'half'}
+    method : {'paper', 'subsample', 'fused', 'half', 'calibrated'}
         ``'paper'``: the steepest fall and rise of the P derivative, at sample
         resolution. ``'subsample'``: the same edges refined between samples.
         ``'fused'``: the mean of the sub-sample P width and the width of the
         event in D1 + D2 + D3 (either polarity), P alone when D shows none.
         ``'half'``: the P dip's width at half depth at each pass's middle
         (:func:`width_half_level`), corrected by the crossing angle.
+        ``'calibrated'``: each pass's half-level width read through
+        ``line_spread`` (:func:`calibrate_width`).
     processed : ProcessedRecording, optional
         The low-passed recording (:func:`cracklib.tactile.preprocess`); made
         here when omitted. The edges are found on the low-passed signals.
     crossing_angle_rad : float, optional
-        ``'half'`` only: angle between the scan and the crack's normal, rad
-        (|angle| < 80 degrees); default ``recording.meta['crossing_angle_rad']``,
-        else 0 (a perpendicular crossing). The other methods take none.
+        ``'half'`` and ``'calibrated'`` only: angle between the scan and the
+        crack's normal, rad (|angle| < 80 degrees); default
+        ``recording.meta['crossing_angle_rad']``, else 0 (a perpendicular
+        crossing). The other methods take none.
+    line_spread : LineSpread
+        ``'calibrated'`` only (and required there): the instrument's
+        line-spread, from :func:`calibrate_line_spread`.
 
     Returns
     -------
@@ -558,6 +576,18 @@ def estimate_width(recording, *, speed_m_s=None, method: str = "paper", processe
     4.62
     """
     check_option("method", method, WIDTH_METHODS)
+    if method == "calibrated":
+        if not isinstance(line_spread, LineSpread):
+            raise TypeError(
+                f"method='calibrated' needs 'line_spread', a LineSpread "
+                f"(cracklib.tactile.calibrate_line_spread), got {type(line_spread).__name__}."
+            )
+        half = estimate_width(recording, speed_m_s=speed_m_s, method="half", processed=processed,
+                              crossing_angle_rad=crossing_angle_rad)  # fmt: skip
+        return calibrate_width(half, line_spread)
+    if line_spread is not None:
+        raise ValueError(f"'line_spread' applies to method='calibrated' only, got it with "
+                         f"method={method!r}.")  # fmt: skip
     if method == "half":
         angle = (
             recording.meta.get("crossing_angle_rad", 0.0)
@@ -608,6 +638,100 @@ def estimate_width(recording, *, speed_m_s=None, method: str = "paper", processe
     return WidthEstimate(float(np.mean(good)), tuple(out), method)
 
 
+def calibrate_width(estimate: WidthEstimate, line_spread: LineSpread) -> WidthEstimate:
+    """A half-level width estimate read through the instrument's line-spread.
+
+    Each pass's seen width becomes the groove width that reads it
+    (:meth:`~cracklib.tactile.linespread.LineSpread.groove_width`); a pass
+    below the resolution gives no width, with the reason
+    ``'below resolution: '``. The estimate is the mean over the passes with
+    a width.
+
+    Parameters
+    ----------
+    estimate : WidthEstimate
+        From :func:`estimate_width` with ``method='half'``.
+    line_spread : LineSpread
+        From :func:`calibrate_line_spread`.
+
+    Returns
+    -------
+    WidthEstimate
+        ``method='calibrated'``.
+
+    Examples
+    --------
+    >>> from cracklib.tactile.linespread import LineSpread
+    >>> ls = LineSpread(scale_m=1e-3, shape=1.0, offset_m=0.1e-3, noise_m=0.1e-3)
+    >>> seen = WidthEstimate(None, (PassWidth(float(ls.seen_width(3e-3))), PassWidth(1.5e-3)),
+    ...                      "half")
+    >>> cal = calibrate_width(seen, ls)
+    >>> round(cal.width_m * 1e3, 3), cal.passes[1].reason[:17]
+    (3.0, 'below resolution:')
+    """
+    if not isinstance(estimate, WidthEstimate) or estimate.method != "half":
+        raise ValueError(f"'estimate' must be a WidthEstimate of method 'half', got "
+                         f"{getattr(estimate, 'method', type(estimate).__name__)!r}.")  # fmt: skip
+    if not isinstance(line_spread, LineSpread):
+        raise TypeError(f"'line_spread' must be a LineSpread, got {type(line_spread).__name__}.")
+    out = []
+    for p in estimate.passes:
+        if p.width_m is None:
+            out.append(p)
+            continue
+        w, reason = line_spread.groove_width(p.width_m)
+        out.append(PassWidth(w, p.edges_s, reason))
+    good = [p.width_m for p in out if p.width_m is not None]
+    if not good:
+        reasons = "; ".join(p.reason for p in out) or "no pass long enough"
+        return WidthEstimate(None, tuple(out), "calibrated", reasons)
+    return WidthEstimate(float(np.mean(good)), tuple(out), "calibrated")
+
+
+def calibrate_line_spread(recordings, *, width_key: str = "calibration_width_m") -> LineSpread:
+    """Fit the instrument's line-spread to scans of grooves of known widths.
+
+    Each scan's half-level width (:func:`estimate_width`, ``method='half'``,
+    its crossing angle from ``meta['crossing_angle_rad']``) against the printed
+    width in its metadata; :func:`~cracklib.tactile.linespread.fit_line_spread`
+    fits the spread to those pairs. Only the scans and their widths enter: a
+    finger with another spot fits another spread.
+
+    Parameters
+    ----------
+    recordings : iterable of Recording
+        Start -> end -> start scans across calibration grooves (e.g.
+        :func:`emulator.calibration.calibration_scans`, or a lab's own), each
+        with ``meta[width_key]`` in metres.
+    width_key : str
+        The metadata key of the printed width.
+
+    Returns
+    -------
+    LineSpread
+        With the scans' widths and seen widths (``widths_m``, ``seen_m``).
+
+    Raises
+    ------
+    ValueError
+        No recordings, a recording without ``meta[width_key]``, or fewer than
+        three widths that gave a seen width.
+    """
+    recs = list(recordings)
+    if not recs:
+        raise ValueError("'recordings': no calibration scans.")
+    widths, seen = [], []
+    for rec in recs:
+        w = rec.meta.get(width_key)
+        if w is None:
+            raise ValueError(f"recording {rec.name!r}: no {width_key!r} in its metadata (the "
+                             f"calibration groove's printed width, m).")  # fmt: skip
+        est = estimate_width(rec, method="half")
+        widths.append(float(w))
+        seen.append(np.nan if est.width_m is None else est.width_m)
+    return fit_line_spread(widths, seen)
+
+
 def polyline_length(points) -> float:
     """Euclidean length of a polyline (any units; the paper's branch length).
 
@@ -635,7 +759,7 @@ def orientation_rad(start, end) -> float:
     return 0.0 if np.isclose(a, np.pi) else a
 
 
-def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
+def characterise_nodes(recordings, *, methods=None, line_spread=None):
     """Width, length and orientation of every scanned node, beside its ground truth.
 
     Two protocols are scored side by side where the metadata allows:
@@ -659,9 +783,14 @@ def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
         and ``measured`` (``length_m``, ``orientation_rad``, optionally
         ``crossing_angle_rad``), optionally ``matched``, ``detection_truth``
         and ``truth_paper``.
-    methods : sequence of str
+    methods : sequence of str, optional
         Width methods (:data:`WIDTH_METHODS`); ``'half'`` corrects the
         crossing angle with ``measured.crossing_angle_rad`` (vision's tangent).
+        Default: :data:`RAW_WIDTH_METHODS`, and ``'calibrated'`` where
+        ``line_spread`` is given.
+    line_spread : LineSpread, optional
+        The instrument's line-spread (:func:`calibrate_line_spread`), for
+        ``'calibrated'``: the half-level widths read through it.
 
     Returns
     -------
@@ -677,6 +806,12 @@ def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
     """
     import pandas as pd
 
+    if methods is None:
+        methods = RAW_WIDTH_METHODS + (("calibrated",) if line_spread is not None else ())
+    methods = tuple(check_option("methods", m, WIDTH_METHODS) for m in methods)
+    if "calibrated" in methods and not isinstance(line_spread, LineSpread):
+        raise TypeError(f"width method 'calibrated' needs 'line_spread', a LineSpread "
+                        f"(calibrate_line_spread), got {type(line_spread).__name__}.")  # fmt: skip
     rows = []
     for rec in recordings:
         meta = rec.meta
@@ -706,12 +841,19 @@ def characterise_nodes(recordings, *, methods=WIDTH_METHODS):
                "paper_true_branches": paper.get("n_branches", np.nan),
                "paper_true_length_m": paper.get("length_m", np.nan),
                "paper_true_width_m": paper.get("width_m", np.nan)}  # fmt: skip
+        half = None
         for m in methods:
             kw = {}
-            if m == "half":
+            if m in ("half", "calibrated"):
                 angle = float(meas.get("crossing_angle_rad", 0.0))
                 kw["crossing_angle_rad"] = angle if abs(angle) < np.radians(80) else 0.0
-            est = estimate_width(rec, method=m, **kw)
+            if m == "calibrated":
+                if half is None:
+                    half = estimate_width(rec, method="half", **kw)
+                est = calibrate_width(half, line_spread)
+            else:
+                est = estimate_width(rec, method=m, **kw)
+                half = est if m == "half" else half
             w = np.nan if est.width_m is None else est.width_m
             row[f"width_{m}_m"] = w
             row[f"width_{m}_reason"] = est.reason
