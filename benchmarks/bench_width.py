@@ -13,40 +13,42 @@ at 5 mm/s through the analytic path of :func:`emulator.acquire.measure_path`
 (tip height from :func:`emulator.acquire.scan_height_m`, no PyBullet). Each
 scan is measured by :func:`cracklib.tactile.estimate_width` with ``'paper'``
 (steepest fall and rise of the P derivative), ``'subsample'`` (the same,
-refined between samples) and ``'half'`` (the dip's width at half depth, given
-the crossing angle). Printed per groove and angle: the mean signed relative
-error and its standard deviation over the scans that gave a width, and the
-share of scans that gave none. This checks bias on known widths; it is not a
-comparison with the paper's figures. Nothing passes or fails.
+refined between samples), ``'half'`` (the dip's width at half depth, given
+the crossing angle) and ``'calibrated'`` (the half-level width read through
+the spot's line-spread, :func:`cracklib.tactile.calibrate_line_spread`,
+fitted to a calibration session: the Panda across the calibration print's
+nine grooves, :func:`emulator.calibration.calibration_scans`, with another
+seed and mounting, another tile and another path than the scans it reads).
+Printed: the calibration's fit, then per groove and angle the mean signed
+relative error and its standard deviation over the scans that gave a width,
+and the share of scans that gave none. This checks bias on known widths; it
+is not a comparison with the paper's figures. Nothing passes or fails.
 
-What comes out, and why (the emulator's physics, ``emulator/finger.yaml``):
+What comes out, and why (the emulator's physics, ``emulator/finger.yaml``;
+measured 2026-12-22 on AMD EPYC, 2 cores, seed 0, white noise x1):
 
-- ``'paper'`` and ``'subsample'`` read the path across the groove, so an
-  oblique crossing reads ``w / cos(angle)``: +6 % at 20 degrees, +22 % at 35.
-  ``'half'`` divides it out.
-- ``'half'`` reads every groove about 0.1 mm wide (+1 % at 10 mm, +2 % at
-  5 mm, +5 % at 2 mm). The grooves' rims are 0.2 mm chamfers (one printed
-  layer, :func:`emulator.surfaces.groove_height`) and the nominal width is
-  measured at the chamfer's middle; P's intensity falls as the inverse square
-  of its distance to the surface (2 mm stand-off), so the first ~0.7 mm of
-  depth, the top quarter of the chamfer, already takes half of P's contrast:
-  the optical edge, where P crosses half depth, sits ~0.05 mm outside each
-  rim.
-- ``'half'`` reads the 1 mm groove 18-19 % wide. P averages the reflected
-  light over its spot (radius 0.75 mm, Gaussian weights): a spot as wide as
-  the groove never sees only its floor, so the dip stops short of the depth
-  that wider grooves reach, and the half-depth width of a 1 mm groove seen
-  through a 1.5 mm spot is wider than the groove; the 4 mm-radius tip sinks
-  only 0.03 mm into it, so the tip does not help. The chamfer's +0.1 mm
-  adds to that. The steepest-slope rule scatters around the true width here
-  because a blurred dip's steepest slopes are flat-topped and noise picks the
-  sample.
-- With four times the white noise, the paper's edge test (slopes beyond 6
-  robust sd of the derivative) refuses 30-90 % of the scans; ``'half'``,
-  which compares a depth with the plateau's spread, still measures all.
-- On these clean single grooves ``'half'`` never declines a pass; its
-  reasons (several dips, unequal plateaus, dip at the pass end) are for
-  junctions, cloth edges and off-centre scans, which this table does not hold.
+- P's spot opens with the fibres' aperture (NA 0.5: 1.9 mm radius at the
+  2 mm stand-off, Gaussian weights), so the raw half-level width reads the
+  groove seen through the spot: +135 % at 1 mm, +55 % at 2 mm, +8 % at 5 mm,
+  +2 % from 8 mm (the chamfered rims and P's inverse-square fall-off add
+  ~0.1-0.2 mm). ``'half'`` divides out the crossing angle.
+- ``'calibrated'`` reads those dips back to the grooves: within 5 % from
+  2 mm up at every angle (-1 to -5 %, sd 1-8 %); at 1 mm 50-60 % of the
+  scans give a width (-6 to +12 %, sd 16-31 %) and the others say
+  ``'below resolution'`` (the fitted resolution: 0.75 mm, where one scan's
+  calibrated width scatters by 20 %). The fit: a generalised normal of
+  scale 1.21 mm and shape 0.88 (heavier-tailed than a Laplace: the
+  footprint widens with the distance), offset +0.17 mm, seen-width scatter
+  0.06 mm.
+- The paper's steepest-slope rule finds no edges in 90-100 % of the scans
+  below 10 mm: the spot spreads each edge over ~2 mm, and its slope peak no
+  longer stands 6 robust sd above the derivative's noise (its edge test).
+- With four times the white noise the calibrated widths move by about a
+  percent; the paper's rule gives no width at all.
+- ``'half'`` declines a few 1 mm passes as ``'several dips'``: over a groove
+  narrower than the spot the footprint, whose size follows the distance at
+  its centre, widens when the centre looks into the groove, and P rises
+  between two rims.
 """
 
 from __future__ import annotations
@@ -60,12 +62,13 @@ import numpy as np
 from cracklib import tactile
 from cracklib.tactile.signals import preprocess
 from emulator.acquire import DWELL_S, SCAN_HALF_LENGTH_M, measure_path, scan_height_m
+from emulator.calibration import calibration_scans
 from emulator.finger import FingerSensor, line_trajectory, load_params
 from emulator.tiles import build_tile
 
 WIDTHS_MM = (1, 2, 5, 8, 10)
 ANGLES_DEG = (0.0, 20.0, 35.0)
-METHODS = ("paper", "subsample", "half")
+METHODS = ("paper", "subsample", "half", "calibrated")
 #: White noise of the setup (finger.yaml), times these: as emulated, and a noisy mounting.
 NOISE_SCALES = (1.0, 4.0)
 #: Largest offset of the scan's centre from the groove, along the scan, m.
@@ -101,9 +104,19 @@ def table(n_scans: int, seed: int, noise_scale: float) -> None:
     rng = np.random.default_rng(seed)
     print(f"\nPanda finger, {n_scans} scans per cell, seed {seed}, white noise "
           f"x{noise_scale:g} (P: {setup.noise_sd_counts[3]:g} counts sd)")  # fmt: skip
+    t0 = time.perf_counter()
+    # The lab's calibration: the print's grooves through the Panda, another seed and mounting.
+    line_spread = tactile.calibrate_line_spread(
+        calibration_scans(seed=seed + 1000, noise_scale=noise_scale)
+    )
+    c = line_spread.as_dict()
+    print(f"calibration ({c['n_scans']} scans of the print, {time.perf_counter() - t0:.0f} s): "
+          f"scale {1e3 * c['scale_m']:.2f} mm, shape {c['shape']:.2f}, offset "
+          f"{1e3 * c['offset_m']:+.2f} mm, seen-width scatter {1e3 * c['noise_m']:.2f} mm; "
+          f"resolution {1e3 * c['resolution_m']:.2f} mm")  # fmt: skip
     print("signed relative error of the width, % (mean +- sd over the scans with a width); "
           "no width, % of scans")  # fmt: skip
-    head = f"{'width':>6} {'angle':>6}" + "".join(f" {m:>15} {'none':>5}" for m in METHODS)
+    head = f"{'width':>6} {'angle':>6}" + "".join(f" {m[:15]:>15} {'none':>5}" for m in METHODS)
     print(head)
     print("-" * len(head))
     reasons = Counter()
@@ -118,10 +131,11 @@ def table(n_scans: int, seed: int, noise_scale: float) -> None:
                                   rng=rng)  # fmt: skip
                 processed = preprocess(rec, channels=("P",))
                 for m in METHODS:
-                    est = tactile.estimate_width(rec, method=m, processed=processed)
+                    kw = {"line_spread": line_spread} if m == "calibrated" else {}
+                    est = tactile.estimate_width(rec, method=m, processed=processed, **kw)
                     ok = est.width_m is not None
                     errors[m].append((est.width_m - true) / true if ok else np.nan)
-                    if m == "half":
+                    if m == "calibrated":
                         reasons.update(p.reason.split(":")[0] for p in est.passes if p.reason)
             row = f"{width_mm:>4}mm {angle_deg:>5.0f}d"
             for m in METHODS:
@@ -133,7 +147,7 @@ def table(n_scans: int, seed: int, noise_scale: float) -> None:
             print(row)
     seconds = time.perf_counter() - t0
     n = len(WIDTHS_MM) * len(ANGLES_DEG) * n_scans
-    print(f"'half', passes without a width: {dict(reasons) or 'none'}")
+    print(f"'calibrated', passes without a width: {dict(reasons) or 'none'}")
     print(f"{n} scans in {seconds:.0f} s")
 
 

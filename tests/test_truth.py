@@ -122,3 +122,9 @@ def test_match_to_truth_reports_the_merge_of_a_trunk_and_its_continuation():
     assert detection["n_topology_errors"] >= 1
     nothing, det = match_to_truth([], s.truth)
     assert nothing == [] and det["crack"] is None
+    # The measured lengths, where given (the simplified polylines'), are what the groups sum.
+    given, _ = match_to_truth(seen, s.truth, lengths_m=[0.04, 0.02])
+    assert given[0]["group_measured_length_m"] == pytest.approx(0.04)
+    assert [m["branch"] for m in given] == [m["branch"] for m in matched]
+    with pytest.raises(ValueError, match="one length per branch"):
+        match_to_truth(seen, s.truth, lengths_m=[0.04])

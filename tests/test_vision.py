@@ -71,6 +71,38 @@ def test_y_shape(rotation_deg):
         assert min(angle_diff_deg(b.orientation_rad, a) for b in g.branches) < 2.0
 
 
+def _arc_mask(shape, centre, radius, start_deg, span_deg, width):
+    """A thick arc, and its centre line's true length (the round caps add half a width each)."""
+    a = np.radians(np.linspace(start_deg, start_deg + span_deg, 400))
+    pts = np.column_stack([centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a)])
+    mask = np.zeros(shape, np.uint8)
+    cv2.polylines(mask, [np.round(pts * 16).astype(np.int32)], False, 1, thickness=width,
+                  lineType=cv2.LINE_8, shift=4)  # fmt: skip
+    return mask.astype(bool), radius * np.radians(span_deg) + width
+
+
+@pytest.mark.parametrize("radius", [40, 80, 200])
+@pytest.mark.parametrize("start_deg", [0, 30, 65])
+def test_branch_length_over_curved_branches_of_known_length(radius, start_deg):
+    """The length estimator (the simplified polyline, branch_polyline) against arcs of known
+    length and curvature (radii of 8 widths and more; at 5 widths the ends read up to 7 %
+    off): within 3 %; the dense 8-connected chain reads them long."""
+    from cracklib.vision import branch_polyline
+
+    span = min(120.0, np.degrees(160.0 / radius))  # arcs 160 px long or a third of a circle
+    mask, true = _arc_mask((300, 300), (150 - radius * np.cos(np.radians(start_deg + span / 2)),
+                                        150 - radius * np.sin(np.radians(start_deg + span / 2))),
+                           radius, start_deg, span, 5)  # fmt: skip
+    g = graph_from_mask(mask)
+    assert g.n_branches == 1
+    b = g.branches[0]
+    poly = branch_polyline(b)
+    assert float(np.sum(np.hypot(*np.diff(poly, axis=0).T))) == pytest.approx(b.length_px)
+    assert b.length_px == pytest.approx(true, rel=0.03)
+    chain = float(np.sum(np.hypot(*np.diff(b.points_px, axis=0).T)))
+    assert chain > b.length_px  # the staircase only adds
+
+
 def test_ring_is_one_branch():
     mask = np.zeros((120, 120), np.uint8)
     cv2.circle(mask, (60, 60), 40, 1, thickness=5)
