@@ -92,6 +92,7 @@ def scan_truth(surface, start_uv_m, end_uv_m) -> dict:
         crossed nearest the scan's middle, else the nearest edge, or None);
         ``crack`` (its connected component), ``kind``, ``width_m`` (at the
         crossing; the edge's widest segment when not crossed), ``length_m``
+        (its extent as a groove, :meth:`~emulator.truth.TruthGraph.extent_m`)
         and ``orientation_rad`` of that edge (end minus start, folded into
         [0, pi)), ``distance_m`` from the path to its centre line,
         ``crossing_offset_m`` (where along the scan it is crossed, from the
@@ -134,7 +135,7 @@ def scan_truth(surface, start_uv_m, end_uv_m) -> dict:
         crack=int(edge.crack),
         kind=edge.kind,
         width_m=float(picked["width_m"] if picked else np.max(edge.widths_m)),
-        length_m=edge.length_m,
+        length_m=graph.extent_m(k),
         orientation_rad=edge.orientation_rad,
         distance_m=_segment_polyline_distance(a, b, edge.points_m),
         n_grooves_crossed=len(grooves),
@@ -367,7 +368,8 @@ def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M, lengths_m=
     matched : list of dict
         Per vision branch: ``branch`` (its one-to-one true edge, or None),
         ``topology`` ('one-to-one', 'split', 'merge', 'split+merge' or
-        'unmatched'), ``length_m`` and ``orientation_rad`` of the true edge,
+        'unmatched'), ``length_m`` (its extent as a groove,
+        :meth:`emulator.truth.TruthGraph.extent_m`) and ``orientation_rad`` of the true edge,
         and the summed true and measured lengths of its group
         (``group_true_length_m``, ``group_measured_length_m``: the matched
         geometry a split or merge is compared over).
@@ -411,9 +413,9 @@ def match_to_truth(measured_uv, graph, *, tol_m: float = MATCH_TOL_M, lengths_m=
         matched.append({
             "branch": j, "topology": topology,
             "kind": None if e is None else e.kind,
-            "length_m": None if e is None else e.length_m,
+            "length_m": None if e is None else graph.extent_m(j),
             "orientation_rad": None if e is None else e.orientation_rad,
-            "group_true_length_m": float(sum(edges[t].length_m for t in gt)) if gt else None,
+            "group_true_length_m": float(sum(graph.extent_m(t) for t in gt)) if gt else None,
             "group_measured_length_m": float(lengths[list(gm)].sum()),
         })  # fmt: skip
     detection = {"crack": None, "n_branches": 0, "n_branches_drawn": 0,

@@ -9,6 +9,10 @@ is one branch. :func:`truth_graph` turns the drawn branches into that graph;
 :func:`scan_crossings` says what a scan's line crosses (a groove, paint, a
 covered groove), from the geometry only.
 
+An edge's length as a groove (:meth:`TruthGraph.extent_m`) runs on beyond
+each free tip by the groove's half width there (the cut's rounded end): the
+length the physical protocol compares a branch with.
+
 Each edge keeps its kind: ``'groove'`` (cut into the print), ``'painted'``
 (paint only, no groove) or ``'covered'`` (a groove under screws or a textile:
 the camera sees it partly, the finger still feels a groove). A scan's label is
@@ -107,6 +111,33 @@ class TruthGraph:
     def crack_edges(self, crack: int) -> list[int]:
         """Indices of the edges of one crack."""
         return [i for i, e in enumerate(self.edges) if e.crack == crack]
+
+    def extent_m(self, i: int) -> float:
+        """The length of edge ``i`` as a groove: its centre line, plus half its width at free ends.
+
+        A groove is cut as every point within half its width of the centre line
+        (:func:`emulator.surfaces.groove_height`), so it runs on beyond each free
+        tip (a vertex of degree 1) by a rounded end of half its width there; at a
+        junction the edge ends at the junction's centre, where its neighbours
+        take over. This is the length a crack's tip-to-tip extent has, and what
+        a skeleton with end caps measures (:func:`cracklib.vision.analyse`: a
+        branch that ends at a tip is extended by the local half-width).
+
+        Examples
+        --------
+        >>> from emulator.surfaces import CrackBranchGeometry
+        >>> g = truth_graph([CrackBranchGeometry(np.array([[0.0, 0.0], [0.02, 0.0]]), 0.004)])
+        >>> round(g.edges[0].length_m * 1e3, 1), round(g.extent_m(0) * 1e3, 1)
+        (20.0, 24.0)
+        """
+        e = self.edges[i]
+        out = e.length_m
+        if e.start_vertex == e.end_vertex:
+            return out  # a closed ring has no free end
+        for v, w in ((e.start_vertex, e.widths_m[0]), (e.end_vertex, e.widths_m[-1])):
+            if self.degree[v] == 1:
+                out += 0.5 * float(w)
+        return float(out)
 
     def n_branches(self, crack: int, *, grooves_only: bool = True) -> int:
         """Number of edges of one crack (by default only those the finger feels)."""

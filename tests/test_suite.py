@@ -208,6 +208,29 @@ def test_quick_detector_finds_the_cracks_it_must(quick_run):
     assert nodes["3 painted"] >= 1, r60["summary"]
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group(QUICK_RUN)
+def test_quick_widths_are_read_through_the_calibrated_spot(quick_run):
+    """Notebook 60 scans the calibration print, 70 fits the spot's line-spread to it and reads
+    the online widths through it: the seen widths are wider than the grooves (the spot), the
+    calibrated ones close to them, and the calibrated MRE below the raw half-level one."""
+    r60 = io.read_results(quick_run.run_dir, "60_online_experiment")
+    assert (paths.ROOT / r60["online_dataset"]).is_dir()
+    assert (paths.ROOT / r60["calibration_dataset"]).is_dir()
+    r70 = io.read_results(quick_run.run_dir, "70_geometry_mre")
+    ls = r70["line_spread"]
+    assert ls["n_scans"] >= 60 and 0.3e-3 < ls["resolution_m"] < 2e-3
+    table = {round(row["width mm"], 2): row for row in r70["calibration"]}
+    assert sorted(table) == [0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 5.0, 7.0, 10.0]
+    for w in (2.0, 3.0, 5.0):
+        assert table[w]["seen mm"] > w  # the spot widens every groove
+        assert abs(table[w]["calibrated error %"]) < 10
+    online = next(r for r in r70["mre_percent"] if r["model"] == "RF" and r["sensors"] == "D1,2+P")
+    assert online["width (calibrated)"] < online["width (half level)"]
+    goals = {g["quantity"] for g in r70["goals"]}
+    assert "width (calibrated)" in goals
+
+
 def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
     import cracklib.pipeline.suite as suite
 

@@ -116,7 +116,9 @@ def test_match_to_truth_reports_the_merge_of_a_trunk_and_its_continuation():
             np.array([[0.03, 0.03], [0.05, 0.02]])]  # fmt: skip
     matched, detection = match_to_truth(seen, s.truth)
     assert matched[0]["topology"] == "merge" and matched[1]["topology"] == "one-to-one"
-    assert np.isclose(matched[0]["group_true_length_m"], trunk.length_m + arm1.length_m)
+    # each free tip runs on by the groove's half width (the cut's rounded end)
+    assert np.isclose(matched[0]["group_true_length_m"], trunk.length_m + arm1.length_m + 0.003)
+    assert np.isclose(matched[1]["length_m"], arm2.length_m + 0.0015)
     assert detection == {"crack": 0, "n_branches": 3, "n_branches_drawn": 3,
                          "n_topology_errors": detection["n_topology_errors"]}  # fmt: skip
     assert detection["n_topology_errors"] >= 1

@@ -53,8 +53,9 @@ __all__ = [
 #: (A change of the emulator's constants changes the key through the YAML texts.)
 DATASET_VERSION = 2
 #: Format of a cached exploration (part of its key). 4: the measured lengths over the
-#: branches' simplified polylines (:func:`cracklib.vision.branch_polyline`).
-EXPLORATIONS_FORMAT = "online/4"
+#: branches' simplified polylines (:func:`cracklib.vision.branch_polyline`); 5: the true
+#: lengths are the grooves' extents (:meth:`emulator.truth.TruthGraph.extent_m`).
+EXPLORATIONS_FORMAT = "online/5"
 
 
 def _emulator_constants() -> dict:
@@ -413,7 +414,7 @@ def explorations_params(key_params: Mapping) -> dict:
     --------
     >>> p = explorations_params({"seed": 1})
     >>> p["seed"], p["format"], sorted(p)
-    (1, 'online/4', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
+    (1, 'online/5', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
     """
     if not isinstance(key_params, Mapping):
         raise TypeError(f"'key_params' must be a mapping, got {type(key_params).__name__}.")
