@@ -812,9 +812,16 @@ _MRE_COLUMNS = ("length", "width (paper)", "orientation", "branches", "length [p
                 "branches [paper protocol]")  # fmt: skip
 
 
+#: The width estimators beyond the paper's rule, bootstrapped where the nodes have them.
+_WIDTH_COLUMNS = ("width (half level)", "width (calibrated)")
+
+
 def geometry_intervals(nodes, is_crack, *, true_branches=None, n_boot: int = 500,
                        seed: int = 0) -> list[dict]:  # fmt: skip
     """The four MREs of one classifier, both protocols, with bootstrap intervals over cracks.
+
+    Besides the findings' columns, the half-level and calibrated widths where
+    the nodes have them (:data:`_WIDTH_COLUMNS`).
 
     The nodes of one detection (one crack: its branches, its graph) share
     its errors, so the bootstrap resamples whole detections (a crack drawn
@@ -859,15 +866,16 @@ def geometry_intervals(nodes, is_crack, *, true_branches=None, n_boot: int = 500
         return geometry_mre(sample, decided[idx], true_branches=true_branches)
 
     full = stat_all(np.arange(len(names)))
+    columns = _MRE_COLUMNS + tuple(q for q in _WIDTH_COLUMNS if q in full)
     rng = np.random.default_rng(seed)
-    draws = {q: [] for q in _MRE_COLUMNS}
+    draws = {q: [] for q in columns}
     if len(names) >= 2:
         for _ in range(n_boot):
             got = stat_all(rng.integers(0, len(names), len(names)))
-            for q in _MRE_COLUMNS:
+            for q in columns:
                 draws[q].append(got.get(q, np.nan))
     out = []
-    for q in _MRE_COLUMNS:
+    for q in columns:
         v = np.asarray(draws[q], float)
         v = v[np.isfinite(v)]
         ok = len(v) >= max(2, n_boot // 2)
