@@ -229,6 +229,8 @@ def test_quick_widths_are_read_through_the_calibrated_spot(quick_run):
     assert online["width (calibrated)"] < online["width (half level)"]
     goals = {g["quantity"] for g in r70["goals"]}
     assert "width (calibrated)" in goals
+    intervals = {r["quantity"]: r for r in r70["mre_intervals"]}
+    assert intervals["width (calibrated)"]["mean"] == pytest.approx(online["width (calibrated)"])
 
 
 def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
