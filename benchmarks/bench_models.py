@@ -1,28 +1,43 @@
-"""Benchmark of cracklib.tactile.models: CNN training steps and the Random Forest on CPU.
+"""Benchmark of cracklib.tactile.models: the CNN's training step against the machine's peaks.
 
-Run ``python benchmarks/bench_models.py [n_threads] [batch_size]`` (defaults 2
-and 16). For 2 input channels (P) and 8 (D1,2,3+P), 150 x 150 images, it
-prints milliseconds per sample per training step (forward, backward and
-Adam step, median of interleaved rounds) and the effective GFLOP/s
-(:func:`cracklib.tactile.train_flops`: 6 x the convolutions' forward MACs,
-divided by the whole step's time) of
+Run ``python benchmarks/bench_models.py [batch_size] [n_rounds]`` (defaults 16 and 5).
 
-- ``before``: torch's ``nn.Dropout(0.5)``, contiguous (NCHW) tensors;
-- ``bits``: :func:`cracklib.tactile.bit_dropout`, NCHW;
-- ``channels_last``: ``nn.Dropout``, channels-last tensors;
-- ``after``: both, through the library's own training loop;
+Prints, for this machine (its model line and vector flags):
 
-each also as samples per second and as a share of this machine's measured
-fp32 matrix-multiply peak (:func:`matmul_peak`: the best of square GEMMs on
-the same threads; the convolutions cannot beat it), then the estimated
-seconds per table row (one training of 50 epochs on 180
-samples, scoring 60 validation samples after each epoch), and the Random
-Forest's fit + predict time on 300 samples of 24 features. Never asserts on
-time.
+1. **Peaks**, measured on one thread and on every core: fp32 matrix multiply (the best of
+   square 1024 x 1024 products), fp32 convolution (oneDNN, 3 x 3, 64 -> 64 channels on a
+   56 x 56 map, batch 16, forward: the best case of the network's own operator) and, where
+   the CPU has ``avx512_bf16`` or ``amx_bf16``, the bf16 matrix multiply.
+2. **The work**: the FLOPs of one training step per image, per convolution, from the layer
+   shapes (:func:`cracklib.tactile.layer_flops`: forward, input gradient except the first
+   layer's, weight gradient).
+3. **The training step**, for 2 input channels (P) and 8 (D1,2,3+P), 150 x 150 images,
+   median of interleaved rounds: milliseconds per image (forward, backward, Adam step),
+   GFLOP/s (the convolutions' FLOPs over the whole step's time) and the share of the
+   all-core matmul peak, for
+
+   - ``layers, 2 threads``: cracklib 0.19's step (torch's ReLU, batch norm, bit dropout and
+     max pool layers, channels-last) on two threads, one training at a time;
+   - ``fused, 2 threads``: the fused blocks, one training on two threads;
+   - ``fused, 1 thread``: the fused blocks on one thread (a training's own speed);
+   - ``fused, N x 1 thread``: N one-thread trainings at once in N processes (N = the
+     cores, at most 8), the images per second of all of them: how the pipeline trains
+     (:data:`cracklib.tactile.TRAIN_THREADS`, :func:`cracklib.pipeline.experiments.pretrain`).
+
+4. **Where the time goes** (torch's profiler, one thread, both steps): convolutions
+   forward and backward, batch norm, dropout, pooling, ReLU, the fused blocks, the
+   optimiser, the rest.
+5. The estimated seconds per table row (one training: 50 epochs of 180 images, 60
+   validation images scored after each) and the Random Forest's fit + predict time.
+
+Never asserts on time.
 """
 
 from __future__ import annotations
 
+import multiprocessing as mp
+import os
+import platform
 import sys
 import time
 
@@ -30,64 +45,40 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from cracklib.tactile.models import _new_net, _run_epoch, fit_rf, train_flops
+from cracklib._torch import keep_freed_memory
+from cracklib.tactile.models import _new_net, _run_epoch, fit_rf, layer_flops, train_flops
 
-N_ROUNDS = 5
 N_BATCHES = 3
+SHAPE = (150, 150)
 
 
-def make_step(n_channels, batch_size, *, dropout, channels_last):
-    """A closure running N_BATCHES training steps of one configuration."""
-    net = _new_net(n_channels, 0, (150, 150), (0, 1), torch.device("cpu"), dropout=dropout)
-    fmt = torch.channels_last if channels_last else torch.contiguous_format
-    net = net.to(memory_format=fmt)
-    opt = torch.optim.Adam(net.parameters(), lr=1e-3, eps=1e-7)
-    rng = np.random.default_rng(0)
-    n = batch_size * N_BATCHES
-    x = torch.from_numpy(rng.random((n, n_channels, 150, 150), dtype=np.float32))
-    x = x.contiguous(memory_format=fmt)
-    y = torch.from_numpy(rng.integers(0, 2, n))
-
-    def steps():
-        net.train()
-        for lo in range(0, n, batch_size):
-            loss = F.cross_entropy(net(x[lo : lo + batch_size]), y[lo : lo + batch_size])
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            opt.step()
-
-    return steps, n
+def cpu_line() -> tuple[str, list[str]]:
+    """The CPU's model name and the flags this benchmark cares about."""
+    name, flags = platform.processor() or "unknown CPU", set()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name") and name in ("unknown CPU", ""):
+                    name = line.split(":", 1)[1].strip()
+                elif line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    want = ("avx2", "fma", "avx512f", "avx512_bf16", "amx_bf16", "amx_tile")
+    return name, [f for f in want if f in flags]
 
 
-def make_library_step(n_channels, batch_size):
-    """The library's own loop (bit dropout, channels-last)."""
-    dev = torch.device("cpu")
-    net = _new_net(n_channels, 0, (150, 150), (0, 1), dev)
-    opt = torch.optim.Adam(net.parameters(), lr=1e-3, eps=1e-7)
-    rng = np.random.default_rng(0)
-    n = batch_size * N_BATCHES
-    x = torch.from_numpy(rng.random((n, n_channels, 150, 150), dtype=np.float32))
-    x = x.contiguous(memory_format=torch.channels_last)
-    y = torch.from_numpy(rng.integers(0, 2, n))
-    order = torch.arange(n)
-    return (lambda: _run_epoch(net, opt, x, None, y, order, batch_size, dev)), n, net
+def n_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
 
 
-def time_eval(net, n_channels, n=64):
-    """Inference seconds per sample (evaluation mode, batches of 64)."""
-    x = torch.rand(n, n_channels, 150, 150).contiguous(memory_format=torch.channels_last)
-    net.eval()
-    with torch.inference_mode():
-        net(x)
-        t0 = time.perf_counter()
-        net(x)
-        return (time.perf_counter() - t0) / n
-
-
-def matmul_peak(n: int = 1024, repeats: int = 5) -> float:
-    """fp32 GEMM GFLOP/s on torch's current threads: the best of ``repeats`` n x n products."""
-    a = torch.rand(n, n)
-    b = torch.rand(n, n)
+def matmul_peak(dtype=torch.float32, n: int = 1024, repeats: int = 7) -> float:
+    """GFLOP/s of the best of ``repeats`` n x n products on torch's current threads."""
+    a = torch.rand(n, n).to(dtype)
+    b = torch.rand(n, n).to(dtype)
     torch.mm(a, b)  # warm-up
     best = float("inf")
     for _ in range(repeats):
@@ -97,41 +88,182 @@ def matmul_peak(n: int = 1024, repeats: int = 5) -> float:
     return 2 * n**3 / best / 1e9
 
 
-def bench_cnn(n_channels, batch_size, peak_gflops):
-    variants = {
-        "before": make_step(n_channels, batch_size, dropout="stock", channels_last=False),
-        "bits": make_step(n_channels, batch_size, dropout="bits", channels_last=False),
-        "channels_last": make_step(n_channels, batch_size, dropout="stock", channels_last=True),
-    }
-    lib_step, n_lib, lib_net = make_library_step(n_channels, batch_size)
-    variants["after"] = (lib_step, n_lib)
-    for fn, _ in variants.values():
-        fn()  # warm-up: oneDNN primitives, allocator
-    times = {k: [] for k in variants}
-    for _ in range(N_ROUNDS):
-        for name, (fn, n) in variants.items():
+def conv_peak(repeats: int = 7) -> float:
+    """GFLOP/s of oneDNN's 3 x 3 convolution, 64 -> 64 channels, 56 x 56, batch 16, forward."""
+    x = torch.rand(16, 64, 56, 56).contiguous(memory_format=torch.channels_last)
+    w = torch.rand(64, 64, 3, 3).contiguous(memory_format=torch.channels_last)
+    with torch.inference_mode():
+        F.conv2d(x, w, padding=1)
+        best = float("inf")
+        for _ in range(repeats):
             t0 = time.perf_counter()
-            fn()
-            times[name].append((time.perf_counter() - t0) / n)
-    flops = train_flops(n_channels)
-    print(
-        f"\n{n_channels} input channels, batch {batch_size}: {flops / 1e9:.3f} GFLOP/sample/step"
-    )
+            F.conv2d(x, w, padding=1)
+            best = min(best, time.perf_counter() - t0)
+    return 2 * 16 * 56 * 56 * 64 * 64 * 9 / best / 1e9
+
+
+def peaks(flags) -> dict:
     out = {}
-    for name, ts in times.items():
-        med = float(np.median(ts))
-        out[name] = med
-        gflops = flops / med / 1e9
+    threads = torch.get_num_threads()
+    for label, n in (("1 thread", 1), (f"{threads} threads", threads)):
+        torch.set_num_threads(n)
+        out[label] = {"matmul": matmul_peak(), "conv": conv_peak()}
+        if {"avx512_bf16", "amx_bf16"} & set(flags):
+            out[label]["bf16 matmul"] = matmul_peak(torch.bfloat16)
+    torch.set_num_threads(threads)
+    return out
+
+
+def make_step(n_channels, batch_size, *, fused, seed=0):
+    """A closure running N_BATCHES training steps; returns (closure, n images, net)."""
+    dev = torch.device("cpu")
+    net = _new_net(n_channels, 0, SHAPE, (seed, seed + 1), dev, fused=fused)
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3, eps=1e-7)
+    rng = np.random.default_rng(seed)
+    n = batch_size * N_BATCHES
+    x = torch.from_numpy(rng.random((n, n_channels, *SHAPE), dtype=np.float32))
+    x = x.contiguous(memory_format=torch.channels_last)
+    y = torch.from_numpy(rng.integers(0, 2, n))
+    order = torch.arange(n)
+    return (lambda: _run_epoch(net, opt, x, None, y, order, batch_size, dev)), n, net
+
+
+def time_rounds(fn, n, n_rounds):
+    fn()  # warm-up: oneDNN primitives, numba kernels, allocator
+    ts = []
+    for _ in range(n_rounds):
+        t0 = time.perf_counter()
+        fn()
+        ts.append((time.perf_counter() - t0) / n)
+    return ts
+
+
+def _worker(args):
+    """One process of the N x 1-thread measurement: its seconds per image, per round."""
+    n_channels, batch_size, n_rounds, start = args
+    torch.set_num_threads(1)
+    keep_freed_memory()
+    fn, n, _ = make_step(n_channels, batch_size, fused=True)
+    fn()
+    start.wait()  # every process times at once
+    return time_rounds(fn, n, n_rounds)
+
+
+def parallel_rate(n_channels, batch_size, n_rounds, n_proc):
+    """Images per second of ``n_proc`` one-thread trainings at once (spawned processes)."""
+    ctx = mp.get_context("spawn")
+    with ctx.Manager() as manager:
+        start = manager.Barrier(n_proc)
+        with ctx.Pool(n_proc) as pool:
+            per = pool.map(_worker, [(n_channels, batch_size, n_rounds, start)] * n_proc)
+    return sum(1 / float(np.median(ts)) for ts in per), per
+
+
+_CATEGORIES = (
+    ("optimiser", ("Optimizer.",)),
+    ("fused blocks", ("FusedBlockFn",)),
+    ("dropout", ("BitDropoutFn",)),
+    ("convolution", ("aten::convolution_backward", "aten::mkldnn_convolution")),
+    ("batch norm", ("aten::native_batch_norm",)),
+    ("pooling", ("aten::max_pool2d",)),
+    ("ReLU", ("aten::relu", "aten::clamp_min", "aten::threshold_backward")),
+)
+
+
+def _category(evt) -> str:
+    """An event's category: its own or its nearest categorised ancestor's."""
+    e = evt
+    while e is not None:
+        for name, prefixes in _CATEGORIES:
+            if e.name.startswith(prefixes):
+                return name
+        e = e.cpu_parent
+    return "other"
+
+
+def time_split(fn) -> dict:
+    """Self CPU time per category over one call of ``fn`` (torch.profiler)."""
+    from torch.profiler import ProfilerActivity, profile
+
+    with profile(activities=[ProfilerActivity.CPU]) as prof:
+        fn()
+    totals: dict = {}
+    for evt in prof.events():
+        cat = _category(evt)
+        totals[cat] = totals.get(cat, 0.0) + evt.self_cpu_time_total
+    whole = sum(totals.values()) or 1.0
+    return {k: 100 * v / whole for k, v in sorted(totals.items(), key=lambda kv: -kv[1])}
+
+
+def time_eval(net, n_channels, n=64):
+    """Inference seconds per image (evaluation mode, batches of 64)."""
+    x = torch.rand(n, n_channels, *SHAPE).contiguous(memory_format=torch.channels_last)
+    net.eval()
+    with torch.inference_mode():
+        net(x)
+        t0 = time.perf_counter()
+        net(x)
+        return (time.perf_counter() - t0) / n
+
+
+def print_flops(n_channels):
+    print(f"\nFLOPs per image and training step, {n_channels} input channels (layer shapes):")
+    print("  block  in -> out   map       forward  input grad  weight grad   (MFLOP)")
+    for k, r in enumerate(layer_flops(n_channels), 1):
+        print(f"  {k}      {r['c_in']:2d} -> {r['c_out']:2d}   {r['height']:3d} x {r['width']:3d}"
+              f"   {r['forward'] / 1e6:7.1f}  {r['input_grad'] / 1e6:10.1f}"
+              f"  {r['weight_grad'] / 1e6:11.1f}")  # fmt: skip
+    print(f"  total {train_flops(n_channels) / 1e6:.1f} MFLOP (the images need no gradient)")
+
+
+def bench_cnn(n_channels, batch_size, n_rounds, peak_all, threads, n_proc):
+    flops = train_flops(n_channels)
+    print_flops(n_channels)
+    variants = {}
+    torch.set_num_threads(threads)
+    steps = {
+        f"layers, {threads} threads": make_step(n_channels, batch_size, fused=False),
+        f"fused, {threads} threads": make_step(n_channels, batch_size, fused=True),
+    }
+    for fn, _, _ in steps.values():
+        fn()
+    times = {k: [] for k in steps}
+    for _ in range(n_rounds):  # interleaved
+        for name, (fn, n, _) in steps.items():
+            times[name] += time_rounds(fn, n, 1)
+    variants.update({k: 1 / float(np.median(v)) for k, v in times.items()})
+    torch.set_num_threads(1)
+    fn1, n1, net1 = make_step(n_channels, batch_size, fused=True)
+    variants["fused, 1 thread"] = 1 / float(np.median(time_rounds(fn1, n1, n_rounds)))
+    if n_proc > 1:
+        rate, _ = parallel_rate(n_channels, batch_size, n_rounds, n_proc)
+        variants[f"fused, {n_proc} x 1 thread"] = rate
+    print(f"\nTraining step, {n_channels} input channels, batch {batch_size}, median of "
+          f"{n_rounds} rounds:")  # fmt: skip
+    for name, rate in variants.items():
+        gflops = flops * rate / 1e9
         print(
-            f"  {name:14s} {1e3 * med:7.2f} ms/sample/step (min {1e3 * min(ts):6.2f})"
-            f"  {1 / med:6.1f} samples/s  {gflops:6.1f} GFLOP/s"
-            f"  {100 * gflops / peak_gflops:5.1f} % of the matmul peak"
+            f"  {name:22s} {1e3 / rate:6.2f} ms/image  {rate:6.1f} images/s"
+            f"  {gflops:6.1f} GFLOP/s  {100 * gflops / peak_all:5.1f} % of the matmul peak"
         )
-    print(f"  speed-up after/before: {out['before'] / out['after']:.2f}x")
-    t_eval = time_eval(lib_net, n_channels)
-    for name in ("before", "after"):
-        row_s = 50 * (180 * out[name] + 60 * t_eval)
-        print(f"  one table row ({name}): ~{row_s:.0f} s (50 epochs x 180 samples + 60 val)")
+    base = variants[f"layers, {threads} threads"]
+    best_name = max(variants, key=variants.get)
+    print(f"  speed-up of '{best_name}' over '{f'layers, {threads} threads'}': "
+          f"{variants[best_name] / base:.2f}x")  # fmt: skip
+    print("\n  where one thread's time goes (% of the step, torch.profiler):")
+    for fused in (False, True):
+        fn, _, _ = make_step(n_channels, batch_size, fused=fused)
+        fn()
+        split = time_split(fn)
+        label = "fused " if fused else "layers"
+        print(f"    {label}: " + ", ".join(f"{k} {v:.0f}" for k, v in split.items() if v >= 0.5))
+    t_eval = time_eval(net1, n_channels)
+    print("\n  one table row (50 epochs x 180 images + 60 validation images per epoch):")
+    for name, rate in variants.items():
+        per_proc = rate / n_proc if name.endswith(f"{n_proc} x 1 thread") else rate
+        row_s = 50 * (180 / per_proc + 60 * t_eval)
+        extra = f", {n_proc} at once" if per_proc != rate else ""
+        print(f"    {name:22s} ~{row_s:4.0f} s each{extra}")
 
 
 def bench_rf():
@@ -147,18 +279,26 @@ def bench_rf():
 
 
 def main(argv):
-    n_threads = int(argv[1]) if len(argv) > 1 else 2
-    batch_size = int(argv[2]) if len(argv) > 2 else 16
-    torch.set_num_threads(n_threads)
-    print(
-        f"torch {torch.__version__}, {torch.get_num_threads()} threads, "
-        f"mkldnn {torch.backends.mkldnn.is_available()}, CPU capability "
-        f"{torch.backends.cpu.get_cpu_capability()}"
-    )
-    peak = matmul_peak()
-    print(f"fp32 matmul peak (1024^3 GEMM, best of 5): {peak:.1f} GFLOP/s")
+    batch_size = int(argv[1]) if len(argv) > 1 else 16
+    n_rounds = int(argv[2]) if len(argv) > 2 else 5
+    keep_freed_memory()
+    cores = n_cores()
+    threads = min(2, cores)
+    n_proc = min(cores, 8)
+    torch.set_num_threads(threads)
+    name, flags = cpu_line()
+    print(f"{name}; {cores} cores; flags: {' '.join(flags) or '-'}")
+    print(f"torch {torch.__version__}, CPU capability {torch.backends.cpu.get_cpu_capability()}")
+    pk = peaks(flags)
+    print("\nPeaks (GFLOP/s):")
+    for label, vals in pk.items():
+        parts = [f"{k} {v:6.1f}" if "bf16" in k else f"fp32 {k} {v:6.1f}" for k, v in vals.items()]
+        print(f"  {label:10s} " + ", ".join(parts))
+    if not {"avx512_bf16", "amx_bf16"} & set(flags):
+        print("  (no avx512_bf16 / amx_bf16 on this CPU: no bf16 peak)")
+    peak_all = pk[f"{threads} threads"]["matmul"] if threads > 1 else pk["1 thread"]["matmul"]
     for n_channels in (2, 8):
-        bench_cnn(n_channels, batch_size, peak)
+        bench_cnn(n_channels, batch_size, n_rounds, peak_all, threads, n_proc)
     bench_rf()
 
 

@@ -8,7 +8,7 @@ trained in this process (``n_workers=1``) and trained by
 :func:`cracklib.pipeline.experiments.pretrain`'s workers, in interleaved rounds
 with empty model caches, for notebook 50's 120 forests (RF and RF-time, six
 sensor subsets, ten seeds) and for six CNN trainings (P and D1,2,3+P, seeds
-0-2) with this process's torch thread count (2) in every worker, and prints
+0-2; one torch thread per training, :data:`cracklib.tactile.TRAIN_THREADS`), and prints
 the seconds, the speed-up and whether the result tables are identical (they
 must be). The workers' start (a fresh interpreter importing torch) is inside
 the time. Never asserts on time.

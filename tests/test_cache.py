@@ -59,7 +59,8 @@ def _old_explore_params(key_params):
 # Entry names written by 0.13.0 (features.cached_table, models.cached_fit,
 # detect.load_or_train_detector) for the notebooks' parameters; computed with that
 # version's code, which these names must never drift from. The two model entries are
-# those of cracklib-models/2 (0.18.0: the key hashes the training labels too).
+# those of cracklib-models/3 (0.18.0: the key hashes the training labels too; 0.20.0: the
+# network's fused blocks and one thread per training).
 @pytest.mark.parametrize(
     ("params", "name"),
     [
@@ -72,12 +73,12 @@ def _old_explore_params(key_params):
         (
             cache.model_params("rf_D12P", train_ids=IDS[:240], model="RF", sensors="D1,2+P",
                                seed=0, data="0123456789abcdef"),
-            "3ef3e097b9355e93",
+            "0fdcacf53b183991",
         ),
         (
             cache.model_params("cnn_D12P", train_ids=IDS[:240], model="CNN", sensors="D1,2+P",
                                seed=1, data="0123456789abcdef", epochs=50, batch_size=16),
-            "7a8ac373ac671b03",
+            "4d6960e243521572",
         ),
         (
             cache.detector_params(dataset_params={"generator": "emulator.scenes/1", "n": 400,
@@ -119,7 +120,7 @@ def test_exploration_keys_match_the_old_ones(detector):
 def test_model_key_tag_is_the_trained_nets_state_format():
     from cracklib.tactile import models
 
-    assert cache.MODEL_FORMAT == models._MODEL_FORMAT == "cracklib-models/2"
+    assert cache.MODEL_FORMAT == models._MODEL_FORMAT == "cracklib-models/3"
 
 
 def test_key_checks_its_input():

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from cracklib import metrics, tactile
 from cracklib.pipeline import cache, evaluate
+from cracklib.tactile import models
 
 torch = pytest.importorskip("torch")
 
@@ -71,12 +72,114 @@ def test_network_output_shape(n_channels, n_features):
 
 def test_paper_architecture():
     net = tactile.torch_modules().CrackCNN(2, generator=torch.Generator())
-    kinds = [type(m).__name__ for m in net.blocks]
-    assert kinds == ["Conv2d", "ReLU", "BatchNorm2d", "BitDropout", "MaxPool2d"] * 3
-    convs = [m for m in net.blocks if isinstance(m, torch.nn.Conv2d)]
+    assert [type(m).__name__ for m in net.blocks] == ["ConvBlock"] * 3
+    convs = [b.conv for b in net.blocks]
     assert [c.out_channels for c in convs] == [16, 32, 64]
-    assert all(c.kernel_size == (3, 3) for c in convs)
+    assert all(c.kernel_size == (3, 3) and c.padding == (1, 1) for c in convs)
+    norms = [b.norm for b in net.blocks]
+    assert all(n.eps == 1e-3 and n.momentum == 0.01 for n in norms)  # Keras' constants
     assert net.head.in_features == 64 * 18 * 18 and net.head.out_features == 2
+
+
+# ---------------------------------------------------------------------------
+# The fused block (ReLU -> batch norm -> dropout -> max pool in two passes)
+# ---------------------------------------------------------------------------
+def _block_pair(cin, cout, *, seed=5):
+    """A fused block and a reference one (torch's layers) with the same weights."""
+    nets = tactile.torch_modules()
+    ref = nets.ConvBlock(cin, cout, generator=torch.Generator().manual_seed(seed), fused=False)
+    with torch.no_grad():  # batch-norm scale and shift away from 1 and 0
+        ref.norm.weight.uniform_(0.5, 1.5, generator=torch.Generator().manual_seed(1))
+        ref.norm.bias.uniform_(-0.3, 0.3, generator=torch.Generator().manual_seed(2))
+    fused = nets.ConvBlock(cin, cout, generator=torch.Generator().manual_seed(seed))
+    fused.load_state_dict(ref.state_dict())
+    return ref, fused
+
+
+def _run_block(block, x, g, dtype=torch.float32):
+    block = block.to(dtype).train()
+    xi = x.to(dtype).contiguous(memory_format=torch.channels_last).requires_grad_()
+    out = block(xi)
+    params = [block.conv.weight, block.conv.bias, block.norm.weight, block.norm.bias]
+    grads = torch.autograd.grad(out, [xi, *params], g.to(dtype))
+    stats = [block.norm.running_mean, block.norm.running_var]
+    return [t.detach().double() for t in (out, *grads, *stats)]
+
+
+@pytest.mark.parametrize(("cin", "cout", "h", "w"), [(2, 16, 30, 30), (16, 32, 15, 15),
+                                                     (3, 8, 9, 12), (4, 5, 7, 6)])  # fmt: skip
+def test_fused_block_is_the_paper_block_to_float_rounding(cin, cout, h, w):
+    """Output, every gradient and the running statistics against torch's layers in float64.
+
+    Odd sizes leave a last row or column out of every pooling window (it still counts in the
+    batch statistics); both generators draw the same dropout words.
+    """
+    rng = np.random.default_rng(0)
+    x = torch.from_numpy(rng.normal(size=(3, cin, h, w)).astype(np.float32))
+    ref, fused = _block_pair(cin, cout)
+    g = torch.from_numpy(rng.normal(size=(3, cout, h // 2, w // 2)).astype(np.float32))
+    want = _run_block(ref, x, g, torch.float64)
+    got = _run_block(fused, x, g)
+    names = ["output", "d input", "d conv weight", "d conv bias", "d gamma", "d beta",
+             "running mean", "running var"]  # fmt: skip
+    for name, a, b in zip(names, got, want, strict=True):
+        scale = float(b.abs().max()) or 1.0
+        assert float((a - b).abs().max()) <= 2e-5 * scale, name
+    assert got[0].shape == (3, cout, h // 2, w // 2)
+    assert int(fused.norm.num_batches_tracked) == 1
+
+
+def test_fused_block_uses_the_bit_dropout_mask():
+    """Where the dropout drops an element it cannot win its window: with every pre-activation
+    positive and beta large, each pooled value is twice a kept element's batch-norm output."""
+    nets = tactile.torch_modules()
+    blk = nets.ConvBlock(1, 8, generator=torch.Generator().manual_seed(0)).train()
+    with torch.no_grad():
+        blk.conv.weight.zero_()
+        blk.conv.weight[:, 0, 1, 1] = 1.0  # the identity on every channel
+        blk.norm.bias.fill_(10.0)
+    x = torch.rand(2, 1, 8, 8) + 1.0
+    out = blk(x)
+    words = torch.empty(2 * 8 * 8 * 8 // 64, dtype=torch.int64)
+    words.random_(-(2**63), None, generator=torch.Generator().manual_seed(0))
+    keep = np.unpackbits(words.numpy().view(np.uint8), bitorder="little").reshape(2, 8, 8, 8)
+    windows = keep.reshape(2, 4, 2, 4, 2, 8).max(axis=(2, 4))  # any kept element per window
+    assert np.array_equal(out.detach().permute(0, 2, 3, 1).numpy() > 0, windows.astype(bool))
+
+
+def test_fused_and_layered_training_agree():
+    """Two epochs through the fused blocks and through torch's layers: the same losses."""
+    x, y = toy_images(6)
+    nets = {}
+    for fused in (True, False):
+        net = models._new_net(2, 0, (SIZE, SIZE), (0, 1), torch.device("cpu"), fused=fused)
+        opt = torch.optim.Adam(net.parameters(), lr=1e-3, eps=1e-7)
+        xt = torch.from_numpy(x).contiguous(memory_format=torch.channels_last)
+        losses = [models._run_epoch(net, opt, xt, None, torch.from_numpy(y), torch.arange(12),
+                                    4, torch.device("cpu"))[0] for _ in range(2)]  # fmt: skip
+        nets[fused] = losses
+    np.testing.assert_allclose(nets[True], nets[False], rtol=1e-4)
+
+
+def test_fit_cnn_trains_on_its_own_thread_count():
+    x, y = toy_images(2)
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        net = tactile.fit_cnn(x, y, epochs=1, batch_size=2, seed=0, device="cpu")
+        assert torch.get_num_threads() == 2  # restored
+    finally:
+        torch.set_num_threads(before)
+    assert net.params["n_threads"] == tactile.TRAIN_THREADS == 1
+    with pytest.raises(ValueError, match="'n_threads' must be an integer >= 1"):
+        tactile.fit_cnn(x, y, epochs=1, seed=0, n_threads=0)
+
+
+def test_keep_freed_memory_changes_no_number():
+    from cracklib._torch import keep_freed_memory
+
+    assert keep_freed_memory() in (True, False)
+    assert keep_freed_memory() is keep_freed_memory()  # once per process
 
 
 def test_stack_images_order():
@@ -99,7 +202,11 @@ def test_fit_predict_shapes(tiny_net):
 def test_flop_count():
     # 150*150*16*2*9 + 75*75*32*16*9 + 37*37*64*32*9 multiply-accumulates
     assert tactile.conv_macs(2) == 6_480_000 + 25_920_000 + 25_233_408
-    assert tactile.train_flops(2) == 6 * tactile.conv_macs(2)
+    # forward and weight gradient of each, input gradient of the second and third only
+    assert tactile.train_flops(2) == 6 * tactile.conv_macs(2) - 2 * 6_480_000
+    rows = tactile.layer_flops(8)
+    assert rows[0]["forward"] == rows[0]["weight_grad"] == 2 * 150 * 150 * 16 * 8 * 9
+    assert rows[0]["input_grad"] == 0 and rows[2]["height"] == 37
 
 
 # ---------------------------------------------------------------------------

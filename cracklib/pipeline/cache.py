@@ -72,7 +72,7 @@ __all__ = [
 
 #: Format tags in the keys (part of the hashed parameters: changing one changes every key).
 TABLE_FORMAT = "cracklib-features/1"
-MODEL_FORMAT = "cracklib-models/2"  # also the state format of cracklib.tactile.TrainedNet
+MODEL_FORMAT = "cracklib-models/3"  # also the state format of cracklib.tactile.TrainedNet
 #: Features and images of a setup (bump when prepare_setup's computation changes).
 SETUP_FORMAT = "cracklib-setup/1"
 #: Table of an explorations entry, beside the data set's own table.

@@ -153,7 +153,9 @@ def _fit_params(model, sensors, seed, train: SetupData, tr, *, epochs, batch_siz
     name += "_" + "".join(ch for ch in sensors if ch.isalnum())
     settings = {"model": model, "sensors": sensors, "seed": int(seed), "data": train.fingerprint}
     if model in ("CNN", "M-CNN"):
-        settings.update(epochs=int(epochs), batch_size=int(batch_size))
+        from cracklib.tactile import TRAIN_THREADS
+
+        settings.update(epochs=int(epochs), batch_size=int(batch_size), threads=TRAIN_THREADS)
     ids = [train.ids[i] for i in tr]
     return model_params(name, train_ids=ids, train_labels=np.asarray(train.y)[tr], **settings)
 
@@ -191,8 +193,8 @@ def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, 
 _WORKER = {}
 
 
-def _init_worker(train: SetupData, n_threads: int, folder: str):
-    _WORKER.update(train=train, n_threads=n_threads, folder=folder)
+def _init_worker(train: SetupData, folder: str):
+    _WORKER.update(train=train, folder=folder)
 
 
 @contextlib.contextmanager
@@ -220,10 +222,6 @@ def _train_job(model, sensors, seed, epochs, batch_size):
     from cracklib.pipeline.evaluate import split_indices
 
     train = _WORKER["train"]
-    if model in ("CNN", "M-CNN"):
-        import torch
-
-        torch.set_num_threads(_WORKER["n_threads"])
     tr, va, _ = split_indices(train.y, fractions=(0.6, 0.2, 0.2), seed=int(seed))
     _fit(model, sensors, seed, train, tr, va, epochs=epochs, batch_size=batch_size, cache=True,
          folder=_WORKER["folder"])  # fmt: skip
@@ -242,20 +240,15 @@ def _n_cores():
         return os.cpu_count() or 1
 
 
-def _torch_threads():
-    import torch
-
-    return torch.get_num_threads()
-
-
 def pretrain(jobs, train: SetupData, *, epochs: int = 50, batch_size: int = 16, n_workers=None,
              progress: bool = False, folder=None) -> int:  # fmt: skip
     """Train the jobs missing from the model cache in parallel worker processes.
 
     Each job trains exactly as :func:`offline_experiment` would train it in
-    this process: the same split, seed and torch thread count (this
-    process's), so the stored model is the same to the last bit, and
-    ``offline_experiment`` then reads it from the cache. The workers are
+    this process: the same split, seed and torch thread count (one per
+    training, :data:`cracklib.tactile.TRAIN_THREADS`), so the stored model is
+    the same to the last bit, and ``offline_experiment`` then reads it from
+    the cache. The workers are
     spawned (a fresh interpreter each, no forked OpenMP state), each gets the
     training setup once; the networks train first, then the forests.
 
@@ -268,13 +261,12 @@ def pretrain(jobs, train: SetupData, *, epochs: int = 50, batch_size: int = 16, 
     epochs, batch_size : int
         CNN training, as for :func:`offline_experiment`.
     n_workers : int, optional
-        Worker processes. Default: as many as fill the cores (at most 8):
-        one per core for the forests (one thread each), one per
-        ``torch.get_num_threads()`` cores for the networks, so on 2 cores
-        with 2 torch threads the networks train in ``offline_experiment``
-        itself (no worker pays). Each worker holds a copy of ``train`` (the
-        paper profile's Panda images: ~0.2 GB) and one network's working
-        memory (~0.5 GB). With a GPU, networks train in this process.
+        Worker processes. Default: one per core (at most 8), for the forests
+        and the networks alike (one thread each); on one core everything
+        trains in ``offline_experiment`` itself. Each worker holds a copy of
+        ``train`` (the paper profile's Panda images: ~0.2 GB) and one
+        network's working memory (~0.3 GB). With a GPU, networks train in this
+        process.
     progress : bool
         Progress bar over the jobs.
     folder : path-like, optional
@@ -313,8 +305,10 @@ def pretrain(jobs, train: SetupData, *, epochs: int = 50, batch_size: int = 16, 
     nets = [job for job in missing if job[0] in _NETS]
     forests = [job for job in missing if job[0] not in _NETS]
     groups = []
-    if nets and not _uses_gpu():
-        groups.append((nets, train, _torch_threads()))
+    if nets and not _uses_gpu():  # a network trains on TRAIN_THREADS threads
+        from cracklib.tactile import TRAIN_THREADS
+
+        groups.append((nets, train, TRAIN_THREADS))
     if forests:  # a forest trains on one thread and reads no images
         groups.append((forests, dataclasses.replace(train, images=None), 1))
     trained = 0
@@ -324,7 +318,7 @@ def pretrain(jobs, train: SetupData, *, epochs: int = 50, batch_size: int = 16, 
             continue
         pool = ProcessPoolExecutor(
             max_workers=workers, mp_context=get_context("spawn"),
-            initializer=_init_worker, initargs=(setup, n_threads, folder),
+            initializer=_init_worker, initargs=(setup, folder),
         )  # fmt: skip
         try:
             with _worker_environment():  # the workers are spawned by the first submits
@@ -705,6 +699,9 @@ def score_models(
     from cracklib.tactile.features import SENSOR_SUBSETS
 
     subsets = list(SENSOR_SUBSETS) if subsets is None else list(subsets)
+    # the models not in the cache yet train side by side (one worker per core)
+    pretrain([(m, s, seed) for m in models for s in subsets for seed in seeds], train,
+             epochs=epochs, batch_size=batch_size)  # fmt: skip
     rows = []
     for model in models:
         for sensors in subsets:

@@ -16,11 +16,14 @@ the positive class 1 (:func:`encode_labels`).
 Importing this module does not import torch: the ``torch.nn`` classes are
 built on first use by :func:`torch_modules`.
 
-Training speed on CPU comes from :func:`bit_dropout` (the element-wise
+Training speed on CPU comes from the channels-last memory layout (oneDNN's
+fast path for the convolutions), :func:`bit_dropout` (the element-wise
 Bernoulli(0.5) mask drawn as random bits, 64 per random word, instead of one
-float per element) and the channels-last memory layout (oneDNN's fast path
-for convolution, batch norm and max pooling); :func:`train_flops` counts the
-work (``benchmarks/bench_models.py`` reports the figures).
+float per element), the four layers after each convolution fused into two
+passes over the feature map each way (:mod:`cracklib.tactile._fused`), one
+thread per training (:data:`TRAIN_THREADS`) and the allocator reusing freed
+maps (:func:`cracklib._torch.keep_freed_memory`); :func:`train_flops` counts
+the work (``benchmarks/bench_models.py`` reports the figures).
 
 Examples
 --------
@@ -42,13 +45,14 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from cracklib._torch import _default_device, flush_denormals
+from cracklib._torch import _default_device, flush_denormals, keep_freed_memory, torch_threads
 from cracklib.check import check_int, check_positive
 from cracklib.types import LABELS
 
 __all__ = [
     "BLOCK_FILTERS",
     "FUSION_HIDDEN",
+    "TRAIN_THREADS",
     "encode_labels",
     "table_xy",
     "make_rf",
@@ -57,6 +61,7 @@ __all__ = [
     "bit_dropout",
     "torch_modules",
     "conv_macs",
+    "layer_flops",
     "train_flops",
     "stack_images",
     "TrainedNet",
@@ -72,7 +77,14 @@ BLOCK_FILTERS = (16, 32, 64)
 FUSION_HIDDEN = (64, 32)
 
 
-_MODEL_FORMAT = "cracklib-models/2"
+_MODEL_FORMAT = "cracklib-models/3"
+
+#: torch threads of a CNN / M-CNN training on CPU. The numbers a training gives depend on
+#: its thread count (a parallel sum is split by it), so it is fixed, and one thread is
+#: where the work per core is highest: the pipeline trains as many networks at once as
+#: there are cores (:func:`cracklib.pipeline.experiments.pretrain`). The same seed gives
+#: the same network on any machine with the same instruction set.
+TRAIN_THREADS = 1
 
 
 # ---------------------------------------------------------------------------
@@ -291,12 +303,19 @@ def _bit_mask(x, generator):
     import torch
 
     n = x.numel()
-    words = torch.empty((n + 63) // 64, dtype=torch.int64, device=x.device)
-    words.random_(-(2**63), None, generator=generator)  # all 64 bits uniform
+    words = _random_words(n, generator, x.device)
     shifts = torch.arange(8, dtype=torch.uint8, device=x.device)
     bits = (words.view(torch.uint8).unsqueeze(-1) >> shifts).bitwise_and_(1)
     mask = bits.bitwise_left_shift_(1).view(-1)[:n]
     return mask.as_strided(x.shape, x.stride())
+
+
+def _random_words(n, generator, device):
+    """``ceil(n / 64)`` random int64 words, all 64 bits uniform: one dropout bit per element."""
+    import torch
+
+    words = torch.empty((n + 63) // 64, dtype=torch.int64, device=device)
+    return words.random_(-(2**63), None, generator=generator)
 
 
 def _dense_layout(x):
@@ -372,6 +391,7 @@ def torch_modules() -> SimpleNamespace:
     torch.Size([3, 2])
     """
     import torch
+    import torch.nn.functional as F
     from torch import nn
 
     class BitDropoutFn(torch.autograd.Function):
@@ -400,17 +420,119 @@ def torch_modules() -> SimpleNamespace:
         def forward(self, x):
             return BitDropoutFn.apply(x, self.generator) if self.training else x
 
+    class FusedBlockFn(torch.autograd.Function):
+        """ReLU -> batch norm (training) -> bit dropout -> max pool 2 x 2, fused.
+
+        See :mod:`cracklib.tactile._fused`. ``x`` is the convolution's output (any dense
+        layout; computed channels-last); ``words`` the dropout's random int64 words (one
+        bit per element of ``x``); the running statistics are updated in place (torch's
+        rule: ``(1 - momentum) * running + momentum * batch``, the unbiased variance).
+        """
+
+        @staticmethod
+        def forward(ctx, x, weight, bias, words, running_mean, running_var, eps, momentum):
+            from cracklib.tactile import _fused
+
+            x = x.detach().contiguous(memory_format=torch.channels_last)
+            n, c, h, w = x.shape
+            xn = x.permute(0, 2, 3, 1).numpy()
+            s, ss = _fused.relu_moments(xn.reshape(-1, c))
+            m = n * h * w
+            mean = s / m
+            var = np.maximum(ss / m - mean * mean, 0.0)
+            invstd = 1.0 / np.sqrt(var + eps)
+            a = weight.detach().double().numpy() * invstd
+            scale = a.astype(np.float32)
+            shift = (bias.detach().double().numpy() - mean * a).astype(np.float32)
+            out = torch.empty((n, h // 2, w // 2, c), dtype=x.dtype)
+            arg = torch.empty((n, h // 2, w // 2, c), dtype=torch.uint8)
+            win = torch.empty((n, h // 2, w // 2, c), dtype=x.dtype)
+            keep = np.unpackbits(words.numpy().view(np.uint8), count=x.numel(), bitorder="little")
+            _fused.norm_drop_pool(xn.reshape(-1), (n, h, w, c), scale, shift, keep,
+                                  out.numpy().reshape(-1), arg.numpy().reshape(-1),
+                                  win.numpy().reshape(-1))  # fmt: skip
+            if running_mean is not None:
+                with torch.no_grad():
+                    unbiased = var * (m / max(m - 1, 1))
+                    running_mean.mul_(1 - momentum).add_(torch.from_numpy(mean).float(),
+                                                         alpha=momentum)  # fmt: skip
+                    running_var.mul_(1 - momentum).add_(torch.from_numpy(unbiased).float(),
+                                                        alpha=momentum)  # fmt: skip
+            ctx.save_for_backward(x, arg, win)
+            ctx.stats = (mean, invstd, a)
+            return out.permute(0, 3, 1, 2)
+
+        @staticmethod
+        def backward(ctx, gout):
+            from cracklib.tactile import _fused
+
+            x, arg, win = ctx.saved_tensors
+            mean, invstd, a = ctx.stats
+            n, c, h, w = x.shape
+            xn = x.permute(0, 2, 3, 1).numpy()
+            g = gout.detach().contiguous(memory_format=torch.channels_last)
+            gn = g.permute(0, 2, 3, 1).numpy()
+            argn = arg.numpy()
+            gsum, gv = _fused.pooled_sums(argn.reshape(-1, c), win.numpy().reshape(-1, c),
+                                          gn.reshape(-1, c))  # fmt: skip
+            gx = (gv - mean * gsum) * invstd  # the sum of dY * xhat
+            # dx = [x > 0] a (dY - gsum / m - xhat gx / m), xhat = (x - mean) invstd
+            m = n * h * w
+            gb = -a * invstd * gx / m
+            gc = -a * gsum / m - gb * mean
+            dx = torch.empty((n, h, w, c), dtype=x.dtype)
+            _fused.block_grad(xn.reshape(-1), (n, h, w, c), argn.reshape(-1), gn.reshape(-1),
+                              a.astype(np.float32),
+                              gb.astype(np.float32), gc.astype(np.float32),
+                              dx.numpy().reshape(-1))  # fmt: skip
+            dweight = torch.from_numpy(gx).to(x.dtype)
+            dbias = torch.from_numpy(gsum).to(x.dtype)
+            return dx.permute(0, 3, 1, 2), dweight, dbias, None, None, None, None, None
+
+    class ConvBlock(nn.Module):
+        """Conv 3x3 ('same') -> ReLU -> BatchNorm -> Dropout(0.5) -> MaxPool 2x2.
+
+        ``conv`` and ``norm`` hold the parameters (``norm``: Keras' ``eps=1e-3`` and
+        momentum 0.99, torch's ``momentum=0.01``). Training on CPU with ``fused`` runs
+        the four layers after the convolution as one :class:`FusedBlockFn`; otherwise
+        (evaluation, a GPU, ``fused=False``) they run as torch's own layers, with
+        :func:`bit_dropout`. Both draw the same dropout words from ``generator``.
+        """
+
+        def __init__(self, cin, cout, *, generator, fused=True):
+            super().__init__()
+            self.conv = nn.Conv2d(cin, cout, 3, padding=1)
+            self.norm = nn.BatchNorm2d(cout, eps=1e-3, momentum=0.01)
+            self.generator = generator
+            self.fused = fused
+
+        def forward(self, x):
+            x = self.conv(x)
+            if not self.training:
+                return F.max_pool2d(self.norm(F.relu(x)), 2)
+            if self.fused and x.device.type == "cpu" and x.dtype == torch.float32:
+                words = _random_words(x.numel(), self.generator, x.device)
+                norm = self.norm
+                if norm.num_batches_tracked is not None:
+                    norm.num_batches_tracked.add_(1)
+                return FusedBlockFn.apply(x, norm.weight, norm.bias, words, norm.running_mean,
+                                          norm.running_var, norm.eps, norm.momentum)  # fmt: skip
+            x = self.norm(F.relu(x))
+            return F.max_pool2d(BitDropoutFn.apply(x, self.generator), 2)
+
     class CrackCNN(nn.Module):
         """The paper's CNN, and the M-CNN when ``n_features > 0``.
 
-        Three blocks of Conv 3x3 ('same' padding) -> ReLU -> BatchNorm ->
-        Dropout(0.5) -> MaxPool 2x2 with 16, 32, 64 filters, flattened; the
+        Three :class:`ConvBlock` (Conv 3x3 ('same' padding) -> ReLU -> BatchNorm ->
+        Dropout(0.5) -> MaxPool 2x2) with 16, 32, 64 filters, flattened; the
         M-CNN concatenates two ReLU dense layers (:data:`FUSION_HIDDEN`) on
         the feature vector; a dense layer gives the 2 class logits (softmax
         and categorical cross-entropy are applied outside, on the logits).
         Initialisation and batch-norm constants follow Keras, the paper's
         framework: Glorot-uniform weights, zero biases, batch-norm
         ``eps=1e-3`` and momentum 0.99 (torch's ``momentum=0.01``).
+        ``fused=False`` trains the blocks through torch's separate layers (the
+        reference the fused blocks are tested against).
         """
 
         def __init__(
@@ -420,23 +542,16 @@ def torch_modules() -> SimpleNamespace:
             n_features=0,
             image_shape=(150, 150),
             generator,
-            dropout="bits",
+            fused=True,
             init_generator=None,
         ):
             super().__init__()
-            layers, cin = [], n_channels
+            blocks, cin = [], n_channels
             h, w = image_shape
             for cout in BLOCK_FILTERS:
-                drop = BitDropout(generator) if dropout == "bits" else nn.Dropout(0.5)
-                layers += [
-                    nn.Conv2d(cin, cout, 3, padding=1),
-                    nn.ReLU(inplace=True),
-                    nn.BatchNorm2d(cout, eps=1e-3, momentum=0.01),
-                    drop,
-                    nn.MaxPool2d(2),
-                ]
+                blocks.append(ConvBlock(cin, cout, generator=generator, fused=fused))
                 cin, h, w = cout, h // 2, w // 2
-            self.blocks = nn.Sequential(*layers)
+            self.blocks = nn.Sequential(*blocks)
             n_flat = cin * h * w
             self.n_features = n_features
             if n_features:
@@ -463,10 +578,16 @@ def torch_modules() -> SimpleNamespace:
                 z = torch.cat([z, self.fusion(features)], dim=1)
             return self.head(z)
 
-    return SimpleNamespace(BitDropoutFn=BitDropoutFn, BitDropout=BitDropout, CrackCNN=CrackCNN)
+    return SimpleNamespace(
+        BitDropoutFn=BitDropoutFn,
+        BitDropout=BitDropout,
+        FusedBlockFn=FusedBlockFn,
+        ConvBlock=ConvBlock,
+        CrackCNN=CrackCNN,
+    )
 
 
-def _new_net(n_channels, n_features, image_shape, seeds, device, dropout="bits"):
+def _new_net(n_channels, n_features, image_shape, seeds, device, fused=True):
     """A CrackCNN built without touching torch's global generator."""
     import torch
 
@@ -478,7 +599,7 @@ def _new_net(n_channels, n_features, image_shape, seeds, device, dropout="bits")
             n_features=n_features,
             image_shape=tuple(image_shape),
             generator=drop_gen,
-            dropout=dropout,
+            fused=fused,
             init_generator=init_gen,
         )
     return net.to(device=device, memory_format=torch.channels_last)
@@ -517,22 +638,59 @@ def conv_macs(n_channels: int, *, image_shape=(150, 150)) -> int:
     return total
 
 
+def layer_flops(n_channels: int, *, image_shape=(150, 150)) -> list[dict]:
+    """Floating-point operations of one training step for one image, per convolution.
+
+    Each convolution costs ``2 * MACs`` (a multiply and an add per
+    multiply-accumulate) forward, as much again for the gradient of its
+    weights, and as much again for the gradient of its input, except the
+    first one: the images need no gradient, and torch does not compute it.
+
+    Parameters
+    ----------
+    n_channels : int
+        Input channels (2 per sensor).
+    image_shape : (2,) tuple of int
+        Image rows and columns, px.
+
+    Returns
+    -------
+    list of dict
+        Per block: ``c_in``, ``c_out``, ``height``, ``width`` (its input map, 'same'
+        padding), ``forward``, ``input_grad``, ``weight_grad`` (FLOPs).
+
+    Examples
+    --------
+    >>> [(r["c_in"], r["c_out"], r["height"], r["input_grad"]) for r in layer_flops(2)]
+    [(2, 16, 150, 0), (16, 32, 75, 51840000), (32, 64, 37, 50466816)]
+    """
+    n_channels = check_int("n_channels", n_channels, low=1)
+    h, w = (int(v) for v in image_shape)
+    rows, cin = [], n_channels
+    for k, cout in enumerate(BLOCK_FILTERS):
+        flops = 2 * h * w * cout * cin * 9
+        rows.append({"c_in": cin, "c_out": cout, "height": h, "width": w, "forward": flops,
+                     "input_grad": flops if k else 0, "weight_grad": flops})  # fmt: skip
+        cin, h, w = cout, h // 2, w // 2
+    return rows
+
+
 def train_flops(n_channels: int, *, image_shape=(150, 150)) -> int:
     """Floating-point operations of one training step for one image, convolutions only.
 
-    ``2 * conv_macs`` for the forward pass (a MAC is a multiply and an
-    add) times 3 for forward + backward (the backward computes the gradient
-    of the input and of the weights, each as costly as the forward). The
-    dense layers (< 0.1 %) and the element-wise layers are not counted: an
-    effective GFLOP/s of ``train_flops / time`` is the convolution work
-    divided by the whole step's time.
+    The sum of :func:`layer_flops`: forward, weight gradients and the input
+    gradients of the second and third convolutions. The dense layers
+    (< 0.1 %) and the element-wise layers are not counted: an effective
+    GFLOP/s of ``train_flops / time`` is the convolution work divided by the
+    whole step's time.
 
     Examples
     --------
     >>> round(train_flops(2) / 1e9, 3), round(train_flops(8) / 1e9, 3)
-    (0.346, 0.462)
+    (0.333, 0.411)
     """
-    return 6 * conv_macs(n_channels, image_shape=image_shape)
+    rows = layer_flops(n_channels, image_shape=image_shape)
+    return sum(r["forward"] + r["input_grad"] + r["weight_grad"] for r in rows)
 
 
 # ---------------------------------------------------------------------------
@@ -683,8 +841,13 @@ class TrainedNet:
     @classmethod
     def from_state(cls, state: Mapping, *, device=None) -> TrainedNet:
         """Rebuild a :class:`TrainedNet` from :meth:`to_state` (on ``device``, default auto)."""
-        if not isinstance(state, Mapping) or state.get("format") != _MODEL_FORMAT:
+        if not isinstance(state, Mapping) or "format" not in state:
             raise ValueError("'state' is not a TrainedNet state (see TrainedNet.to_state).")
+        if state["format"] != _MODEL_FORMAT:
+            raise ValueError(
+                f"'state' is a TrainedNet state of format {state['format']!r}; this cracklib "
+                f"reads {_MODEL_FORMAT!r} (the network's layers changed): train it again."
+            )
         import torch
 
         params = dict(state["params"])
@@ -789,6 +952,7 @@ def fit_cnn(
     val=None,
     progress: bool = False,
     device=None,
+    n_threads: int = TRAIN_THREADS,
 ) -> TrainedNet:
     """Train the paper's CNN, or its M-CNN when ``features`` are given.
 
@@ -819,8 +983,12 @@ def fit_cnn(
     progress : bool
         Show a progress bar over the epochs.
     device : str or torch.device, optional
-        Default CUDA when available, else CPU. The thread count on CPU is
-        the caller's (``torch.set_num_threads``).
+        Default CUDA when available, else CPU.
+    n_threads : int
+        torch threads of the training on CPU (default :data:`TRAIN_THREADS`, one),
+        restored afterwards. The result depends on it to the last bit; more threads
+        train one network faster, but several one-thread trainings at once use the
+        cores better (``benchmarks/bench_models.py``).
 
     Returns
     -------
@@ -855,6 +1023,7 @@ def fit_cnn(
     batch_size = check_int("batch_size", batch_size, low=1)
     lr = check_positive("lr", lr)
     seed = _check_seed(seed)
+    n_threads = check_int("n_threads", n_threads, low=1)
     val = _check_val(val, feats is not None, images.shape[1:])
     device = _default_device() if device is None else torch.device(device)
     params = {
@@ -867,12 +1036,14 @@ def fit_cnn(
         "lr": lr,
         "seed": seed,
         "n_train": int(len(images)),
+        "n_threads": n_threads if device.type == "cpu" else None,
     }
     return _fit_cnn(images, y, feats, val, params, device, progress)
 
 
 def _fit_cnn(images, y, feats, val, params, device, progress):
-    with flush_denormals():
+    keep_freed_memory()
+    with flush_denormals(), torch_threads(params["n_threads"]):
         return _fit_cnn_loop(images, y, feats, val, params, device, progress)
 
 
