@@ -197,16 +197,49 @@ def procedural_crack(
     branches.append(CrackBranchGeometry(cont, width()))
     n_side = int(rng.integers(1, 5))
     for _ in range(n_side):
-        host = branches[int(rng.integers(0, len(branches)))].points_m
+        i_host = int(rng.integers(0, len(branches)))
+        host = branches[i_host].points_m
         if len(host) < 6:
             continue
         at = host[int(rng.integers(2, len(host) - 2))]
         side = heading + rng.choice([-1.0, 1.0]) * rng.uniform(0.6, 1.3)
         arm = _walk(rng, at, side, rng.uniform(0.12, 0.25) * size, step, 0.06)
-        branches.append(
-            CrackBranchGeometry(_clip_inside(arm, size, margin, anchored=True), width())
-        )
+        arm = CrackBranchGeometry(_clip_inside(arm, size, margin, anchored=True), width())
+        if not _overlaps(arm, branches, i_host):
+            branches.append(arm)
     return tuple(branches)
+
+
+def _segment_distances(points, polyline):
+    """Distance of each point (K, 2) to a polyline (L, 2), metres."""
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    ab2 = np.maximum((ab**2).sum(axis=1), 1e-30)
+    t = np.clip(((points[:, None, :] - a[None]) * ab[None]).sum(axis=2) / ab2[None], 0.0, 1.0)
+    nearest = a[None] + t[..., None] * ab[None]
+    return np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1)
+
+
+def _overlaps(arm, branches, i_host) -> bool:
+    """Whether a new side branch's groove would lie over another groove.
+
+    Two grooves closer than the sum of their half widths are one groove on the print (and
+    to any sensor): a crack has no such pair of branches. The arm leaves its host at the
+    drawn side angle (the host is not checked: a shallow fork is a crack's shape); near
+    its root, within twice the two half widths, it may touch a branch that meets the host
+    there (a junction nearby). Anywhere else, coming within the two half widths of a
+    branch is lying over it (crossing it, or running alongside it).
+    """
+    pts = np.asarray(arm.points_m)
+    from_root = np.linalg.norm(pts - pts[0], axis=1)
+    for i, other in enumerate(branches):
+        if i == i_host:
+            continue
+        clearance = 0.5 * (arm.width_m + other.width_m)
+        near = _segment_distances(pts, np.asarray(other.points_m)) < clearance
+        if (near & (from_root >= 2.0 * clearance)).any():
+            return True
+    return False
 
 
 def render_albedo(

@@ -95,6 +95,41 @@ def test_procedural_crack_is_seeded():
     assert not np.array_equal(a[0].points_m, c[0].points_m)
 
 
+def _distances(points, polyline):
+    """Each point's distance to a polyline (dense sampling of the segments)."""
+    t = np.linspace(0.0, 1.0, 50)[:, None, None]
+    dense = (polyline[:-1][None] * (1 - t) + polyline[1:][None] * t).reshape(-1, 2)
+    return np.linalg.norm(points[:, None, :] - dense[None], axis=2).min(axis=1)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_side_branches_never_lie_over_another_groove(seed):
+    """Two grooves closer than their half widths are one groove: a complex crack's side
+    branch may touch other branches only near the point it leaves from."""
+    branches = procedural_crack("complex", rng=seed)
+    for k, arm in enumerate(branches[2:], start=2):
+        pts = np.asarray(arm.points_m)
+        root = np.linalg.norm(pts - pts[0], axis=1)
+        hosts = [i for i in range(k) if _distances(pts[:1], branches[i].points_m)[0] < 1e-9]
+        for i in range(k):
+            if i in hosts:
+                continue
+            clearance = 0.5 * (arm.width_m + branches[i].width_m)
+            near = _distances(pts, np.asarray(branches[i].points_m)) < clearance - 1e-6
+            assert not (near & (root >= 2 * clearance + 1e-6)).any(), (seed, k, i)
+
+
+def test_a_groove_over_another_is_not_drawn():
+    """crack-complex-3's seed drew two wide side branches over other grooves (one crossing
+    the trunk, one along another side branch); its print has three side branches."""
+    s = build_tile("crack-complex-3", px_per_m=PX)
+    assert len(s.cracks) == 5
+    # the other tiles' streams are untouched: no side branch of theirs was dropped
+    assert [
+        len(build_tile(t, px_per_m=PX).cracks) for t in ("crack-complex-1", "crack-complex-2")
+    ] == [3, 3]
+
+
 def test_paper_tile_set():
     panda = tile_ids("panda")
     kinds = [tile_definition(t)["kind"] for t in panda]
