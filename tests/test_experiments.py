@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -169,3 +172,37 @@ def test_a_workers_error_reaches_the_caller(tiny_setups, tmp_path):
         experiments.pretrain([("CNN", "P", 0), ("CNN", "P", 1)], no_images, epochs=1,
                              batch_size=4, n_workers=2, folder=tmp_path)  # fmt: skip
     assert not list(tmp_path.glob("*.pt"))  # nothing half-written
+
+
+NO_GUARD_SCRIPT = """
+import subprocess
+import sys
+
+import numpy as np
+from cracklib.pipeline import experiments
+from cracklib.types import Recording
+
+rng = np.random.default_rng(0)
+t = np.arange(800) / 400.0
+recs = []
+for k in range(12):
+    dip = 30.0 * np.exp(-(((t - 1.0) / 0.05) ** 2)) if k % 2 else 0.0
+    chans = {c: 500 + rng.normal(0, 1, t.size) - dip for c in ("D1", "D2", "D3", "P")}
+    recs.append(Recording(t, chans, {"acquisition_id": f"a{k:02d}", "setup": "panda",
+                                     "label": "crack" if k % 2 else "no_crack"}))
+train = experiments.prepare_setup("panda", recs, with_images=False)
+n = experiments.pretrain([("RF", "P", 0), ("RF", "P", 1)], train, n_workers=2, folder=FOLDER)
+print("trained", n)
+"""
+
+
+def test_workers_start_from_a_script_without_a_main_guard(tmp_path):
+    """A spawned worker imports the parent's script: one that trains at its top level would
+    start again in every worker (and the pool waited for ever). The workers never see it."""
+    script = tmp_path / "no_guard.py"
+    script.write_text(NO_GUARD_SCRIPT.replace("FOLDER", repr(str(tmp_path / "models"))))
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=300, cwd=tmp_path)  # fmt: skip
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "trained 2" in out.stdout
+    assert len(list((tmp_path / "models").glob("rf_P-*"))) == 2

@@ -259,10 +259,13 @@ def make_missing_datasets(specs, *, n_per_class: int = 150, px_per_m: float = 40
         for setup, seed in missing:
             load_or_make_dataset(setup, seed=seed, progress=progress, **kwargs)
     else:
+        from cracklib.pipeline.experiments import _hidden_main
+
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
         try:
-            futures = [pool.submit(_make_one, setup, {**kwargs, "seed": seed})
-                       for setup, seed in missing]  # fmt: skip
+            with _hidden_main():  # the workers are spawned by the first submits
+                futures = [pool.submit(_make_one, setup, {**kwargs, "seed": seed})
+                           for setup, seed in missing]  # fmt: skip
             for fut in progress_bar(as_completed(futures), total=len(futures),
                                     desc=f"data sets ({workers} workers)",
                                     disable=not progress):  # fmt: skip

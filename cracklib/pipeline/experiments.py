@@ -198,6 +198,34 @@ def _init_worker(train: SetupData, folder: str):
 
 
 @contextlib.contextmanager
+def _hidden_main():
+    """While spawning worker processes: the caller's main module hidden from them.
+
+    A spawned process imports the parent's script first. A script that calls
+    the pipeline at its top level (no ``if __name__ == "__main__":`` guard)
+    would start its work again in every worker; multiprocessing refuses that,
+    and the parent's pool then waited for ever. cracklib's workers run
+    cracklib's functions only, which need nothing from the script: within
+    the block ``__main__`` has no ``__file__`` and no ``__spec__``, so the
+    workers do not import it. Restored after.
+    """
+    import sys
+
+    main = sys.modules.get("__main__")
+    if main is None:
+        yield
+        return
+    hidden = {k: main.__dict__.pop(k) for k in ("__file__",) if k in main.__dict__}
+    spec = main.__dict__.get("__spec__")
+    main.__spec__ = None
+    try:
+        yield
+    finally:
+        main.__dict__.update(hidden)
+        main.__spec__ = spec
+
+
+@contextlib.contextmanager
 def _worker_environment():
     """Environment the workers start with (read when their OpenMP loads).
 
@@ -205,14 +233,16 @@ def _worker_environment():
     share sleep instead of spinning (``OMP_WAIT_POLICY=PASSIVE``; measured on
     2 cores: spinning workers are slower together than one process alone).
     Set in this process while the workers are spawned (a spawned worker may
-    import torch before any initializer runs), then restored.
+    import torch before any initializer runs), then restored; the caller's
+    script is hidden from them (:func:`_hidden_main`).
     """
     import os
 
     old = os.environ.get("OMP_WAIT_POLICY")
     os.environ["OMP_WAIT_POLICY"] = old or "PASSIVE"
     try:
-        yield
+        with _hidden_main():
+            yield
     finally:
         if old is None:
             os.environ.pop("OMP_WAIT_POLICY", None)
