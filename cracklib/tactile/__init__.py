@@ -5,6 +5,8 @@ Signal conditioning, transforms, features, CNN images, models, geometry
 
 Modules
 -------
+_fused
+    The CNN block's element-wise layers in two passes: ReLU -> batch norm -> dropout -> max pool.
 features
     Tactile features: FFT, wavelets, spectrograms, peak statistics, CNN images.
 geometry
@@ -164,4 +166,18 @@ __all__ = [
     "selection",
     "signals",
     "transforms",
+    "_fused",
 ]
+
+
+#: Submodules imported on first use (numba compiles or loads its kernels there):
+#: ``from cracklib.tactile import _fused`` works as usual.
+_LAZY = ("_fused",)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
