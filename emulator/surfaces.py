@@ -210,16 +210,6 @@ def procedural_crack(
     return tuple(branches)
 
 
-def _segment_distances(points, polyline):
-    """Distance of each point (K, 2) to a polyline (L, 2), metres."""
-    a, b = polyline[:-1], polyline[1:]
-    ab = b - a
-    ab2 = np.maximum((ab**2).sum(axis=1), 1e-30)
-    t = np.clip(((points[:, None, :] - a[None]) * ab[None]).sum(axis=2) / ab2[None], 0.0, 1.0)
-    nearest = a[None] + t[..., None] * ab[None]
-    return np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1)
-
-
 def _overlaps(arm, branches, i_host) -> bool:
     """Whether a new side branch's groove would lie over another groove.
 
@@ -236,7 +226,7 @@ def _overlaps(arm, branches, i_host) -> bool:
         if i == i_host:
             continue
         clearance = 0.5 * (arm.width_m + other.width_m)
-        near = _segment_distances(pts, np.asarray(other.points_m)) < clearance
+        near = _distance_to_polyline(np.asarray(other.points_m), pts[:, 0], pts[:, 1]) < clearance
         if (near & (from_root >= 2.0 * clearance)).any():
             return True
     return False

@@ -629,13 +629,7 @@ def conv_macs(n_channels: int, *, image_shape=(150, 150)) -> int:
     >>> conv_macs(2)
     57633408
     """
-    n_channels = check_int("n_channels", n_channels, low=1)
-    h, w = (int(v) for v in image_shape)
-    total, cin = 0, n_channels
-    for cout in BLOCK_FILTERS:
-        total += h * w * cout * cin * 9
-        cin, h, w = cout, h // 2, w // 2
-    return total
+    return sum(r["forward"] for r in layer_flops(n_channels, image_shape=image_shape)) // 2
 
 
 def layer_flops(n_channels: int, *, image_shape=(150, 150)) -> list[dict]:

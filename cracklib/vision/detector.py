@@ -580,17 +580,12 @@ def train_detector(
     if n_threads is not None:
         n_threads = _check_int("n_threads", n_threads, low=1)
     report = _progress_fn(progress)
-    import torch
+    from cracklib._torch import torch_threads
 
-    before = torch.get_num_threads()
-    try:
-        if n_threads is not None:
-            torch.set_num_threads(n_threads)
+    with torch_threads(n_threads):
         return _train(
             images, boxes, config, epochs, seed, batch_size, learning_rate, max_steps, report
         )
-    finally:
-        torch.set_num_threads(before)
 
 
 def _train(images, boxes, config, epochs, seed, batch_size, lr, max_steps, report):

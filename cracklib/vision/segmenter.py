@@ -474,17 +474,14 @@ def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
         ``meta`` holds the config, the training photographs' count per source and the
         loss curve (mean per 100 steps).
     """
-    import torch
+    from cracklib._torch import torch_threads
 
     if not rows:
         raise ValueError("'rows' is empty: no images to train on.")
-    threads = torch.get_num_threads()
-    if config.threads:
-        torch.set_num_threads(config.threads)
     try:
-        return _train(rows, config, progress=progress)
+        with torch_threads(config.threads or None):
+            return _train(rows, config, progress=progress)
     finally:
-        torch.set_num_threads(threads)
         _CRACK_PIXELS.clear()
 
 
