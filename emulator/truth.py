@@ -188,11 +188,20 @@ def _merge_through_two_arms(pieces, ends, n_vertices) -> None:
 
 
 def _drop_spur(pieces, ends, n_vertices) -> bool:
-    """Remove one spur that does not stick out of its host's groove; True if one was.
+    """Remove one spur that is a bulge of its host's groove, not a branch; True if one was.
 
-    A terminal piece at a junction sticks out of the widest other arm's groove
-    by its length minus half that width; a skeleton sees it only when that is
-    more than its own width (otherwise its end is a bulge of the host's rim).
+    A terminal piece at a junction makes a lobe beyond the widest other arm's
+    rim: its centre line's stick-out (its length minus half the host's width)
+    plus its rounded end (half its own width). A lobe at least as long as it
+    is wide is a branch; a shorter one is a bulge of the host's rim, and a
+    skeleton pruned at its own scale does not keep it. (Measured with the
+    vision on the camera's render of T-shaped grooves of 4 and 6 mm at 12 yaws:
+    a centre-line stick-out of 0.75 widths is a branch in 24 of 24 views, of
+    0.5 in 17, of 0.25 in 9, of none in 2; the earlier rule, a stick-out of a
+    whole width, dropped a 5 mm stick-out of a 5.6 mm branch on crack-complex-3
+    that every view of the online run saw. At 2 mm the vision's fixed pruning
+    length hides stick-outs up to 1.25 widths: the camera's limit, not the
+    crack's.)
     """
     degree = np.zeros(n_vertices, int)
     for k, e in enumerate(ends):
@@ -209,7 +218,8 @@ def _drop_spur(pieces, ends, n_vertices) -> bool:
                 for j, sj in _arms(pieces, ends, root) if j != k
             )  # fmt: skip
             length = float(np.sum(np.hypot(*np.diff(pts, axis=0).T)))
-            if length - host_w / 2 < float(np.max(widths)):
+            width = float(np.max(widths))
+            if (length - host_w / 2) + width / 2 < width:  # a lobe shorter than it is wide
                 pieces[k] = None
                 return True
     return False
@@ -230,9 +240,10 @@ def truth_graph(branches, *, tol_m: float = 1e-6) -> TruthGraph:
     -------
     TruthGraph
         Edges between ends and junctions; two edges meeting at a vertex with
-        only two arms (and of one kind) are merged into one; a spur that does
-        not stick out of its host's groove by more than its own width is
-        dropped (a skeleton cannot see it).
+        only two arms (and of one kind) are merged into one; a spur whose lobe
+        beyond its host's rim (centre-line stick-out plus its rounded end) is
+        shorter than its own width is dropped (a bulge of the rim, not a
+        branch: a skeleton cannot see it).
 
     Examples
     --------
@@ -278,7 +289,7 @@ def truth_graph(branches, *, tol_m: float = 1e-6) -> TruthGraph:
 
     ends = [[vertex_of(p[0]), vertex_of(p[-1])] for p, _, _ in pieces]
     # 3. Merge pieces through 2-arm vertices (the skeleton cannot split there), and
-    # drop spurs that do not stick out of their host's groove (no skeleton sees them).
+    # drop spurs that are bulges of their host's rim (no skeleton sees them).
     _merge_through_two_arms(pieces, ends, len(vertices))
     while _drop_spur(pieces, ends, len(vertices)):
         _merge_through_two_arms(pieces, ends, len(vertices))

@@ -36,7 +36,7 @@ def _old_dataset_params(setup, n_per_class, seed, px_per_m, noise_scale, physics
         "setup": setup, "n_per_class": n_per_class, "seed": seed, "px_per_m": px_per_m,
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "version": 2,
+        "version": 3,
     }  # fmt: skip
     if noise_scale != 1.0:
         params["noise_scale"] = float(noise_scale)
@@ -52,7 +52,7 @@ def _old_explore_params(key_params):
         **dict(key_params),
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "format": "online/5",
+        "format": "online/6",
     }
 
 

@@ -189,30 +189,20 @@ def test_explore_surface_labels_and_matches_follow_the_geometry():
                                    meta={"exploration": "c0"}, paper_truth=ground)  # fmt: skip
     assert len(recs) >= 5
     edges = surface.truth.edges
-    clipped = 0
     for r in recs:
         ends = pose.world_to_tile(np.array([r.meta["scan_start_m"], r.meta["scan_end_m"]]))
         line = ends[0] + np.linspace(0, 1, 600)[:, None] * (ends[1] - ends[0])
-        heights = surface.height_at(line)
-        dips = heights.min() < -0.5 * surface.depth_m
-        if r.label == "crack":  # it crosses a groove's centre line: it dips
-            assert dips, r.name
-        elif dips:
-            # The label is the crossing of a centre line. A path may clip a groove (run into
-            # its side or past its rounded end and out) without crossing it: then the
-            # deepest point lies inside a groove's footprint, never outside every groove.
-            p = line[int(np.argmin(heights))]
-            inside = [_segment_polyline_distance(p, p, b.points_m) <= b.width_m / 2 + 1e-4
-                      for b in surface.cracks]  # fmt: skip
-            assert any(inside), r.name
-            clipped += 1
+        # The label is the crossing of a true centre line, and every path here that dips into
+        # a groove crosses one: the spur that the true graph's old rule dropped (a 5.6 mm
+        # branch sticking out 5 mm) gave one path a groove's full depth and a no_crack label.
+        dips = surface.height_at(line).min() < -0.5 * surface.depth_m
+        assert (r.label == "crack") == dips, r.name
         m = r.meta["matched"]
         assert m["topology"] in ("one-to-one", "split", "merge", "split+merge", "unmatched")
         assert r.meta["detection_truth"]["crack"] == 0
         assert r.meta["detection_truth"]["n_branches"] == len(edges)
         assert r.meta["truth_paper"]["n_branches"] == len(ground)
         assert abs(r.meta["measured"]["crossing_angle_rad"]) < np.radians(60)
-    assert clipped <= 1  # crack-complex-3 at this pose: one path clips a groove's tip
     assert sum(r.label == "crack" for r in recs) >= 0.8 * len(recs)
     # The plain render's branches lie on the true graph (it is the same crack, unrotated).
 

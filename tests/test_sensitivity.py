@@ -162,7 +162,7 @@ def test_cache_key_with_and_without_physics(written):
     old = {
         "setup": "rig2020", "n_per_class": 2, "seed": 0, "px_per_m": 4000.0,
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
-        "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(), "version": 2,
+        "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(), "version": 3,
     }  # fmt: skip
     assert params == old and folder == datasets.dataset_folder("rig2020", old)
     assert load(physics="")[0] == folder and load(physics={})[0] == folder

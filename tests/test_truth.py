@@ -35,8 +35,38 @@ def test_y_and_complex_shapes_become_skeleton_graphs():
     side = CrackBranchGeometry(np.array([[0.01, 0.0], [0.01, 0.03]]), 0.002)
     g = truth_graph([trunk, cont, side])  # the side branch splits the trunk
     assert len(g.edges) == 3 and sorted(g.degree.tolist()) == [1, 1, 1, 3]
-    stub = CrackBranchGeometry(np.array([[0.03, 0.001], [0.0305, 0.003]]), 0.002)
-    assert len(truth_graph([trunk, cont, stub]).edges) == 1  # inside the host's rim: no branch
+    stub = CrackBranchGeometry(np.array([[0.03, 0.001], [0.0302, 0.0025]]), 0.002)
+    assert len(truth_graph([trunk, cont, stub]).edges) == 1  # a bulge of the host's rim
+    stub = CrackBranchGeometry(np.array([[0.03, 0.001], [0.0302, 0.0032]]), 0.002)
+    assert len(truth_graph([trunk, cont, stub]).edges) == 3  # a lobe as long as it is wide
+
+
+@pytest.mark.parametrize("yaw", [0.6, 1.9])
+def test_the_truth_keeps_the_spurs_the_camera_sees(yaw):
+    """The true graph against the product's vision on the plain render of a T of 6 mm grooves:
+    a spur whose centre line ends at the host's rim is a bulge to both, one that sticks out
+    by three quarters of its width a branch to both (the earlier rule, a whole width, dropped
+    it)."""
+    from cracklib import vision
+    from emulator.surfaces import TilePose
+    from emulator.world import World
+
+    w, c = 0.006, np.array([0.0625, 0.0625])
+    d = np.array([np.cos(yaw), np.sin(yaw)])
+    n = np.array([-d[1], d[0]])
+    for stick_out, branches in ((0.0, 1), (0.75, 3)):
+        host = [CrackBranchGeometry(np.array([c - 0.04 * d, c]), w),
+                CrackBranchGeometry(np.array([c, c + 0.04 * d]), w)]  # fmt: skip
+        spur = CrackBranchGeometry(np.array([c, c + (w / 2 + stick_out * w) * n]), w)
+        s = crack_surface((*host, spur), surface_id="t", rng=0)
+        assert len(s.truth.edges) == branches, stick_out
+        pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=s.thickness_m, size_m=s.size_m)
+        with World(s, tile_pose=pose, with_robot=False) as world:
+            image = world.render()
+            corners = world.camera.world_to_pixel(pose.tile_to_world(np.array([[0, 0], s.size_m])))
+        (x0, y0), (x1, y1) = np.floor(corners.min(0)).astype(int), np.ceil(corners.max(0))
+        x1, y1 = int(x1), int(y1)
+        assert len(vision.analyse(image[y0:y1, x0:x1]).branches) == branches, stick_out
 
 
 def test_truth_edges_lie_on_the_grooves_and_paint_of_every_tile():

@@ -49,13 +49,16 @@ __all__ = [
     "write_sample_recordings",
 ]
 
-#: Version of an emulated data set (part of its key). 2: ``meta["physics"]`` (the contact audit).
-#: (A change of the emulator's constants changes the key through the YAML texts.)
-DATASET_VERSION = 2
+#: Version of an emulated data set (part of its key). 2: ``meta["physics"]`` (the contact audit);
+#: 3: the true graph keeps a spur whose lobe is as long as it is wide (labels and truth change
+#: on crack-complex-3). (A change of the emulator's constants changes the key through the YAML
+#: texts.)
+DATASET_VERSION = 3
 #: Format of a cached exploration (part of its key). 4: the measured lengths over the
 #: branches' simplified polylines (:func:`cracklib.vision.branch_polyline`); 5: the true
-#: lengths are the grooves' extents (:meth:`emulator.truth.TruthGraph.extent_m`).
-EXPLORATIONS_FORMAT = "online/5"
+#: lengths are the grooves' extents (:meth:`emulator.truth.TruthGraph.extent_m`); 6: the true
+#: graph's spur rule (:data:`DATASET_VERSION` 3).
+EXPLORATIONS_FORMAT = "online/6"
 
 
 def _emulator_constants() -> dict:
@@ -417,7 +420,7 @@ def explorations_params(key_params: Mapping) -> dict:
     --------
     >>> p = explorations_params({"seed": 1})
     >>> p["seed"], p["format"], sorted(p)
-    (1, 'online/5', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
+    (1, 'online/6', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
     """
     if not isinstance(key_params, Mapping):
         raise TypeError(f"'key_params' must be a mapping, got {type(key_params).__name__}.")
