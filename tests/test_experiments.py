@@ -119,6 +119,46 @@ def _trained(train, folder, monkeypatch):
     return experiments.trained_model("CNN", "D1,2,3+P", 1, train, epochs=1, batch_size=4)
 
 
+def test_predictions_of_cached_models_are_cached(tiny_setups, tmp_path, monkeypatch):
+    """A stored model's P(crack) on a setup's rows is read back, not recomputed; other rows,
+    another setup or a model trained outside the cache are computed; a damaged entry is named."""
+    from cracklib import tactile
+    from cracklib.pipeline import paths
+    from cracklib.pipeline.cache import CacheError
+
+    train, test = tiny_setups
+    monkeypatch.setattr(paths, "PROCESSED", tmp_path)
+    net, _ = experiments.trained_model("CNN", "D1,2+P", 0, train, epochs=1, batch_size=4)
+    first = experiments.predict("CNN", net, "D1,2+P", test)
+    rows = np.array([3, 1])
+    part = experiments.predict("CNN", net, "D1,2+P", test, rows)
+    assert len(list((tmp_path / "predictions").glob("CNN_D12P-*.npy"))) == 2
+    calls = []
+    real = experiments._proba
+
+    def counted(*args):
+        calls.append(args[-1])
+        return real(*args)
+
+    monkeypatch.setattr(experiments, "_proba", counted)
+    np.testing.assert_array_equal(experiments.predict("CNN", net, "D1,2+P", test), first)
+    np.testing.assert_array_equal(experiments.predict("CNN", net, "D1,2+P", test, rows), part)
+    np.testing.assert_allclose(part, first[rows], atol=1e-6)
+    assert calls == []
+    # the same model loaded again (another object) reads the same entry
+    again, _ = experiments.trained_model("CNN", "D1,2+P", 0, train, epochs=1, batch_size=4)
+    np.testing.assert_array_equal(experiments.predict("CNN", again, "D1,2+P", test), first)
+    assert calls == []
+    experiments.predict("CNN", net, "D1,2+P", train)  # another setup: computed
+    own = tactile.fit_rf(experiments._xy(train.table, "P", slice(None)), train.y, seed=0)
+    experiments.predict("RF", own, "P", test)  # not from the cache: computed, not stored
+    assert len(calls) == 2 and len(list((tmp_path / "predictions").glob("*.npy"))) == 3
+    for f in (tmp_path / "predictions").glob("*.npy"):
+        f.write_bytes(b"not an array")
+    with pytest.raises(CacheError, match="predictions"):
+        experiments.predict("CNN", net, "D1,2+P", test)
+
+
 def test_pretrain_errors_name_the_parameter(tiny_setups):
     train, _ = tiny_setups
     with pytest.raises(ValueError, match="'n_workers'"):

@@ -80,7 +80,11 @@ def slides(rng, n_per_kind=12, reps=(1, 2, 3)):
     return out
 
 
-def test_the_real_rows_leave_one_repetition_out():
+def test_the_real_rows_leave_one_repetition_out(tmp_path, monkeypatch):
+    from cracklib import tactile
+    from cracklib.pipeline import paths
+
+    monkeypatch.setattr(paths, "PROCESSED", tmp_path)  # the real rows' forests are cached
     recs = slides(np.random.default_rng(0))
     data = experiments.prepare_setup("real", recs, with_images=False)
     kinds = [r.meta["surface_kind"] for r in recs]
@@ -94,6 +98,13 @@ def test_the_real_rows_leave_one_repetition_out():
     assert by["D1,2,3"]["balanced_accuracy"] < 75  # D carries no crack here
     assert set(by["P"]["called_crack"]) == {"flat", "crack", "bump", "wavy"}
     assert by["P"]["f1_paper_balance"] > 90
+    # 2 subsets x 2 seeds x one forest per left-out repetition, stored; a rerun reads them
+    n_reps = len(set(reps))
+    assert len(list((tmp_path / "models").glob("rf_real_*.pkl"))) == 4 * n_reps
+    monkeypatch.setattr(tactile, "fit_rf", lambda *a, **k: 1 / 0)
+    again = transfer.transfer_matrix(data, kinds, groups=reps, subsets=["P", "D1,2,3"],
+                                     seeds=(0, 1))  # fmt: skip
+    assert again == rows
     with pytest.raises(ValueError, match="one kind per test recording"):
         transfer.transfer_matrix(data, kinds[:-1], groups=reps)
     with pytest.raises(ValueError, match="at least two groups"):

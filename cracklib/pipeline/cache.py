@@ -13,7 +13,9 @@ parameter is another entry and an entry never goes stale:
 - dataset: ``<folder>/<setup>-<key>/``, a Parquet table and a manifest
   (:func:`cracklib.pipeline.datasets.load_or_make_dataset`);
 - explorations: ``<folder>/online-<key>/``, a data set and
-  ``explorations.parquet`` (:func:`cracklib.pipeline.datasets.load_or_explore`).
+  ``explorations.parquet`` (:func:`cracklib.pipeline.datasets.load_or_explore`);
+- predictions: ``<folder>/predictions/<name>-<key>.npy``, a cached model's P(crack) on
+  a setup's rows (:func:`cached_proba`).
 
 Each kind has a read / write pair (``read_table`` / ``write_table``, ...):
 a read returns None on a miss (no entry, or an entry made by other
@@ -49,6 +51,7 @@ __all__ = [
     "CacheError",
     "cache_params",
     "cached_fit",
+    "cached_proba",
     "cached_setup",
     "cached_table",
     "detector_params",
@@ -61,18 +64,22 @@ __all__ = [
     "read_detector",
     "read_explorations",
     "read_model",
+    "read_proba",
     "read_table",
     "recordings_digest",
     "write_dataset",
     "write_detector",
     "write_explorations",
     "write_model",
+    "write_proba",
     "write_table",
 ]
 
 #: Format tags in the keys (part of the hashed parameters: changing one changes every key).
 TABLE_FORMAT = "cracklib-features/1"
 MODEL_FORMAT = "cracklib-models/3"  # also the state format of cracklib.tactile.TrainedNet
+#: A cached model's predictions (bump when the prediction of a stored model changes).
+PROBA_FORMAT = "cracklib-proba/1"
 #: Features and images of a setup (bump when prepare_setup's computation changes).
 SETUP_FORMAT = "cracklib-setup/1"
 #: Table of an explorations entry, beside the data set's own table.
@@ -563,6 +570,84 @@ def cached_fit(params: Mapping, fit_fn: Callable, *, folder=None):
             f"'fit_fn' must return a TrainedNet or a TrainedRF, got {type(model).__name__}."
         )
     return model
+
+
+# ---------------------------------------------------------------------------
+# Predictions of cached models
+# ---------------------------------------------------------------------------
+def read_proba(path: str | os.PathLike, n: int):
+    """A cached prediction of ``n`` rows, or None when there is none.
+
+    Raises
+    ------
+    CacheError
+        The file exists but is not a float array of ``n`` values.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        proba = io.read_array(path)
+    except Exception as err:  # a truncated or foreign file
+        raise _unreadable(path, err) from err
+    if proba.shape != (n,) or proba.dtype.kind != "f":
+        raise _unreadable(path, ValueError(f"expected {n} floats, got {proba.dtype} "
+                                           f"{proba.shape}"))  # fmt: skip
+    return proba
+
+
+def write_proba(path: str | os.PathLike, proba) -> Path:
+    """Store a prediction atomically (:func:`cracklib.pipeline.io.write_array`)."""
+    return io.write_array(np.asarray(proba, float), path)
+
+
+def cached_proba(params: Mapping, n: int, predict_fn: Callable, *, folder=None) -> np.ndarray:
+    """A cached model's prediction on ``n`` rows, from the cache or computed and stored.
+
+    A stored model (:func:`cached_fit`) on a setup's features (its
+    fingerprint) gives the same probabilities each time: a warm rerun reads
+    them instead of running every network over every image again.
+
+    Parameters
+    ----------
+    params : mapping
+        What identifies the prediction: the model's entry key, the data's
+        fingerprint, the rows, the inputs (``name`` names the file).
+    n : int
+        Rows predicted (a stored entry of another length is an error).
+    predict_fn : callable
+        ``predict_fn() -> (n,) array of float``, called only on a miss.
+    folder : path-like, optional
+        Cache folder (default ``data/processed/predictions/``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> params = {"name": "demo", "model": "0123", "data": "abcd"}
+    >>> cached_proba(params, 2, lambda: np.array([0.25, 0.75]), folder=d).tolist()
+    [0.25, 0.75]
+    >>> cached_proba(params, 2, lambda: 1 / 0, folder=d).tolist()  # read back
+    [0.25, 0.75]
+    """
+    if not isinstance(params, Mapping):
+        raise TypeError(f"'params' must be a mapping, got {type(params).__name__}.")
+    if not callable(predict_fn):
+        raise TypeError(f"'predict_fn' must be callable, got {type(predict_fn).__name__}.")
+    folder = paths.PROCESSED / "predictions" if folder is None else Path(folder)
+    name = "".join(ch for ch in str(params.get("name", "proba")) if ch in _NAME_OK) or "proba"
+    # The model's and the setup's format tags too: a bump of either (another network, other
+    # images behind the same feature table) is another prediction.
+    tags = {"format": PROBA_FORMAT, "model_format": MODEL_FORMAT, "setup_format": SETUP_FORMAT}
+    path = folder / f"{name}-{key({**tags, **params})}.npy"
+    got = read_proba(path, n)
+    if got is not None:
+        return got
+    proba = np.asarray(predict_fn(), float)
+    if proba.shape != (n,):
+        raise ValueError(f"'predict_fn' must return {n} probabilities, got shape {proba.shape}.")
+    write_proba(path, proba)
+    return proba
 
 
 # ---------------------------------------------------------------------------

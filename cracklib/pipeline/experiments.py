@@ -13,7 +13,9 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import hashlib
+import weakref
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -183,7 +185,23 @@ def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, 
 
     if not cache:
         return fit()
-    return cached_fit(params, fit, folder=folder)
+    return _remember(cached_fit(params, fit, folder=folder), params, folder)
+
+
+def _remember(net, params, folder=None):
+    """Note ``net``'s cache entry (``params``, stored in ``folder``) for :func:`predict`."""
+    from cracklib.pipeline.cache import key
+
+    # its predictions beside the models' folder (data/processed/predictions/ by default)
+    predictions = None if folder is None else Path(folder).parent / "predictions"
+    _MODEL_KEYS[net] = (key(params), predictions)
+    return net
+
+
+#: The cache entry (key, predictions folder) of each model :func:`_fit` loaded or stored
+#: (:func:`predict` caches its predictions under it; a model trained outside the cache has
+#: none, and its predictions are never cached).
+_MODEL_KEYS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 # ---------------------------------------------------------------------------
@@ -685,7 +703,18 @@ def predict(kind: str, model, sensors: str, data: SetupData, rows=slice(None)) -
         P(crack) per recording.
     """
     check_option("kind", kind, MODELS)
-    return _proba(kind, model, sensors, data, rows)
+    entry = _MODEL_KEYS.get(model)
+    if entry is None or not data.fingerprint:
+        return _proba(kind, model, sensors, data, rows)
+    entry, folder = entry
+    from cracklib.pipeline.cache import cached_proba
+
+    index = np.ascontiguousarray(np.arange(len(data.y))[rows], np.int64)
+    which = hashlib.sha256(index.tobytes()).hexdigest()[:16]
+    params = {"name": f"{kind}_{sensors}", "model": entry, "kind": kind, "sensors": sensors,
+              "data": data.fingerprint, "rows": which}  # fmt: skip
+    return cached_proba(params, len(index), lambda: _proba(kind, model, sensors, data, rows),
+                        folder=folder)  # fmt: skip
 
 
 def score_models(
@@ -745,7 +774,8 @@ def score_models(
     return pd.DataFrame(rows)
 
 
-def score_groups(recordings, group, train: SetupData, *, column: str = "group", **kwargs):
+def score_groups(recordings, group, train: SetupData, *, column: str = "group",
+                 cache: bool = False, **kwargs):  # fmt: skip
     """:func:`score_models` on each group of recordings, one table.
 
     Parameters
@@ -759,6 +789,9 @@ def score_groups(recordings, group, train: SetupData, *, column: str = "group", 
         The training setup the models were trained on.
     column : str
         Name of the groups' column, placed first.
+    cache : bool
+        Each group's features and images from (or into) the setups' cache
+        (:func:`prepare_setup`).
     **kwargs
         Passed to :func:`score_models` (``models``, ``subsets``, ``seeds``,
         ``epochs``...).
@@ -779,14 +812,14 @@ def score_groups(recordings, group, train: SetupData, *, column: str = "group", 
         groups.setdefault(str(group(rec)), []).append(rec)
     frames = []
     for name in sorted(groups):
-        scores = score_models(prepare_setup(name, groups[name]), train, **kwargs)
+        scores = score_models(prepare_setup(name, groups[name], cache=cache), train, **kwargs)
         scores.insert(0, column, name)
         frames.append(scores)
     return pd.concat(frames, ignore_index=True)
 
 
 def node_decisions(recordings, train: SetupData, classifiers, *, seed: int = 0, epochs: int = 50,
-                   batch_size: int = 16, threshold: float = 0.5):  # fmt: skip
+                   batch_size: int = 16, threshold: float = 0.5, cache: bool = False):  # fmt: skip
     """Each classifier's crack decision on each scanned node, with the node's exploration.
 
     What the bootstrap over explorations resamples
@@ -805,6 +838,9 @@ def node_decisions(recordings, train: SetupData, classifiers, *, seed: int = 0, 
         The models' seed and training settings (their cache keys).
     threshold : float
         Decision threshold on P(crack).
+    cache : bool
+        The nodes' features and images from (or into) the setups' cache
+        (:func:`prepare_setup`).
 
     Returns
     -------
@@ -827,7 +863,8 @@ def node_decisions(recordings, train: SetupData, classifiers, *, seed: int = 0, 
     classifiers = [(str(m), str(s)) for m, s in classifiers]
     for m, _ in classifiers:
         check_option("model", m, MODELS)
-    data = prepare_setup("nodes", recordings, with_images=any(m in _NETS for m, _ in classifiers))
+    data = prepare_setup("nodes", recordings, with_images=any(m in _NETS for m, _ in classifiers),
+                         cache=cache)  # fmt: skip
     out = pd.DataFrame({
         "exploration": [str(r.meta["exploration"]) for r in recordings],
         "modality": [str(r.meta.get("modality", "")) for r in recordings],

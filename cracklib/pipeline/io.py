@@ -1106,6 +1106,30 @@ def read_table(path: str | os.PathLike):
     return pd.read_parquet(path)
 
 
+def write_array(array, path: str | os.PathLike) -> Path:
+    """Write an array to ``.npy`` atomically (no pickled objects).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> p = write_array(np.arange(3.0), Path(tempfile.mkdtemp()) / "a.npy")
+    >>> read_array(p).tolist()
+    [0.0, 1.0, 2.0]
+    """
+    path = Path(path)
+    with _atomic(path, "wb") as fh:
+        np.save(fh, np.asarray(array), allow_pickle=False)
+    return path
+
+
+def read_array(path: str | os.PathLike) -> np.ndarray:
+    """Read an array written by :func:`write_array`."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"array not found: {path}")
+    return np.load(path, allow_pickle=False)
+
+
 def paper_results() -> dict:
     """The paper's own figures (``data/samples/paper_results.yaml``), for comparison.
 

@@ -136,6 +136,21 @@ def _realisations(name, value):
     return out
 
 
+def _real_forest(test, X, y, out, sensors, seed):
+    """The ``real`` row's forest trained on the recordings outside ``out``, from the cache."""
+    from cracklib import tactile
+    from cracklib.pipeline import experiments
+    from cracklib.pipeline.cache import cached_fit, model_params
+
+    keep = np.flatnonzero(~out)
+    name = "rf_real_" + "".join(ch for ch in sensors if ch.isalnum())
+    ids = [test.ids[i] for i in keep]
+    params = model_params(name, train_ids=ids, train_labels=y[keep], model="RF", sensors=sensors,
+                          seed=seed, data=test.fingerprint)  # fmt: skip
+    fit = lambda: tactile.fit_rf(X[keep], y[keep], seed=seed)  # noqa: E731
+    return experiments._remember(cached_fit(params, fit), params)
+
+
 def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), subsets=None,
                     seeds=(0,), real_seeds=None, epochs: int = 50, batch_size: int = 16,
                     threshold: float = 0.5, paired: bool = False,
@@ -196,7 +211,6 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
         ``kinds`` or ``groups`` not one per test recording, an unlabelled test
         set, fewer than two groups, or an unknown model (named).
     """
-    from cracklib import tactile
     from cracklib.check import check_option
     from cracklib.pipeline import experiments
     from cracklib.progress import progress_bar
@@ -242,8 +256,9 @@ def transfer_matrix(test, kinds, *, trains=None, groups=None, models=("RF",), su
                 pred = np.zeros(len(y), int)
                 for g in np.unique(groups):
                     out = groups == g
-                    rf = tactile.fit_rf(X[~out], y[~out], seed=int(seed))
-                    pred[out] = rf.predict_proba(X[out]) >= threshold
+                    rf = _real_forest(test, X, y, out, sensors, int(seed))
+                    pred[out] = experiments.predict("RF", rf, sensors, test,
+                                                    np.flatnonzero(out)) >= threshold  # fmt: skip
                 preds.append(pred)
                 keys.append((0, int(seed)))
         else:
