@@ -119,6 +119,28 @@ def test_profiles_cover_every_notebook():
             assert params["profile"] == profile and "seed" in params
 
 
+def test_cli_compare_names_a_flipped_verdict(tmp_path, capsys):
+    def run(name, seed, verdicts):
+        folder = tmp_path / name / "results"
+        folder.mkdir(parents=True)
+        rows = [{"id": i, "claim": f"claim {i}", "paper": "1", "measured": "2", "verdict": v}
+                for i, v in verdicts.items()]  # fmt: skip
+        (folder / "summary.json").write_text(json.dumps({"seed": seed, "findings": rows}))
+        return str(tmp_path / name)
+
+    a = run("a", 0, {"x": "reproduced", "y": "undecided"})
+    b = run("b", 1, {"x": "undecided", "y": "not reproduced"})
+    c = run("c", 2, {"x": "not reproduced", "y": "undecided"})
+    assert main(["compare", a, b]) == 0
+    out = capsys.readouterr().out
+    assert "a (seed 0): measured, verdict" in out and "**not reproduced**" in out
+    assert out.strip().endswith("not reproduced in another.") and "No finding" in out
+    assert main(["compare", a, b, c]) == 1
+    assert "not reproduced in another: x." in capsys.readouterr().out
+    assert main(["compare", a, str(tmp_path / "missing")]) == 2
+    assert "summary.json" in capsys.readouterr().err
+
+
 def test_cli_rejects_bad_parameter(capsys):
     with pytest.raises(SystemExit):
         main(["suite", "--profile", "quick", "-p", "novalue"])

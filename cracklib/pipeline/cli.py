@@ -1,8 +1,10 @@
-"""Command line: ``python -m cracklib suite|batch|train-segmenter``.
+"""Command line: ``python -m cracklib suite|batch|compare|train-segmenter``.
 
 ``python -m cracklib suite --profile quick|paper`` runs every notebook;
 ``python -m cracklib batch grid.yaml [--workers N | --scheduler ADDRESS]``
 runs one notebook (or the suite) over a parameter grid;
+``python -m cracklib compare RUN RUN ...`` shows runs' findings side by side
+(another base seed, another version) and names any verdict that flips;
 ``python -m cracklib train-segmenter --data SOURCE=FOLDER ... --out FILE``
 trains the learned crack segmenter (``vision.analyse(method="learned")``).
 """
@@ -68,6 +70,13 @@ def main(argv: list[str] | None = None) -> int:
     )  # fmt: skip
     b.add_argument("--force", action="store_true", help="re-run points already done")
     b.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    c = sub.add_parser(
+        "compare", help="findings of several runs side by side (Markdown); exit 1 on a flip"
+    )
+    c.add_argument(
+        "runs", nargs="+", metavar="RUN",
+        help="run folders (or names under reports/) with results/summary.json",
+    )  # fmt: skip
     t = sub.add_parser(
         "train-segmenter",
         help="train the learned crack segmenter on image/mask folders (cracklib.vision.segmenter)",
@@ -92,6 +101,8 @@ def main(argv: list[str] | None = None) -> int:
         return _batch(args)
     if args.command == "train-segmenter":
         return _train_segmenter(args)
+    if args.command == "compare":
+        return _compare(args.runs)
 
     from cracklib.pipeline.suite import REPORT_NOTEBOOK, NotebookFailed, run_suite
 
@@ -124,6 +135,28 @@ def main(argv: list[str] | None = None) -> int:
     if REPORT_NOTEBOOK in result.timings_s and html.is_file():
         print(f"report: {html}")
     return 0
+
+
+def _compare(runs) -> int:
+    """Print the runs' findings side by side; 1 when a verdict flips, 2 on a bad run."""
+    import json
+    from pathlib import Path
+
+    from cracklib.pipeline import paths, report
+
+    found = {}
+    for run in runs:
+        folder = Path(run) if Path(run).is_dir() else paths.REPORTS / run
+        summary = folder / "results" / "summary.json"
+        if not summary.is_file():
+            print(f"error: run {run!r}: no {summary} (run the suite's report first)",
+                  file=sys.stderr)  # fmt: skip
+            return 2
+        data = json.loads(summary.read_text(encoding="utf-8"))
+        label = f"{folder.name} (seed {data.get('seed', '?')})"
+        found[label] = data["findings"]
+    print(report.compare_runs(found))
+    return 1 if report.verdict_flips(found) else 0
 
 
 def _default_jobs() -> int:

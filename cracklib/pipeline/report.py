@@ -72,6 +72,7 @@ __all__ = [
     "FINDING_IDS",
     "SCORE_TOLERANCE",
     "comparison_tables",
+    "compare_runs",
     "findings",
     "findings_frame",
     "findings_markdown",
@@ -85,6 +86,7 @@ __all__ = [
     "summary",
     "table_style",
     "timings",
+    "verdict_flips",
 ]
 
 #: How a table shows a score that is undefined (recall over scans with no crack).
@@ -1070,6 +1072,86 @@ def findings_frame(rows):
         frame["over_range"] = frame["over_range"].where(frame["over_range"].notna(), "-")
         columns.insert(6, "over_range")
     return frame[columns]
+
+
+def verdict_flips(runs) -> list[str]:
+    """The findings one run says ``reproduced`` and another ``not reproduced``.
+
+    A verdict decided on an interval moves between runs (other seeds) only
+    through ``undecided``; a direct flip means an interval too narrow for
+    the draws behind it.
+
+    Parameters
+    ----------
+    runs : mapping of str to list of dict
+        Run label -> its ``summary.json`` ``findings``.
+
+    Returns
+    -------
+    list of str
+        Finding ids, in the first run's order.
+
+    Examples
+    --------
+    >>> a = [{"id": "x", "verdict": "reproduced"}, {"id": "y", "verdict": "undecided"}]
+    >>> b = [{"id": "x", "verdict": "not reproduced"}, {"id": "y", "verdict": "reproduced"}]
+    >>> verdict_flips({"seed 0": a, "seed 1": b})
+    ['x']
+    """
+    seen: dict[str, set] = {}
+    for rows in dict(runs).values():
+        for f in rows:
+            seen.setdefault(f["id"], set()).add(f.get("verdict"))
+    return [i for i, v in seen.items() if {"reproduced", "not reproduced"} <= v]
+
+
+def compare_runs(runs) -> str:
+    """Several runs' findings side by side, as Markdown: each run's measured value and verdict.
+
+    Parameters
+    ----------
+    runs : mapping of str to list of dict
+        Run label (a base seed, a version) -> its ``summary.json`` ``findings``;
+        the paper's column and the claims come from the first.
+
+    Returns
+    -------
+    str
+        One row per finding, then a line naming the direct flips
+        (:func:`verdict_flips`), or saying there are none.
+
+    Examples
+    --------
+    >>> rows = [{"id": "x", "claim": "a claim", "paper": "1", "measured": "2",
+    ...          "verdict": "undecided"}]
+    >>> print(compare_runs({"seed 0": rows, "seed 1": rows}).splitlines()[-1])
+    No finding is reproduced in one run and not reproduced in another.
+    """
+    runs = dict(runs)
+    if not runs:
+        raise ValueError("'runs' is empty: nothing to compare.")
+
+    def cell(v):
+        return str(v).replace("|", "\\|").replace("\n", " ")
+
+    labels = list(runs)
+    by_id = {label: {f["id"]: f for f in rows} for label, rows in runs.items()}
+    head = ["finding", "paper", *[f"{label}: measured, verdict" for label in labels]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for f in runs[labels[0]]:
+        vals = [f["claim"], f["paper"]]
+        for label in labels:
+            g = by_id[label].get(f["id"]) or {}
+            measured, verdict = g.get("measured") or "not run", g.get("verdict") or "not run"
+            vals.append(f"{measured}: **{verdict}**")
+        lines.append("| " + " | ".join(cell(v) for v in vals) + " |")
+    flips = verdict_flips(runs)
+    lines.append("")
+    lines.append(
+        f"Reproduced in one run and not reproduced in another: {', '.join(flips)}."
+        if flips else "No finding is reproduced in one run and not reproduced in another."
+    )  # fmt: skip
+    return "\n".join(lines)
 
 
 def findings_markdown(rows, *, other=None, other_label: str = "other run") -> str:
