@@ -159,6 +159,37 @@ def test_predictions_of_cached_models_are_cached(tiny_setups, tmp_path, monkeypa
         experiments.predict("CNN", net, "D1,2+P", test)
 
 
+def test_node_decisions_per_node_from_the_cache(tiny_setups, tmp_path, monkeypatch):
+    import dataclasses
+
+    from cracklib.pipeline import paths
+
+    train, _ = tiny_setups
+    monkeypatch.setattr(paths, "PROCESSED", tmp_path)
+    recs = [_setup_recording(k) for k in range(6)]
+    recs = [dataclasses.replace(r, meta={**r.meta, "exploration": f"e{k // 2}"})
+            for k, r in enumerate(recs)]  # fmt: skip
+    classifiers = [("RF", "P"), ("CNN", "D1,2+P")]
+    first = experiments.node_decisions(recs, train, classifiers, epochs=1, batch_size=4,
+                                       cache=True)  # fmt: skip
+    assert list(first.columns) == ["exploration", "modality", "crack", "RF P", "CNN D1,2+P"]
+    assert first.index.tolist() == [r.name for r in recs]
+    assert first["exploration"].tolist() == ["e0", "e0", "e1", "e1", "e2", "e2"]
+    assert len(list((tmp_path / "setups").glob("nodes-*.pkl"))) == 1
+
+    def fail(*args):
+        raise AssertionError("computed again")
+
+    monkeypatch.setattr(experiments, "_setup_fields", fail)
+    monkeypatch.setattr(experiments, "_proba", fail)
+    again = experiments.node_decisions(recs, train, classifiers, epochs=1, batch_size=4,
+                                       cache=True)  # fmt: skip
+    pd.testing.assert_frame_equal(again, first)
+    bare = [dataclasses.replace(r, meta={"acquisition_id": r.name}) for r in recs]
+    with pytest.raises(ValueError, match="exploration"):
+        experiments.node_decisions(bare, train, classifiers)
+
+
 def test_pretrain_errors_name_the_parameter(tiny_setups):
     train, _ = tiny_setups
     with pytest.raises(ValueError, match="'n_workers'"):
