@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -418,7 +420,22 @@ def test_cached_table_round_trip_and_key(tmp_path, labelled):
     cached_table(other, compute, folder=tmp_path)
     assert len(calls) == 2 and len(list(tmp_path.iterdir())) == 2
     assert cache_params("abc", table="rf")["dataset_key"] == "abc"
-    assert cache_params(["r00"], table="rf") == cache_params(labelled[:1], table="rf")
+    # recordings are keyed by their contents: the same ids with another label or other
+    # samples (another seed of an emulated data set) are another table
+    assert cache_params(labelled[:1], table="rf") == cache_params(labelled[:1], table="rf")
+    assert cache_params(["r00"], table="rf") != cache_params(labelled[:1], table="rf")
+    relabelled = dataclasses.replace(
+        labelled[0],
+        meta={
+            **labelled[0].meta,
+            "label": "no_crack" if labelled[0].label == "crack" else "crack",
+        },
+    )
+    shifted = dataclasses.replace(labelled[0], derivative={
+        k: v + 1.0 for k, v in labelled[0].derivative.items()})  # fmt: skip
+    for other in (relabelled, shifted):
+        assert other.name == labelled[0].name
+        assert cache_params([other], table="rf") != cache_params(labelled[:1], table="rf")
 
 
 def test_cached_table_write_is_atomic(tmp_path, monkeypatch):

@@ -258,7 +258,10 @@ def cache_params(dataset, *, table: str, **params) -> dict:
     ----------
     dataset : str or iterable of (Recording, ProcessedRecording or str)
         The data set's manifest key (``cracklib.pipeline.io.read_manifest(folder)['key']``)
-        or its recordings / acquisition ids (the ordered list is the identity).
+        or its recordings / acquisition ids (the ordered list). Recordings are keyed by
+        their contents too (:func:`recordings_digest`: labels and samples): an emulated
+        data set's ids repeat across seeds, noise levels and versions, so ids alone would
+        read another data set's table.
     table : str
         Name of the table (e.g. ``'rf'``, ``'time'``); also the file prefix.
     **params
@@ -275,6 +278,11 @@ def cache_params(dataset, *, table: str, **params) -> dict:
     {'wavelet': 'db11'}
     >>> cache_params(["a", "b"], table="rf")["acquisition_ids"]
     ['a', 'b']
+    >>> import numpy as np
+    >>> from cracklib.types import Recording
+    >>> r = Recording(np.arange(4) / 400, {"P": np.ones(4)}, {"acquisition_id": "a"})
+    >>> sorted(cache_params([r], table="rf"))
+    ['acquisition_ids', 'format', 'params', 'recordings', 'table']
     """
     from cracklib.tactile.signals import ProcessedRecording
     from cracklib.types import Recording
@@ -285,9 +293,12 @@ def cache_params(dataset, *, table: str, **params) -> dict:
     if isinstance(dataset, str):
         out["dataset_key"] = dataset
     else:
+        dataset = list(dataset)
         out["acquisition_ids"] = [
             d.name if isinstance(d, Recording | ProcessedRecording) else str(d) for d in dataset
         ]
+        if dataset and all(isinstance(d, Recording | ProcessedRecording) for d in dataset):
+            out["recordings"] = recordings_digest(dataset)
     out["params"] = dict(params)
     return out
 
@@ -339,6 +350,9 @@ def cached_table(key_params: Mapping, compute_fn: Callable, *, folder=None):
 def recordings_digest(recordings) -> str:
     """Hash of what a setup's features are computed from: ids, labels, times, channels.
 
+    (Of a preprocessed recording: its ids, labels, times and filtered and
+    differentiated channels.)
+
     Two lists of recordings with the same digest give the same features and
     images; the emulator's physics, noise or seed changing any sample
     changes it (unlike the acquisition ids alone).
@@ -371,9 +385,12 @@ def recordings_digest(recordings) -> str:
     for rec in recordings:
         digest.update(f"{rec.name}|{rec.label}|{len(rec.t_s)}".encode())
         digest.update(np.ascontiguousarray(rec.t_s, dtype=float).tobytes())
-        for channel in sorted(rec.channels):
-            digest.update(channel.encode())
-            digest.update(np.ascontiguousarray(rec.channels[channel], dtype=float).tobytes())
+        processed = hasattr(rec, "derivative")  # a ProcessedRecording
+        parts = [rec.filtered, rec.derivative] if processed else [rec.channels]
+        for arrays in parts:
+            for channel in sorted(arrays):
+                digest.update(channel.encode())
+                digest.update(np.ascontiguousarray(arrays[channel], dtype=float).tobytes())
     return digest.hexdigest()[:32]
 
 
