@@ -137,6 +137,8 @@ def test_cli_compare_names_a_flipped_verdict(tmp_path, capsys):
     assert out.strip().endswith("not reproduced in another.") and "No finding" in out
     assert main(["compare", a, b, c]) == 1
     assert "not reproduced in another: x." in capsys.readouterr().out
+    assert main(["compare", "--verdicts", a, b]) == 0
+    assert "| claim x | 1 | reproduced | undecided |" in capsys.readouterr().out
     assert main(["compare", a, str(tmp_path / "missing")]) == 2
     assert "summary.json" in capsys.readouterr().err
 

@@ -77,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         "runs", nargs="+", metavar="RUN",
         help="run folders (or names under reports/) with results/summary.json",
     )  # fmt: skip
+    c.add_argument("--verdicts", action="store_true", help="the verdicts alone, no values")
     t = sub.add_parser(
         "train-segmenter",
         help="train the learned crack segmenter on image/mask folders (cracklib.vision.segmenter)",
@@ -102,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "train-segmenter":
         return _train_segmenter(args)
     if args.command == "compare":
-        return _compare(args.runs)
+        return _compare(args.runs, measured=not args.verdicts)
 
     from cracklib.pipeline.suite import REPORT_NOTEBOOK, NotebookFailed, run_suite
 
@@ -137,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _compare(runs) -> int:
+def _compare(runs, *, measured: bool = True) -> int:
     """Print the runs' findings side by side; 1 when a verdict flips, 2 on a bad run."""
     import json
     from pathlib import Path
@@ -155,7 +156,7 @@ def _compare(runs) -> int:
         data = json.loads(summary.read_text(encoding="utf-8"))
         label = f"{folder.name} (seed {data.get('seed', '?')})"
         found[label] = data["findings"]
-    print(report.compare_runs(found))
+    print(report.compare_runs(found, measured=measured))
     return 1 if report.verdict_flips(found) else 0
 
 

@@ -1105,7 +1105,7 @@ def verdict_flips(runs) -> list[str]:
     return [i for i, v in seen.items() if {"reproduced", "not reproduced"} <= v]
 
 
-def compare_runs(runs) -> str:
+def compare_runs(runs, *, measured: bool = True) -> str:
     """Several runs' findings side by side, as Markdown: each run's measured value and verdict.
 
     Parameters
@@ -1113,6 +1113,8 @@ def compare_runs(runs) -> str:
     runs : mapping of str to list of dict
         Run label (a base seed, a version) -> its ``summary.json`` ``findings``;
         the paper's column and the claims come from the first.
+    measured : bool
+        Each run's measured value beside its verdict (False: the verdicts alone).
 
     Returns
     -------
@@ -1136,14 +1138,15 @@ def compare_runs(runs) -> str:
 
     labels = list(runs)
     by_id = {label: {f["id"]: f for f in rows} for label, rows in runs.items()}
-    head = ["finding", "paper", *[f"{label}: measured, verdict" for label in labels]]
+    what = ": measured, verdict" if measured else ""
+    head = ["finding", "paper", *[f"{label}{what}" for label in labels]]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for f in runs[labels[0]]:
         vals = [f["claim"], f["paper"]]
         for label in labels:
             g = by_id[label].get(f["id"]) or {}
-            measured, verdict = g.get("measured") or "not run", g.get("verdict") or "not run"
-            vals.append(f"{measured}: **{verdict}**")
+            value, verdict = g.get("measured") or "not run", g.get("verdict") or "not run"
+            vals.append(f"{value}: **{verdict}**" if measured else verdict)
         lines.append("| " + " | ".join(cell(v) for v in vals) + " |")
     flips = verdict_flips(runs)
     lines.append("")
