@@ -129,6 +129,26 @@ def test_each_rule_can_fail(kw, finding):
     assert sum(x is False for x in v.values()) >= 1
 
 
+def test_planning_speed_is_judged_over_the_tiles():
+    """With its tiles the planning finding has an interval (t over tiles) and three verdicts."""
+
+    def tiles(per_branch, speedup):
+        return [{"planned s per branch": b, "speed-up": u}
+                for b, u in zip(per_branch, speedup, strict=True)]  # fmt: skip
+
+    res = full_results()
+    res["20_path_planning"]["tiles"] = tiles([30, 30, 31, 29, 32, 28], [9, 9, 4, 4, 3, 3])
+    f = next(r for r in report.findings(res) if r["id"] == "planning_speed")
+    assert f["verdict"] == "reproduced" and f["interval"]["method"] == "t over 6 tiles"
+    assert len(f["components"]) == 3
+    res["20_path_planning"]["tiles"] = tiles([30, 45, 20, 50, 30, 25], [9, 2, 4, 1.5, 3, 3])
+    assert next(r for r in report.findings(res) if r["id"] == "planning_speed")["verdict"] == (
+        "undecided")  # fmt: skip
+    res["20_path_planning"]["tiles"] = tiles([60, 61, 59, 62], [9, 9, 9, 9])
+    assert next(r for r in report.findings(res) if r["id"] == "planning_speed")["verdict"] == (
+        "not reproduced")  # fmt: skip
+
+
 def test_planning_rule():
     res = full_results()
     res["20_path_planning"]["summary"]["planned_s_per_branch_mean"] = 60.0

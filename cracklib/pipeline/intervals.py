@@ -53,6 +53,7 @@ __all__ = [
     "data_seeds",
     "difference_interval",
     "nested_interval",
+    "mean_interval",
     "point_interval",
     "ratio_interval",
 ]
@@ -98,6 +99,41 @@ def point_interval(value, method: str = "one run: no interval") -> dict:
     """An interval of one value without a spread (``low`` and ``high`` None)."""
     v = float(value) if value is not None else float("nan")
     return {"mean": v, "low": None, "high": None, "level": LEVEL, "method": method}
+
+
+def mean_interval(values, *, unit: str = "units", level: float = LEVEL) -> dict:
+    """Mean and t interval of independent values (tiles, cracks, explorations).
+
+    Parameters
+    ----------
+    values : sequence of float
+        One value per unit (NaN ones are left out).
+    unit : str
+        What a value is of, for the ``method`` text (``'t over 9 tiles'``).
+    level : float
+        Coverage.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``low``, ``high``, ``level``, ``method``, ``n_units``; ``low`` and
+        ``high`` None with fewer than two values.
+
+    Examples
+    --------
+    >>> iv = mean_interval([30.0, 30.0, 33.0, 27.0], unit="tiles")
+    >>> iv["mean"], round(iv["low"], 1), round(iv["high"], 1), iv["method"]
+    (30.0, 26.1, 33.9, 't over 4 tiles')
+    """
+    v = np.asarray([x for x in values if x is not None], float)
+    v = v[np.isfinite(v)]
+    out = {"mean": float(v.mean()) if len(v) else float("nan"), "low": None, "high": None,
+           "level": float(level), "method": f"t over {len(v)} {unit}",
+           "n_units": int(len(v))}  # fmt: skip
+    if len(v) >= 2:
+        half = _t(level, len(v) - 1) * float(v.std(ddof=1)) / float(np.sqrt(len(v)))
+        out.update(low=out["mean"] - half, high=out["mean"] + half)
+    return out
 
 
 def _finite(v):

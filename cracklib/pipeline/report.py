@@ -478,12 +478,30 @@ def _planning(results, paper):
         return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit)
     per_branch = float(s["planned_s_per_branch_mean"])
     ref = float(p.get("planned_per_branch_s", 30))
-    ok = abs(per_branch - ref) / ref <= 0.3 and float(s["speedup_mean"]) >= 2
     measured = (
         f"raster {s['raster_s']:.0f} s; planned {per_branch:.1f} s per branch, "
         f"{s['planned_s_mean']:.0f} s per tile (x{s['speedup_mean']:.1f} faster)"
     )
-    return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit, measured, ok)
+    tiles = results.get(PATH_PLANNING, {}).get("tiles") or []
+    if len(tiles) < 2:  # a results file without its tiles: judged on the means
+        ok = abs(per_branch - ref) / ref <= 0.3 and float(s["speedup_mean"]) >= 2
+        return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit, measured, ok)
+    from cracklib.pipeline.intervals import mean_interval
+
+    # The robot's time is a deterministic function of a tile's plan; the tiles are the draw.
+    pb = mean_interval([t["planned s per branch"] for t in tiles], unit="tiles")
+    up = mean_interval([t["speed-up"] for t in tiles], unit="tiles")
+
+    def shifted(iv, by, sign=1.0):
+        ends = [None if iv[k] is None else sign * (iv[k] - by) for k in ("low", "high")]
+        lo, hi = sorted(ends) if None not in ends else ends
+        return {**iv, "mean": sign * (iv["mean"] - by), "low": lo, "high": hi}
+
+    comps = [_component(f"planned s per branch - {0.7 * ref:.0f}", shifted(pb, 0.7 * ref)),
+             _component(f"{1.3 * ref:.0f} - planned s per branch", shifted(pb, 1.3 * ref, -1.0)),
+             _component("speed-up over the raster - 2", shifted(up, 2.0))]  # fmt: skip
+    return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit, measured,
+                    components=comps)  # fmt: skip
 
 
 def _online_row(scores, modality, model, sensors):
