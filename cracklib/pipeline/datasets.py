@@ -22,7 +22,7 @@ Examples
 --------
 >>> p = dataset_params("rig2020", n_per_class=2, seed=0)
 >>> p["setup"], p["version"], "physics" in p
-('rig2020', 2, False)
+('rig2020', 3, False)
 >>> dataset_folder("rig2020", p).parent.name
 'raw'
 """
