@@ -492,14 +492,10 @@ def _planning(results, paper):
     pb = mean_interval([t["planned s per branch"] for t in tiles], unit="tiles")
     up = mean_interval([t["speed-up"] for t in tiles], unit="tiles")
 
-    def shifted(iv, by, sign=1.0):
-        ends = [None if iv[k] is None else sign * (iv[k] - by) for k in ("low", "high")]
-        lo, hi = sorted(ends) if None not in ends else ends
-        return {**iv, "mean": sign * (iv["mean"] - by), "low": lo, "high": hi}
-
-    comps = [_component(f"planned s per branch - {0.7 * ref:.0f}", shifted(pb, 0.7 * ref)),
-             _component(f"{1.3 * ref:.0f} - planned s per branch", shifted(pb, 1.3 * ref, -1.0)),
-             _component("speed-up over the raster - 2", shifted(up, 2.0))]  # fmt: skip
+    lo, hi = 0.7 * ref, 1.3 * ref
+    comps = [_component(f"planned s per branch - {lo:.0f}", _shifted(pb, lo, "")),
+             _component(f"{hi:.0f} - planned s per branch", _shifted(pb, hi, "", below=True)),
+             _component("speed-up over the raster - 2", _shifted(up, 2.0, ""))]  # fmt: skip
     return _finding("planning_speed", claim, PATH_PLANNING, paper_text, crit, measured,
                     components=comps)  # fmt: skip
 
@@ -621,14 +617,21 @@ def _by_cover(table) -> str:
     return f" (recall: {', '.join(parts)})" if parts else ""
 
 
-def _shifted(iv, by: float, what: str) -> dict:
-    """An interval of a statistic -> the margin ``statistic - by`` (a component's input)."""
+def _shifted(iv, by: float, what: str, *, below: bool = False) -> dict:
+    """An interval of a statistic -> the margin ``statistic - by`` (a component's input).
+
+    ``below``: the margin ``by - statistic`` (its bounds swap).
+    """
+    sign = -1.0 if below else 1.0
 
     def sub(v):
-        return None if v is None or not np.isfinite(v) else float(v) - by
+        return None if v is None or not np.isfinite(v) else sign * (float(v) - by)
 
-    return {"what": what, "mean": sub(iv.get("mean")), "low": sub(iv.get("low")),
-            "high": sub(iv.get("high")), "method": iv.get("method", "")}  # fmt: skip
+    low, high = sub(iv.get("low")), sub(iv.get("high"))
+    if below:
+        low, high = high, low
+    return {"what": what, "mean": sub(iv.get("mean")), "low": low, "high": high,
+            "method": iv.get("method", "")}  # fmt: skip
 
 
 def _stat_margin(stats, finding, statistic, value, by, what):
