@@ -57,8 +57,9 @@ DATASET_VERSION = 3
 #: Format of a cached exploration (part of its key). 4: the measured lengths over the
 #: branches' simplified polylines (:func:`cracklib.vision.branch_polyline`); 5: the true
 #: lengths are the grooves' extents (:meth:`emulator.truth.TruthGraph.extent_m`); 6: the true
-#: graph's spur rule (:data:`DATASET_VERSION` 3).
-EXPLORATIONS_FORMAT = "online/6"
+#: graph's spur rule (:data:`DATASET_VERSION` 3); 7: the vision's junctions where the arms'
+#: centre lines meet (branch lengths, midpoints, plans).
+EXPLORATIONS_FORMAT = "online/7"
 
 
 def _emulator_constants() -> dict:
@@ -420,7 +421,7 @@ def explorations_params(key_params: Mapping) -> dict:
     --------
     >>> p = explorations_params({"seed": 1})
     >>> p["seed"], p["format"], sorted(p)
-    (1, 'online/6', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
+    (1, 'online/7', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
     """
     if not isinstance(key_params, Mapping):
         raise TypeError(f"'key_params' must be a mapping, got {type(key_params).__name__}.")

@@ -675,18 +675,90 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
     nodes_px = np.array([nodes[n][1][::-1] for n in order], float).reshape(-1, 2)
     deg = _degrees(nodes, edges)
     degree = np.array([deg[n] for n in order], dtype=int)
-    branches = []
+    branches, raw = [], []
     for u, v, pts_rc in sorted(edges, key=lambda e: (index[e[0]], index[e[1]], len(e[2]))):
         pts = pts_rc[:, ::-1].astype(float)
         # The distance to the nearest background pixel centre is w/2 + 1/2 across
         # an axis-aligned stroke of w pixels and about w/2 across an oblique one:
         # 2 d - 1/2 is within half a pixel of the width either way.
         widths = 2.0 * dist[pts_rc[:, 0], pts_rc[:, 1]] - 0.5
-        if end_caps and u != v:
-            pts = _add_end_caps(pts, dist, cap_start=deg[u] == 1, cap_end=deg[v] == 1)
         width = float(np.median(widths)) if len(widths) else float("nan")
-        branches.append(_make_branch(pts, index[u], index[v], width))
+        raw.append((pts, index[u], index[v], width))
+    moved = _refine_junctions(raw, degree, nodes_px)
+    for pts, iu, iv, width in raw:
+        if iu != iv:
+            r = max(1.0, 0.5 * width) if np.isfinite(width) else 1.0
+            if iu in moved:
+                pts = np.vstack([moved[iu], _beyond(pts, 2 * r)])
+            if iv in moved:
+                pts = np.vstack([_beyond(pts[::-1], 2 * r)[::-1], moved[iv]])
+        if end_caps and iu != iv:
+            pts = _add_end_caps(pts, dist, cap_start=degree[iu] == 1, cap_end=degree[iv] == 1)
+        branches.append(_make_branch(pts, iu, iv, width))
+    for i, x in moved.items():
+        nodes_px[i] = x
     return nodes_px, degree, tuple(branches)
+
+
+def _beyond(pts: np.ndarray, arc_px: float) -> np.ndarray:
+    """The points of a chain from ``arc_px`` along it on (the last one kept in any case)."""
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    keep = pts[arc >= arc_px]
+    return keep if len(keep) else pts[-1:]
+
+
+#: A junction is moved to where its arms' centre lines meet only when those lines cross at
+#: more than about 16 degrees (the condition number of the least-squares system).
+_JUNCTION_MAX_COND = 50.0
+
+
+def _refine_junctions(raw, degree, nodes_px) -> dict:
+    """Where each junction's arms' centre lines meet, for the junctions where that is defined.
+
+    The skeleton's junction of wide strokes is the medial axis's: the centre of the
+    largest disc touching three walls, which lies off the point where the strokes'
+    centre lines meet, by up to about half their width (into the narrowest arm,
+    or along the widest). Each arm's centre line is fitted (principal axis) over
+    its stretch from 2 to 6 of its half-widths from the junction, beyond the
+    junction's disc; the point nearest all those lines (least squares) is the
+    junction. Kept only with two or more lines that cross clearly, and within
+    three arm widths of the skeleton's junction.
+
+    Returns
+    -------
+    dict
+        Node index -> (2,) position, px.
+    """
+    lines: dict = {}
+    for pts, iu, iv, width in raw:
+        if iu == iv or len(pts) < 3:
+            continue
+        r = max(1.0, 0.5 * width) if np.isfinite(width) else 1.0
+        for node, q in ((iu, pts), (iv, pts[::-1])):
+            if degree[node] < 3:
+                continue
+            arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(q, axis=0).T))])
+            seg = q[(arc >= 2 * r) & (arc <= 6 * r)]
+            if len(seg) < 3:
+                continue
+            centre = seg.mean(axis=0)
+            axis = np.linalg.svd(seg - centre, full_matrices=False)[2][0]
+            lines.setdefault(node, []).append((centre, axis, width))
+    moved = {}
+    for node, found in lines.items():
+        if len(found) < 2:
+            continue
+        a, b = np.zeros((2, 2)), np.zeros(2)
+        for centre, axis, _ in found:
+            proj = np.eye(2) - np.outer(axis, axis)
+            a += proj
+            b += proj @ centre
+        if np.linalg.cond(a) > _JUNCTION_MAX_COND:
+            continue
+        x = np.linalg.solve(a, b)
+        if np.hypot(*(x - nodes_px[node])) <= 3.0 * max(w for _, _, w in found):
+            moved[node] = x
+    return moved
 
 
 def _add_end_caps(pts: np.ndarray, dist: np.ndarray, *, cap_start: bool, cap_end: bool):
