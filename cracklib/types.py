@@ -24,7 +24,11 @@ class Branch:
     ----------
     points_px : (N, 2) ndarray of float
         Skeleton pixels along the branch, ordered from ``start_node`` to
-        ``end_node``, as (x, y) = (column, row) pixel coordinates.
+        ``end_node``, as (x, y) = (column, row) pixel coordinates. An end at a
+        junction is the point where the junction's arms' centre lines meet
+        (the skeleton's own junction, the medial axis's, lies off it by up to
+        half the strokes' width); the skeleton pixels within two half-widths
+        of it are left out.
     length_px : float
         Length of the branch in pixels: Euclidean polyline over the branch
         points after Douglas-Peucker simplification (1 px tolerance), so that
@@ -78,7 +82,8 @@ class CrackGraph:
     branches : tuple of Branch
         Edges of the skeleton graph.
     nodes_px : (V, 2) ndarray of float
-        Graph vertices (end and branch points) in (x, y) pixels.
+        Graph vertices (end and branch points) in (x, y) pixels; a junction
+        where its arms' centre lines meet (:attr:`Branch.points_px`).
     node_degree : (V,) ndarray of int
         Degree of each vertex (a self-loop counts twice).
     method : str
