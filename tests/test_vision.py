@@ -145,6 +145,27 @@ def test_prune_removes_short_spur():
     assert graph_from_mask(mask, prune_px=10).n_branches == 1
 
 
+def test_junction_of_wide_strokes_is_where_their_centre_lines_meet():
+    """A 16 px stroke with a 16 px arm leaving it at 60 degrees: the graph's junction is the
+    point where the centre lines meet, and each arm's length runs from there (the flat ends:
+    no cap to add). Without the refinement the junction is the medial axis's, off that point,
+    and length moves from one arm to another."""
+    c = np.array([120.0, 120.0])
+    mask = np.zeros((260, 260), bool)
+    arms = {0.0: 90, np.pi: 90, np.radians(240): 80}  # angle -> centre-line length, px
+    for a, length in arms.items():
+        mask |= arm_mask(mask.shape, tuple(c), length, 16, a)
+    g = graph_from_mask(mask)
+    j = np.flatnonzero(g.node_degree >= 3)
+    assert len(j) == 1 and g.n_branches == 3
+    assert np.hypot(*(g.nodes_px[j[0]] - c)) < 1.0
+    for b in g.branches:
+        tip = b.points_px[-1] if b.start_node == j[0] else b.points_px[0]
+        a = np.arctan2(*(tip - c)[::-1]) % (2 * np.pi)
+        true = next(n for k, n in arms.items() if abs((a - k + np.pi) % (2 * np.pi) - np.pi) < 0.3)
+        assert abs(b.length_px - true) < 0.03 * true, (b.length_px, true)
+
+
 def test_midpoint_graph_is_complete():
     mask = np.zeros((220, 220), bool)
     for a in np.radians([90.0, 210.0, 330.0]):
