@@ -40,7 +40,11 @@ class Branch:
         no direction. Measured in the pixel frame (x right, y down), so a
         positive angle turns clockwise on screen.
     midpoint_px : (2,) ndarray of float
-        The point at half the branch's arc length (the paper's "middle point").
+        The point at half the branch's arc length (the paper's "middle point"),
+        along the skeleton chain: a junction end's move to where the centre
+        lines meet lengthens the branch but leaves its scan point where it was
+        (a short arm's midpoint pulled towards its junction would be scanned
+        across the other arms' grooves too).
     normal : (2,) ndarray of float
         Unit vector across the branch at its midpoint (the local tangent
         turned by +90 degrees); the scan direction for touch.

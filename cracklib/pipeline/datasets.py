@@ -58,7 +58,7 @@ DATASET_VERSION = 3
 #: branches' simplified polylines (:func:`cracklib.vision.branch_polyline`); 5: the true
 #: lengths are the grooves' extents (:meth:`emulator.truth.TruthGraph.extent_m`); 6: the true
 #: graph's spur rule (:data:`DATASET_VERSION` 3); 7: the vision's junctions where the arms'
-#: centre lines meet (branch lengths, midpoints, plans).
+#: centre lines meet (lengths, orientations; the midpoints, so the plans, stay the chain's).
 EXPLORATIONS_FORMAT = "online/7"
 
 

@@ -31,6 +31,7 @@ Motion Planning" and its figure of processing stages.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 import numpy as np
@@ -685,16 +686,28 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
         width = float(np.median(widths)) if len(widths) else float("nan")
         raw.append((pts, index[u], index[v], width))
     moved = _refine_junctions(raw, degree, nodes_px)
-    for pts, iu, iv, width in raw:
-        if iu != iv:
+    for chain, iu, iv, width in raw:
+        if end_caps and iu != iv:
+            chain = _add_end_caps(
+                chain, dist, cap_start=degree[iu] == 1, cap_end=degree[iv] == 1
+            )
+        refined = iu != iv and (iu in moved or iv in moved)
+        pts = chain
+        if refined:
+            # A junction end is not an end point, so its cap (none) is unchanged.
             r = max(1.0, 0.5 * width) if np.isfinite(width) else 1.0
             if iu in moved:
                 pts = np.vstack([moved[iu], _beyond(pts, 2 * r)])
             if iv in moved:
                 pts = np.vstack([_beyond(pts[::-1], 2 * r)[::-1], moved[iv]])
-        if end_caps and iu != iv:
-            pts = _add_end_caps(pts, dist, cap_start=degree[iu] == 1, cap_end=degree[iv] == 1)
-        branches.append(_make_branch(pts, iu, iv, width))
+        branch = _make_branch(pts, iu, iv, width)
+        if refined:
+            # The scan point stays the skeleton chain's midpoint: the refined junction
+            # end would pull a short arm's midpoint towards the junction, where a scan
+            # across it crosses the other arms' grooves too.
+            scan = _make_branch(chain, iu, iv, width)
+            branch = dataclasses.replace(branch, midpoint_px=scan.midpoint_px, normal=scan.normal)
+        branches.append(branch)
     for i, x in moved.items():
         nodes_px[i] = x
     return nodes_px, degree, tuple(branches)
