@@ -166,6 +166,28 @@ def test_junction_of_wide_strokes_is_where_their_centre_lines_meet():
         assert abs(b.length_px - true) < 0.03 * true, (b.length_px, true)
 
 
+def test_refined_junction_leaves_the_scan_points(monkeypatch):
+    """The refined junction lengthens the arms but leaves each one's midpoint and normal (the
+    scan node, so the plan) where the skeleton chain puts them; without the refinement the
+    lengths differ, the scan points do not."""
+    from cracklib.vision import graph as graph_mod
+
+    c = np.array([120.0, 120.0])
+    mask = np.zeros((260, 260), bool)
+    for a, length in {0.0: 90, np.pi: 90, np.radians(240): 80}.items():
+        mask |= arm_mask(mask.shape, tuple(c), length, 16, a)
+    refined = graph_from_mask(mask)
+    monkeypatch.setattr(graph_mod, "_refine_junctions", lambda *args: {})
+    chain = graph_from_mask(mask)
+    assert refined.n_branches == chain.n_branches == 3
+    moved = 0
+    for b, b0 in zip(refined.branches, chain.branches, strict=True):
+        np.testing.assert_allclose(b.midpoint_px, b0.midpoint_px)
+        np.testing.assert_allclose(b.normal, b0.normal)
+        moved += abs(b.length_px - b0.length_px) > 1.0
+    assert moved >= 2
+
+
 def test_midpoint_graph_is_complete():
     mask = np.zeros((220, 220), bool)
     for a in np.radians([90.0, 210.0, 330.0]):

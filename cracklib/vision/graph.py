@@ -688,9 +688,7 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
     moved = _refine_junctions(raw, degree, nodes_px)
     for chain, iu, iv, width in raw:
         if end_caps and iu != iv:
-            chain = _add_end_caps(
-                chain, dist, cap_start=degree[iu] == 1, cap_end=degree[iv] == 1
-            )
+            chain = _add_end_caps(chain, dist, cap_start=degree[iu] == 1, cap_end=degree[iv] == 1)
         refined = iu != iv and (iu in moved or iv in moved)
         pts = chain
         if refined:
