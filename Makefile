@@ -17,7 +17,7 @@ REAL_CRACKS_TRAIN ?= ../shared/real_cracks_train
 SEGMENTER ?= cracklib/vision/weights/segmenter.pt
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test test-fast report report-quick sensitivity segmenter lab lint bench lock clean clean-venv
+.PHONY: help venv test test-fast report report-quick sensitivity segmenter segmenter-lodo lab lint bench lock clean clean-venv
 
 help: ## List the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -59,6 +59,15 @@ segmenter: $(STAMP) ## Train vision's learned segmenter into $(SEGMENTER) (skipp
 		--data CrackForest=data/samples/real_cracks \
 		--data DeepCrack=$(REAL_CRACKS_TRAIN)/DeepCrack \
 		--data Crack500=$(REAL_CRACKS_TRAIN)/Crack500
+
+LODO_DIR ?= cracklib/vision/weights/lodo
+segmenter-lodo: $(STAMP) ## Train the leave-one-data-set-out segmenters into $(LODO_DIR) (each without one source)
+	$(BIN)/python -m cracklib train-segmenter --out $(LODO_DIR)/without-CrackForest.pt \
+		--data DeepCrack=$(REAL_CRACKS_TRAIN)/DeepCrack --data Crack500=$(REAL_CRACKS_TRAIN)/Crack500
+	$(BIN)/python -m cracklib train-segmenter --out $(LODO_DIR)/without-DeepCrack.pt \
+		--data CrackForest=data/samples/real_cracks --data Crack500=$(REAL_CRACKS_TRAIN)/Crack500
+	$(BIN)/python -m cracklib train-segmenter --out $(LODO_DIR)/without-Crack500.pt \
+		--data CrackForest=data/samples/real_cracks --data DeepCrack=$(REAL_CRACKS_TRAIN)/DeepCrack
 
 lab: $(STAMP) ## JupyterLab on the notebooks (adds --allow-root when run as root, e.g. in a container)
 	$(BIN)/jupyter lab --notebook-dir=notebooks $$( [ "$$(id -u)" = 0 ] && echo --allow-root ) $(LAB_ARGS)

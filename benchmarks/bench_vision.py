@@ -7,6 +7,8 @@ Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
    by source photograph): CrackForest 480 x 320 photographs at 5 px, the
    DeepCrack and CRACK500 crops at 3 px (the tolerances of the issue's goal:
    F1 >= 0.85 and >= 0.65);
+   then (1b) each data set scored whole by the leave-one-data-set-out weights trained
+   without it (``make segmenter-lodo``): what a collaborator's camera is;
 2. the scale check: the held-out images resampled by 2x and 0.5x, scored with
    ``scale`` left at 1 and with ``scale`` set to 1 / factor (the tolerance
    scales with the image);
@@ -25,7 +27,9 @@ import os
 for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(var, "1")
 
+import sys  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
@@ -77,6 +81,10 @@ def score(rows, tol, *, methods=vision.METHODS, factor=1.0, scale=1.0):
 
 
 def main() -> None:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_suite import machine
+
+    print(f"machine: {machine()}; torch threads {torch.get_num_threads()}")
     meta = segmenter.read_meta()
     cfg = meta["config"]
     print(f"learned segmenter: {segmenter.weights_path().name}, trained on photographs "
@@ -112,6 +120,20 @@ def main() -> None:
         print(f"{'crops pooled':<12s} {n:6d} {'':6s} {'3':>4s}  "
               + "  ".join(f"{'F1 ' + format(pooled[m]['f1'], '.3f'):>17s}" for m in vision.METHODS)
               + "   (mean over the crops of both data sets; goal >= 0.65)")  # fmt: skip
+
+    print("\n1b. left out whole: each data set scored by weights trained without it "
+          "(make segmenter-lodo), learned precision / recall / F1")  # fmt: skip
+    everything = {s: training.load_folder(f, source=s) for f, s in training.development_sets()}
+    lodo = evaluate.score_leave_one_out(everything, tol_px=TOL_PX)
+    for source, r in lodo["per_source"].items():
+        split = scores["per_source"][source]["learned"]["f1"]
+        print(f"{source:<12s} {r['images']:6d} {r['photos']:6d} {TOL_PX.get(source, 3.0):4.0f}  "
+              f"{r['precision']:.2f}/{r['recall']:.2f}/{r['f1']:.3f}   (split by photograph: "
+              f"{split:.3f})")  # fmt: skip
+    if lodo["per_source"]:
+        print(f"{'crops':<12s} mean F1, left-out crop sets' images: {lodo['crops_mean']:.3f}")
+    if lodo["missing"]:
+        print(f"  (no leave-one-out weights for {lodo['missing']}: make segmenter-lodo)")
 
     print(
         "\n2. scale: held-out images resampled by a factor; learned F1, scale=1 -> scale=1/factor"

@@ -93,6 +93,37 @@ def test_training_is_seeded_and_learns(tmp_path):
         segmenter.train([], cfg)
 
 
+def test_cldice_counts_length_where_dice_counts_area():
+    """The soft skeleton of a bar is its centre line; a perfect prediction costs nothing; and
+    a gap cut through a 2 px crack costs clDice more than shaving the same pixels off the edge
+    of a 20 px one in the same image (Dice: the same), the reason the training weighs it."""
+    import torch
+
+    y = torch.zeros(1, 1, 64, 96)
+    y[..., 30:35, 8:88] = 1.0
+    skel = segmenter._soft_skeleton(y)[0, 0]
+    assert float(skel[30:35].sum()) > 0.9 * float(skel.sum())
+    assert abs(float(skel.sum()) - 80) < 12  # about one pixel per column of the bar
+    assert float(segmenter._cldice(y, y)) < 1e-6
+
+    # One image, a 2 px crack and a 20 px one: 40 pixels cut out of the thin crack (a gap)
+    # or shaved off the wide one's edge cost Dice the same; clDice only sees the gap.
+    t = torch.zeros(1, 1, 64, 96)
+    t[..., 5:7, 8:88] = 1.0
+    t[..., 30:50, 8:88] = 1.0
+
+    def losses(p):
+        dice = 1 - 2 * (p * t).sum() / (p.sum() + t.sum())
+        return float(dice), float(segmenter._cldice(p, t))
+
+    gap, shave = t.clone(), t.clone()
+    gap[..., 5:7, 38:58] = 0.0
+    shave[..., 30, 28:68] = 0.0
+    (d_gap, c_gap), (d_shave, c_shave) = losses(gap), losses(shave)
+    assert d_gap == pytest.approx(d_shave)
+    assert c_gap > 0.05 and c_gap > 10 * c_shave
+
+
 def test_train_from_folders_caches_and_holds_photos_out(tmp_path):
     folder = tmp_path / "set"
     (folder / "image").mkdir(parents=True)
@@ -246,3 +277,52 @@ def test_score_held_out_per_source_and_crops_pooled():
     assert only_photos["crops_pooled"] == {}
     with pytest.raises(ValueError, match="'methods'"):
         evaluate.score_held_out(sets, methods=["nope"])
+
+
+# --- leave one data set out ---------------------------------------------------------
+def test_use_weights_sets_and_restores_the_variable(monkeypatch, tmp_path):
+    monkeypatch.delenv("CRACKLIB_SEGMENTER_WEIGHTS", raising=False)
+    with segmenter.use_weights(tmp_path / "w.pt") as path:
+        assert segmenter.weights_path() == path == tmp_path / "w.pt"
+    assert segmenter.weights_path() == segmenter.DEFAULT_WEIGHTS
+    monkeypatch.setenv("CRACKLIB_SEGMENTER_WEIGHTS", "mine.pt")
+    with pytest.raises(RuntimeError), segmenter.use_weights(tmp_path / "w.pt"):
+        raise RuntimeError
+    assert segmenter.weights_path().name == "mine.pt"
+
+
+def test_leave_one_out_scores_each_source_with_the_weights_that_never_saw_it(tmp_path):
+    """A source is scored whole by its own left-out weights (the same figures as those
+    weights give through score_vision), a source without weights is named, and weights that
+    saw their source are refused."""
+    from cracklib.pipeline import evaluate
+
+    rows_a, rows_b = _rows(3, 2, source="a", seed=4), _rows(3, 1, source="b", seed=5)
+    cfg = segmenter.TrainConfig(steps=40, batch=4, patch_px=64)
+    training.save_weights(segmenter.train(rows_b, cfg), tmp_path / "without-a.pt")
+    s = evaluate.score_leave_one_out({"a": rows_a, "b": rows_b}, weights_dir=tmp_path)
+    assert list(s["per_source"]) == ["a"] and s["missing"] == ["b"]
+    got = s["per_source"]["a"]
+    assert (got["images"], got["photos"], got["weights"]) == (6, 3, "without-a.pt")
+    with segmenter.use_weights(tmp_path / "without-a.pt"):
+        ref = evaluate.score_vision(
+            {r["name"]: (r["grey"], r["mask"]) for r in rows_a}, methods=["learned"], tol_px=3.0
+        )
+    assert got["f1"] == pytest.approx(np.mean([x["f1"] for x in ref]))
+    assert s["crops_mean"] == pytest.approx(got["f1"])
+    training.save_weights(segmenter.train(rows_a, cfg), tmp_path / "without-a.pt")
+    with pytest.raises(ValueError, match="trained on 'a'"):
+        evaluate.score_leave_one_out({"a": rows_a}, weights_dir=tmp_path)
+
+
+def test_shipped_leave_one_out_weights_never_saw_their_source():
+    """Each without-<source>.pt: the shipped weights' settings, trained on the other sources."""
+    shipped = segmenter.read_meta()
+    files = sorted(segmenter.LODO_WEIGHTS.glob("without-*.pt"))
+    assert {f.stem.removeprefix("without-") for f in files} == set(shipped["train_photos"])
+    for f in files:
+        meta = segmenter.read_meta(f)
+        left_out = f.stem.removeprefix("without-")
+        assert set(meta["train_photos"]) == set(shipped["train_photos"]) - {left_out}
+        assert meta["config"] == shipped["config"]
+        assert meta["test_fraction"] == shipped["test_fraction"]

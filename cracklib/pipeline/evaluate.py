@@ -14,7 +14,14 @@ import numpy as np
 from cracklib.check import check_int, check_option, check_positive
 from cracklib.metrics import skeleton_prf
 
-__all__ = ["score_vision", "split_indices", "mean_std", "format_mean_std", "score_held_out"]
+__all__ = [
+    "score_vision",
+    "split_indices",
+    "mean_std",
+    "format_mean_std",
+    "score_held_out",
+    "score_leave_one_out",
+]
 
 
 def score_vision(
@@ -278,4 +285,80 @@ def score_held_out(
         "per_source": means(table, ["source", "method"]),
         "crops_pooled": means(crops, "method") if len(crops) else {},
         "counts": counts,
+    }
+
+
+def score_leave_one_out(
+    sets: Mapping[str, Iterable[Mapping]],
+    *,
+    weights_dir=None,
+    tol_px: Mapping[str, float] | None = None,
+    default_tol_px: float = 3.0,
+    photographs: Iterable[str] = ("CrackForest",),
+) -> dict:
+    """The learned front end on data sets it never saw, each scored by weights trained without it.
+
+    A collaborator's camera is a data set the segmenter never saw, not a photograph of a
+    data set it trained on. For each source of ``sets`` with a ``without-<source>.pt`` in
+    ``weights_dir`` (``make segmenter-lodo``), every one of its images is scored with those
+    weights (:func:`score_vision`, ``method="learned"``).
+
+    Parameters
+    ----------
+    sets : mapping of str to iterable of dict
+        Source name -> all its images (:func:`cracklib.pipeline.training.load_folder`).
+    weights_dir : path, optional
+        Folder of the leave-one-out weights (default
+        :data:`cracklib.vision.segmenter.LODO_WEIGHTS`).
+    tol_px, default_tol_px, photographs
+        As in :func:`score_held_out`.
+
+    Returns
+    -------
+    dict
+        ``per_source``: ``{source: {'precision', 'recall', 'f1', 'images', 'photos',
+        'weights'}}`` for the sources with weights (sorted by name); ``crops_mean``: the
+        mean F1 over the crop sources' images together (NaN without any); ``missing``:
+        the sources without weights.
+
+    Examples
+    --------
+    >>> s = score_leave_one_out({"CrackForest": []}, weights_dir="no-such-folder")
+    >>> s["per_source"], s["missing"]
+    ({}, ['CrackForest'])
+    """
+    from pathlib import Path
+
+    from cracklib.vision import segmenter
+
+    folder = Path(weights_dir) if weights_dir is not None else segmenter.LODO_WEIGHTS
+    tol_px = dict(tol_px or {})
+    photographs = set(photographs)
+    per_source, missing, crop_f1 = {}, [], []
+    for source in sorted(sets):
+        images = list(sets[source])
+        weights = folder / f"without-{source}.pt"
+        if not weights.exists():
+            missing.append(source)
+            continue
+        seen = set(segmenter.read_meta(weights).get("train_photos", {}))
+        if source in seen:
+            raise ValueError(f"{weights} was trained on {source!r}: not a leave-one-out model.")
+        with segmenter.use_weights(weights):
+            rows = score_vision(
+                {r["name"]: (r["grey"], r["mask"]) for r in images},
+                methods=["learned"],
+                tol_px=tol_px.get(source, default_tol_px),
+            )
+        scores = {k: float(np.mean([x[k] for x in rows])) if rows else float("nan")
+                  for k in ("precision", "recall", "f1")}  # fmt: skip
+        photos = len({r["photo"] for r in images})
+        per_source[source] = {**scores, "images": len(images), "photos": photos,
+                              "weights": weights.name}  # fmt: skip
+        if source not in photographs:
+            crop_f1 += [x["f1"] for x in rows]
+    return {
+        "per_source": per_source,
+        "crops_mean": float(np.mean(crop_f1)) if crop_f1 else float("nan"),
+        "missing": missing,
     }

@@ -19,7 +19,9 @@ module is the learned alternative behind ``vision.analyse(method="learned")``:
 * **Training** (:func:`train`): seeded; random patches of every source in
   equal shares; augmentation by the dihedral group, log-uniform rescaling
   (``SCALE_RANGE``), brightness / contrast / gamma, a linear illumination
-  ramp, blur and sensor noise; loss = BCE + soft Dice. Run it with
+  ramp, blur and sensor noise; loss = BCE + soft Dice + clDice (the soft
+  skeletons' overlap, :data:`TrainConfig.skeleton_weight`: a thin crack's
+  centre line counts as much as a wide one's area). Run it with
   ``python -m cracklib train-segmenter`` (see
   :func:`cracklib.pipeline.training.train_from_folders`).
 * **Scale**: the network saw cracks of the training photographs over
@@ -48,6 +50,7 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -62,6 +65,7 @@ from cracklib.check import check_image, check_positive
 
 __all__ = [
     "DEFAULT_WEIGHTS",
+    "LODO_WEIGHTS",
     "SCALE_RANGE",
     "TrainConfig",
     "held_out",
@@ -74,11 +78,15 @@ __all__ = [
     "segment",
     "split_by_photo",
     "train",
+    "use_weights",
     "weights_path",
 ]
 
 #: Weights shipped with the package (trained by ``make segmenter``).
 DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "segmenter.pt"
+#: Leave-one-data-set-out weights (``make segmenter-lodo``): ``without-<source>.pt``, each
+#: trained as :data:`DEFAULT_WEIGHTS` but without one source's photographs.
+LODO_WEIGHTS = DEFAULT_WEIGHTS.parent / "lodo"
 _FORMAT = "cracklib-segmenter/1"
 #: Shading and stains broader than this (Gaussian sigma, px at scale 1) are
 #: removed before the network.
@@ -272,6 +280,32 @@ def weights_path() -> Path:
     return Path(os.environ.get("CRACKLIB_SEGMENTER_WEIGHTS", DEFAULT_WEIGHTS))
 
 
+@contextlib.contextmanager
+def use_weights(path):
+    """Within the block, every learned call without ``weights=`` uses ``path``.
+
+    (``vision.analyse(method="learned")`` and the online loop read
+    ``$CRACKLIB_SEGMENTER_WEIGHTS``; the variable is restored on exit.)
+
+    Examples
+    --------
+    >>> with use_weights("elsewhere.pt"):
+    ...     weights_path().name
+    'elsewhere.pt'
+    >>> weights_path() == DEFAULT_WEIGHTS or "CRACKLIB_SEGMENTER_WEIGHTS" in os.environ
+    True
+    """
+    old = os.environ.get("CRACKLIB_SEGMENTER_WEIGHTS")
+    os.environ["CRACKLIB_SEGMENTER_WEIGHTS"] = str(path)
+    try:
+        yield Path(path)
+    finally:
+        if old is None:
+            del os.environ["CRACKLIB_SEGMENTER_WEIGHTS"]
+        else:
+            os.environ["CRACKLIB_SEGMENTER_WEIGHTS"] = old
+
+
 def load_weights(path=None):
     """The inference network of a weights file (cached per path; BN folded)."""
     import torch
@@ -397,7 +431,16 @@ DARK_Z = 1.5
 # ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class TrainConfig:
-    """Training settings of :func:`train` (all of them go into the weights' metadata)."""
+    """Training settings of :func:`train` (all of them go into the weights' metadata).
+
+    ``skeleton_weight`` weighs the clDice term (Shit et al., CVPR 2021: the prediction's
+    soft skeleton inside the mask, the mask's soft skeleton inside the prediction) against
+    BCE + soft Dice. BCE and Dice count pixels, so a 2 px crack weighs a tenth of a 20 px
+    one and a broken thin crack costs little; the skeletons count length. Measured with the
+    weights trained without CrackForest, on its 12 photographs: skeleton F1 0.612 without
+    the term, 0.791 with weight 1 (README, *Vision stage in figures*). It makes a training
+    step ~3.8x slower (the soft skeleton's 10 min / max pooling rounds).
+    """
 
     seed: int = 0
     steps: int = 4000
@@ -408,6 +451,7 @@ class TrainConfig:
     pos_weight: float = 3.0
     widths: tuple = WIDTHS
     scale_range: tuple = SCALE_RANGE
+    skeleton_weight: float = 1.0
     threads: int = field(default=0, compare=False)  # 0: torch's default
 
 
@@ -524,6 +568,8 @@ def _train(rows, config: TrainConfig, *, progress: bool):
             inter = (prob * y).sum(dim=(1, 2, 3))
             dice = 1 - (2 * inter + 1) / (prob.sum(dim=(1, 2, 3)) + y.sum(dim=(1, 2, 3)) + 1)
             loss = bce + dice.mean()
+            if config.skeleton_weight > 0:
+                loss = loss + config.skeleton_weight * _cldice(prob, y)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -545,6 +591,33 @@ def _train(rows, config: TrainConfig, *, progress: bool):
     state = {k: v.detach().clone() for k, v in net.state_dict().items()}
     return {"format": _FORMAT, "widths": list(config.widths), "state": state,
             "meta": json.dumps(meta, sort_keys=True)}  # fmt: skip
+
+
+def _soft_skeleton(x, iterations: int = 10):
+    """Soft morphological skeleton of a (N, 1, H, W) map in 0-1 (Shit et al., clDice, 2021)."""
+    from torch.nn import functional as F
+
+    def erode(a):
+        return -F.max_pool2d(-a, 3, 1, 1)
+
+    def dilate(a):
+        return F.max_pool2d(a, 3, 1, 1)
+
+    skel = F.relu(x - dilate(erode(x)))
+    for _ in range(iterations):
+        x = erode(x)
+        delta = F.relu(x - dilate(erode(x)))
+        skel = skel + F.relu(delta - skel * delta)
+    return skel
+
+
+def _cldice(prob, y, iterations: int = 10):
+    """1 - clDice: the prediction's soft skeleton inside the mask and the mask's inside it."""
+    sp, sy = _soft_skeleton(prob, iterations), _soft_skeleton(y, iterations)
+    dims = (1, 2, 3)
+    tprec = ((sp * y).sum(dim=dims) + 1) / (sp.sum(dim=dims) + 1)
+    tsens = ((sy * prob).sum(dim=dims) + 1) / (sy.sum(dim=dims) + 1)
+    return (1 - 2 * tprec * tsens / (tprec + tsens)).mean()
 
 
 def _fingerprint(rows) -> str:
