@@ -15,7 +15,7 @@ module is the learned alternative behind ``vision.analyse(method="learned")``:
   over aggregate and wide cracks), a feature-pyramid decoder to 1/4 and
   depth-to-space back to full resolution. 3x3 convolutions with batch norm
   (folded into the convolutions for inference)
-  and ReLU; ~150 k parameters (~0.6 MB). Its output is P(crack) per pixel.
+  and ReLU; 77 k parameters (0.33 MB). Its output is P(crack) per pixel.
 * **Training** (:func:`train`): seeded; random patches of every source in
   equal shares; augmentation by the dihedral group, log-uniform rescaling
   (``SCALE_RANGE``), brightness / contrast / gamma, a linear illumination
