@@ -1,6 +1,6 @@
 """Benchmark of cracklib.tactile.models: the CNN's training step against the machine's peaks.
 
-Run ``python benchmarks/bench_models.py [batch_size] [n_rounds]`` (defaults 16 and 5).
+Run ``python benchmarks/bench_models.py [batch_size] [n_rounds]`` (defaults 16 and 7).
 
 Prints, for this machine (its model line and vector flags):
 
@@ -13,8 +13,12 @@ Prints, for this machine (its model line and vector flags):
    layer's, weight gradient).
 3. **The training step**, for 2 input channels (P) and 8 (D1,2,3+P), 150 x 150 images,
    median of interleaved rounds: milliseconds per image (forward, backward, Adam step),
-   GFLOP/s (the convolutions' FLOPs over the whole step's time) and the share of the
-   all-core matmul peak, for
+   GFLOP/s (the convolutions' FLOPs over the whole step's time) and its share of the fp32
+   matmul peak *read beside it*: each round times the matmul on the same threads (for
+   N trainings at once: N one-thread products at once, in the same processes) just before
+   the step, and the share is the median over rounds, with its range. A peak read once,
+   minutes away from the step, moved by 20 % between runs on an idle 2-core machine and
+   took the share with it. Variants:
 
    - ``layers, 2 threads``: cracklib 0.19's step (torch's ReLU, batch norm, bit dropout and
      max pool layers, channels-last) on two threads, one training at a time;
@@ -50,6 +54,8 @@ from cracklib.tactile.models import _new_net, _run_epoch, fit_rf, layer_flops, t
 
 N_BATCHES = 3
 SHAPE = (150, 150)
+#: products per peak reading beside the step (the best of them counts)
+PEAK_REPEATS = 3
 
 
 def cpu_line() -> tuple[str, list[str]]:
@@ -128,8 +134,10 @@ def make_step(n_channels, batch_size, *, fused, seed=0):
     return (lambda: _run_epoch(net, opt, x, None, y, order, batch_size, dev)), n, net
 
 
-def time_rounds(fn, n, n_rounds):
-    fn()  # warm-up: oneDNN primitives, numba kernels, allocator
+def time_rounds(fn, n, n_rounds, *, warm_up=True):
+    """Seconds per image of each of ``n_rounds`` calls of ``fn`` (``n`` images each)."""
+    if warm_up:
+        fn()  # oneDNN primitives, numba kernels, allocator
     ts = []
     for _ in range(n_rounds):
         t0 = time.perf_counter()
@@ -139,24 +147,41 @@ def time_rounds(fn, n, n_rounds):
 
 
 def _worker(args):
-    """One process of the N x 1-thread measurement: its seconds per image, per round."""
+    """One process of the N x 1-thread measurement: per round, its seconds per image and the
+    GFLOP/s of a one-thread matmul timed just before, while every other process does the same.
+    """
     n_channels, batch_size, n_rounds, start = args
     torch.set_num_threads(1)
     keep_freed_memory()
     fn, n, _ = make_step(n_channels, batch_size, fused=True)
     fn()
-    start.wait()  # every process times at once
-    return time_rounds(fn, n, n_rounds)
+    matmul_peak(repeats=2)
+    steps, peaks_ = [], []
+    for _ in range(n_rounds):
+        start.wait()  # every process multiplies at once ...
+        peaks_.append(matmul_peak(repeats=PEAK_REPEATS))
+        start.wait()  # ... then trains at once
+        steps += time_rounds(fn, n, 1, warm_up=False)
+    return steps, peaks_
 
 
 def parallel_rate(n_channels, batch_size, n_rounds, n_proc):
-    """Images per second of ``n_proc`` one-thread trainings at once (spawned processes)."""
+    """``n_proc`` one-thread trainings at once (spawned processes), round by round.
+
+    Returns the images per second of all of them (the sum of each one's median) and, per
+    round, the step's images per second and the matmul peak of the ``n_proc`` one-thread
+    products run at once just before it (GFLOP/s, summed over the processes): a peak
+    measured beside the step, under the same conditions, instead of minutes away from it.
+    """
     ctx = mp.get_context("spawn")
     with ctx.Manager() as manager:
         start = manager.Barrier(n_proc)
         with ctx.Pool(n_proc) as pool:
             per = pool.map(_worker, [(n_channels, batch_size, n_rounds, start)] * n_proc)
-    return sum(1 / float(np.median(ts)) for ts in per), per
+    rate = sum(1 / float(np.median(steps)) for steps, _ in per)
+    round_rates = np.sum([1 / np.asarray(steps) for steps, _ in per], axis=0)
+    round_peaks = np.sum([np.asarray(pk) for _, pk in per], axis=0)
+    return rate, round_rates, round_peaks
 
 
 _CATEGORIES = (
@@ -216,10 +241,11 @@ def print_flops(n_channels):
     print(f"  total {train_flops(n_channels) / 1e6:.1f} MFLOP (the images need no gradient)")
 
 
-def bench_cnn(n_channels, batch_size, n_rounds, peak_all, threads, n_proc):
+def bench_cnn(n_channels, batch_size, n_rounds, threads, n_proc):
+    """The step's variants, each round beside a matmul peak read on the same threads."""
     flops = train_flops(n_channels)
     print_flops(n_channels)
-    variants = {}
+    variants, shares = {}, {}
     torch.set_num_threads(threads)
     steps = {
         f"layers, {threads} threads": make_step(n_channels, batch_size, fused=False),
@@ -228,23 +254,39 @@ def bench_cnn(n_channels, batch_size, n_rounds, peak_all, threads, n_proc):
     for fn, _, _ in steps.values():
         fn()
     times = {k: [] for k in steps}
-    for _ in range(n_rounds):  # interleaved
+    pk = []
+    for _ in range(n_rounds):  # interleaved, each round beside a peak reading
+        pk.append(matmul_peak(repeats=PEAK_REPEATS))
         for name, (fn, n, _) in steps.items():
             times[name] += time_rounds(fn, n, 1)
-    variants.update({k: 1 / float(np.median(v)) for k, v in times.items()})
+    for name, ts in times.items():
+        variants[name] = 1 / float(np.median(ts))
+        shares[name] = flops / np.asarray(ts) / 1e9 / np.asarray(pk)
     torch.set_num_threads(1)
     fn1, n1, net1 = make_step(n_channels, batch_size, fused=True)
-    variants["fused, 1 thread"] = 1 / float(np.median(time_rounds(fn1, n1, n_rounds)))
+    fn1()
+    ts, pk1 = [], []
+    for _ in range(n_rounds):
+        pk1.append(matmul_peak(repeats=PEAK_REPEATS))
+        ts += time_rounds(fn1, n1, 1, warm_up=False)
+    variants["fused, 1 thread"] = 1 / float(np.median(ts))
+    shares["fused, 1 thread"] = flops / np.asarray(ts) / 1e9 / np.asarray(pk1)
     if n_proc > 1:
-        rate, _ = parallel_rate(n_channels, batch_size, n_rounds, n_proc)
-        variants[f"fused, {n_proc} x 1 thread"] = rate
+        name = f"fused, {n_proc} x 1 thread"
+        variants[name], round_rates, round_peaks = parallel_rate(
+            n_channels, batch_size, n_rounds, n_proc
+        )
+        shares[name] = flops * round_rates / 1e9 / round_peaks
     print(f"\nTraining step, {n_channels} input channels, batch {batch_size}, median of "
-          f"{n_rounds} rounds:")  # fmt: skip
+          f"{n_rounds} rounds; share: the step's GFLOP/s over the fp32 matmul peak read on "
+          f"the same threads just before it, per round (median [range]):")  # fmt: skip
     for name, rate in variants.items():
         gflops = flops * rate / 1e9
+        sh = 100 * shares[name]
         print(
             f"  {name:22s} {1e3 / rate:6.2f} ms/image  {rate:6.1f} images/s"
-            f"  {gflops:6.1f} GFLOP/s  {100 * gflops / peak_all:5.1f} % of the matmul peak"
+            f"  {gflops:6.1f} GFLOP/s  {np.median(sh):5.1f} % [{sh.min():4.1f}, {sh.max():4.1f}]"
+            f" of the peak beside it"
         )
     base = variants[f"layers, {threads} threads"]
     best_name = max(variants, key=variants.get)
@@ -280,7 +322,7 @@ def bench_rf():
 
 def main(argv):
     batch_size = int(argv[1]) if len(argv) > 1 else 16
-    n_rounds = int(argv[2]) if len(argv) > 2 else 5
+    n_rounds = int(argv[2]) if len(argv) > 2 else 7
     keep_freed_memory()
     cores = n_cores()
     threads = min(2, cores)
@@ -296,9 +338,8 @@ def main(argv):
         print(f"  {label:10s} " + ", ".join(parts))
     if not {"avx512_bf16", "amx_bf16"} & set(flags):
         print("  (no avx512_bf16 / amx_bf16 on this CPU: no bf16 peak)")
-    peak_all = pk[f"{threads} threads"]["matmul"] if threads > 1 else pk["1 thread"]["matmul"]
     for n_channels in (2, 8):
-        bench_cnn(n_channels, batch_size, n_rounds, peak_all, threads, n_proc)
+        bench_cnn(n_channels, batch_size, n_rounds, threads, n_proc)
     bench_rf()
 
 
