@@ -31,7 +31,6 @@ Motion Planning" and its figure of processing stages.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 
 import numpy as np
@@ -511,6 +510,16 @@ def _d(a, b) -> float:
     return float(np.hypot(*(np.asarray(a, float) - np.asarray(b, float))))
 
 
+def _cumulative_arc(pts: np.ndarray) -> np.ndarray:
+    """(len(pts),) arc length from the first point to each, px."""
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+
+
+def _half_width(width_px: float) -> float:
+    """A branch's half-width for the lengths measured in it (at least a pixel), px."""
+    return max(1.0, 0.5 * width_px) if np.isfinite(width_px) else 1.0
+
+
 def _arc_length(pts: np.ndarray) -> float:
     if len(pts) < 2:
         return 0.0
@@ -689,23 +698,19 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
     for chain, iu, iv, width in raw:
         if end_caps and iu != iv:
             chain = _add_end_caps(chain, dist, cap_start=degree[iu] == 1, cap_end=degree[iv] == 1)
-        refined = iu != iv and (iu in moved or iv in moved)
-        pts = chain
-        if refined:
-            # A junction end is not an end point, so its cap (none) is unchanged.
-            r = max(1.0, 0.5 * width) if np.isfinite(width) else 1.0
+        if iu != iv and (iu in moved or iv in moved):
+            # A junction end is not an end point, so its cap (none) is unchanged. The scan
+            # point stays the skeleton chain's midpoint: the refined junction end would
+            # pull a short arm's midpoint towards the junction, where a scan across it
+            # crosses the other arms' grooves too.
+            r, pts = _half_width(width), chain
             if iu in moved:
                 pts = np.vstack([moved[iu], _beyond(pts, 2 * r)])
             if iv in moved:
                 pts = np.vstack([_beyond(pts[::-1], 2 * r)[::-1], moved[iv]])
-        branch = _make_branch(pts, iu, iv, width)
-        if refined:
-            # The scan point stays the skeleton chain's midpoint: the refined junction
-            # end would pull a short arm's midpoint towards the junction, where a scan
-            # across it crosses the other arms' grooves too.
-            scan = _make_branch(chain, iu, iv, width)
-            branch = dataclasses.replace(branch, midpoint_px=scan.midpoint_px, normal=scan.normal)
-        branches.append(branch)
+            branches.append(_make_branch(pts, iu, iv, width, scan_points=chain))
+        else:
+            branches.append(_make_branch(chain, iu, iv, width))
     for i, x in moved.items():
         nodes_px[i] = x
     return nodes_px, degree, tuple(branches)
@@ -713,8 +718,7 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
 
 def _beyond(pts: np.ndarray, arc_px: float) -> np.ndarray:
     """The points of a chain from ``arc_px`` along it on (the last one kept in any case)."""
-    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
-    keep = pts[arc >= arc_px]
+    keep = pts[_cumulative_arc(pts) >= arc_px]
     return keep if len(keep) else pts[-1:]
 
 
@@ -744,11 +748,11 @@ def _refine_junctions(raw, degree, nodes_px) -> dict:
     for pts, iu, iv, width in raw:
         if iu == iv or len(pts) < 3:
             continue
-        r = max(1.0, 0.5 * width) if np.isfinite(width) else 1.0
+        r = _half_width(width)
         for node, q in ((iu, pts), (iv, pts[::-1])):
             if degree[node] < 3:
                 continue
-            arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(q, axis=0).T))])
+            arc = _cumulative_arc(q)
             seg = q[(arc >= 2 * r) & (arc <= 6 * r)]
             if len(seg) < 3:
                 continue
@@ -786,7 +790,7 @@ def _add_end_caps(pts: np.ndarray, dist: np.ndarray, *, cap_start: bool, cap_end
         r = float(dist[int(round(tip[1])), int(round(tip[0]))])
         if r <= 0.5 or len(p) < 3:
             return p
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+        arc = _cumulative_arc(p)
         if arc[-1] < 6 * r:
             return p
         cut = int(np.searchsorted(arc, 2 * r))
@@ -822,26 +826,43 @@ def _add_end_caps(pts: np.ndarray, dist: np.ndarray, *, cap_start: bool, cap_end
     return pts
 
 
-def _make_branch(points: np.ndarray, start: int, end: int, width_px: float) -> Branch:
+def _polyline(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The simplified polyline of a chain (at least two vertices) and its cumulative arc."""
     poly = _simplify(points)
     if len(poly) == 1:
         poly = np.vstack([poly, poly])
-    seg = np.hypot(*np.diff(poly, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    return poly, _cumulative_arc(poly)
+
+
+def _chord(points: np.ndarray) -> np.ndarray:
+    """End to end; a closed ring (ends within a pixel): its principal axis."""
+    chord = points[-1] - points[0]
+    if np.hypot(*chord) < 1.0:
+        centred = points - points.mean(axis=0)
+        _, _, vt = np.linalg.svd(centred, full_matrices=False)
+        chord = vt[0]
+    return chord
+
+
+def _midpoint_normal(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The point half-way along a chain's polyline and the unit normal there."""
+    poly, cum = _polyline(points)
     length = float(cum[-1])
     mid = _point_at(poly, cum, length / 2.0)
     h = float(np.clip(0.1 * length, 2.0, 10.0))
     tangent = _point_at(poly, cum, length / 2.0 + h) - _point_at(poly, cum, length / 2.0 - h)
-    chord = points[-1] - points[0]
-    if np.hypot(*chord) < 1.0:
-        # A closed ring: its end points coincide, use its principal axis.
-        centred = points - points.mean(axis=0)
-        _, _, vt = np.linalg.svd(centred, full_matrices=False)
-        chord = vt[0]
     if np.hypot(*tangent) == 0:
+        chord = _chord(points)
         tangent = chord if np.hypot(*chord) > 0 else np.array([1.0, 0.0])
     tangent = tangent / np.hypot(*tangent)
-    normal = np.array([-tangent[1], tangent[0]])
+    return mid, np.array([-tangent[1], tangent[0]])
+
+
+def _make_branch(points, start, end, width_px, *, scan_points=None) -> Branch:
+    """A branch along ``points``; its midpoint and normal (the scan) from ``scan_points``."""
+    length = float(_polyline(points)[1][-1])
+    mid, normal = _midpoint_normal(points if scan_points is None else scan_points)
+    chord = _chord(points)
     orientation = float(np.mod(np.arctan2(chord[1], chord[0]), np.pi))
     if abs(orientation - np.pi) <= 1e-8 + 1e-5 * np.pi:  # np.isclose's test, as a scalar
         orientation = 0.0
