@@ -147,12 +147,17 @@ def _xy(table, sensors, rows):
     return sub.drop(columns="label", errors="ignore").to_numpy(float)[rows]
 
 
+def _sensor_stem(sensors: str) -> str:
+    """A sensor subset as a cache entry's name part: 'D1,2+P' -> 'D12P'."""
+    return "".join(ch for ch in sensors if ch.isalnum())
+
+
 def _fit_params(model, sensors, seed, train: SetupData, tr, *, epochs, batch_size):
     """The cache parameters of one (model, sensors, seed) training."""
     from cracklib.pipeline.cache import model_params
 
     name = {"RF": "rf", "CNN": "cnn", "M-CNN": "mcnn", "RF-time": "rftime"}[model]
-    name += "_" + "".join(ch for ch in sensors if ch.isalnum())
+    name += "_" + _sensor_stem(sensors)
     settings = {"model": model, "sensors": sensors, "seed": int(seed), "data": train.fingerprint}
     if model in ("CNN", "M-CNN"):
         from cracklib.tactile import TRAIN_THREADS

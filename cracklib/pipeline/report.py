@@ -950,13 +950,8 @@ def _geometry(results, paper):
                 # the margin limit - MRE: > 0 where the error is within the limit
                 iv = stats.get(column + column_suffix)
                 name = f"{limit:g} - MRE {column + column_suffix}"
-                if iv is not None:
-                    neg = {k: (None if iv.get(k) is None else limit - float(iv[k]))
-                           for k in ("mean", "high", "low")}  # fmt: skip
-                    m = {"mean": neg["mean"], "low": neg["high"], "high": neg["low"],
-                         "method": iv.get("method", "")}  # fmt: skip
-                else:
-                    m = _point(limit - float(value))
+                m = (_shifted(iv, limit, name, below=True) if iv is not None
+                     else _point(limit - float(value)))  # fmt: skip
                 comps = [_component(name, m)]
             out.append(
                 _finding(

@@ -143,7 +143,7 @@ def _real_forest(test, X, y, out, sensors, seed):
     from cracklib.pipeline.cache import cached_fit, model_params
 
     keep = np.flatnonzero(~out)
-    name = "rf_real_" + "".join(ch for ch in sensors if ch.isalnum())
+    name = "rf_real_" + experiments._sensor_stem(sensors)
     ids = [test.ids[i] for i in keep]
     params = model_params(name, train_ids=ids, train_labels=y[keep], model="RF", sensors=sensors,
                           seed=seed, data=test.fingerprint)  # fmt: skip
