@@ -230,6 +230,22 @@ def test_scale_tells_the_segmenter_how_wide_cracks_are():
         vision.analyse(img, method="learned", scale=0)
 
 
+def test_inference_averages_the_scales_it_names():
+    """P(crack) is the mean of the network's output over INFERENCE_SCALES, in image pixels."""
+    lo, hi = segmenter.SCALE_RANGE
+    assert segmenter.INFERENCE_SCALES[0] == 1.0
+    assert all(lo <= f <= hi for f in segmenter.INFERENCE_SCALES)
+    img, mask = _bar((96, 160), width=6)
+    img = np.clip(img + np.random.default_rng(0).normal(0, 6, img.shape), 0, 255).astype(np.uint8)
+    each = [segmenter._infer(img, f, None, scales=(1.0,))[0] for f in segmenter.INFERENCE_SCALES]
+    both = segmenter.predict_proba(img)
+    assert both.shape == img.shape
+    np.testing.assert_allclose(both, np.mean(each, axis=0), atol=1e-6)
+    # the smaller copy still sees the bar, so the mean does too (a real output, not a fit)
+    assert all(bool(p[mask].mean() > 0.5) for p in each)
+    assert not np.array_equal(each[0], each[1])
+
+
 def test_train_segmenter_command_reports_bad_folders(tmp_path, capsys):
     from cracklib.pipeline.cli import main
 

@@ -28,7 +28,8 @@ module is the learned alternative behind ``vision.analyse(method="learned")``:
   ``SCALE_RANGE`` of their own size; ``scale`` resamples an image before the
   network (``scale = 0.5`` for a camera twice as close, i.e. cracks twice as
   wide in pixels as in a 480 x 320 CrackForest photograph) and the result
-  back to the image's own pixels.
+  back to the image's own pixels. Inference averages P(crack) over the image at
+  ``scale`` and half an octave smaller (:data:`INFERENCE_SCALES`).
 
 The shipped weights (:data:`DEFAULT_WEIGHTS`) were trained by
 ``make segmenter`` on the training photographs of :func:`split_by_photo`
@@ -65,6 +66,7 @@ from cracklib.check import check_image, check_positive
 
 __all__ = [
     "DEFAULT_WEIGHTS",
+    "INFERENCE_SCALES",
     "LODO_WEIGHTS",
     "SCALE_RANGE",
     "TrainConfig",
@@ -98,6 +100,13 @@ MIN_SPREAD = 4.0
 CLIP = 8.0
 #: Resampling factors seen in training (log-uniform).
 SCALE_RANGE = (0.5, 2.0)
+#: Inference averages P(crack) over the image resampled by each of these factors (times
+#: ``scale``): at its own size and half an octave smaller, where a crack is 1/sqrt(2) as
+#: wide in pixels (both inside :data:`SCALE_RANGE`). A wide crack's interior and a coarse
+#: texture's grains read differently at the two sizes, a crack reads as one at both; the
+#: smaller copy has half the pixels, so inference costs ~1.5x. An octave up would help
+#: hairlines (README, *Vision stage in figures*) but costs 2x more pixels.
+INFERENCE_SCALES = (1.0, 2**-0.5)
 #: Decision threshold on P(crack).
 THRESHOLD = 0.5
 #: Encoder widths at 1/4, 1/8 and 1/16 resolution.
@@ -341,7 +350,8 @@ def predict_proba(image: np.ndarray, *, scale: float = 1.0, weights=None) -> np.
         Resampling factor applied before the network: 1 for cracks of the
         width they have in a 480 x 320 CrackForest photograph (2-6 px);
         0.5 when they are twice as wide in pixels (camera twice as close),
-        2 when half as wide. The result is in the image's own pixels.
+        2 when half as wide. The result is in the image's own pixels, the mean of the
+        network's outputs at ``scale`` times each of :data:`INFERENCE_SCALES`.
     weights : path, optional
         Weights file (default :func:`weights_path`: the shipped weights unless
         ``$CRACKLIB_SEGMENTER_WEIGHTS`` names others).
@@ -351,16 +361,31 @@ def predict_proba(image: np.ndarray, *, scale: float = 1.0, weights=None) -> np.
     return _infer(image, scale, weights)[0]
 
 
-def _infer(image, scale, weights):
+def _infer(image, scale, weights, scales=INFERENCE_SCALES):
     """P(crack), the dark-evidence map (normalised grey < -``DARK_Z``), the grey image.
 
-    ``image`` is checked already (:func:`cracklib.check.check_image`).
+    ``image`` is checked already (:func:`cracklib.check.check_image`). P(crack) is the
+    mean over ``scales`` (each times ``scale``) of the network's output, in the image's
+    own pixels; the dark-evidence map is the first scale's.
     """
-    import torch
-
     from cracklib.vision.graph import _to_grey
 
     grey = _to_grey(image)
+    net, _ = load_weights(weights)
+    prob, dark = None, None
+    for factor in scales:
+        p, d = _infer_at(net, grey, scale * float(factor))
+        prob = p if prob is None else prob + p
+        dark = d if dark is None else dark
+    if len(scales) > 1:
+        prob /= len(scales)
+    return prob, dark, grey
+
+
+def _infer_at(net, grey, scale):
+    """The network's P(crack) and the dark-evidence map at one resampling of ``grey``."""
+    import torch
+
     h, w = grey.shape
     if scale != 1.0:
         sh, sw = max(int(round(h * scale)), 8), max(int(round(w * scale)), 8)
@@ -373,14 +398,13 @@ def _infer(image, scale, weights):
     # pad to a multiple of MULTIPLE by reflection
     ph, pw = (-x.shape[0]) % MULTIPLE, (-x.shape[1]) % MULTIPLE
     x = np.pad(x, ((0, ph), (0, pw)), mode="reflect") if (ph or pw) else x
-    net, _ = load_weights(weights)
     with torch.inference_mode():
         logits = net(torch.from_numpy(np.ascontiguousarray(x))[None, None])[0, 0].numpy()
     logits = logits[: work.shape[0], : work.shape[1]]
     if scale != 1.0:
         logits = cv2.resize(logits, (w, h), interpolation=cv2.INTER_LINEAR)
         dark = cv2.resize(dark, (w, h), interpolation=cv2.INTER_NEAREST)
-    return (1.0 / (1.0 + np.exp(-logits))).astype(np.float32), dark, grey
+    return (1.0 / (1.0 + np.exp(-logits))).astype(np.float32), dark
 
 
 def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str, np.ndarray]:
