@@ -462,7 +462,8 @@ class TrainConfig:
     BCE + soft Dice. BCE and Dice count pixels, so a 2 px crack weighs a tenth of a 20 px
     one and a broken thin crack costs little; the skeletons count length. Measured with the
     weights trained without CrackForest, on its 12 photographs: skeleton F1 0.612 without
-    the term, 0.791 with weight 1 (README, *Vision stage in figures*). It makes a training
+    the term, 0.791 with weight 1 with training seed 0, but 0.639 and 0.627 with seed 1
+    (README, *Vision stage in figures*): the gain did not reproduce. It makes a training
     step ~3.8x slower (the soft skeleton's 10 min / max pooling rounds).
     """
 
