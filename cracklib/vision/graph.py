@@ -844,9 +844,8 @@ def _chord(points: np.ndarray) -> np.ndarray:
     return chord
 
 
-def _midpoint_normal(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The point half-way along a chain's polyline and the unit normal there."""
-    poly, cum = _polyline(points)
+def _midpoint_normal(points, poly, cum) -> tuple[np.ndarray, np.ndarray]:
+    """The point half-way along a polyline of ``points`` (:func:`_polyline`), its unit normal."""
     length = float(cum[-1])
     mid = _point_at(poly, cum, length / 2.0)
     h = float(np.clip(0.1 * length, 2.0, 10.0))
@@ -860,8 +859,12 @@ def _midpoint_normal(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _make_branch(points, start, end, width_px, *, scan_points=None) -> Branch:
     """A branch along ``points``; its midpoint and normal (the scan) from ``scan_points``."""
-    length = float(_polyline(points)[1][-1])
-    mid, normal = _midpoint_normal(points if scan_points is None else scan_points)
+    poly, cum = _polyline(points)
+    length = float(cum[-1])
+    if scan_points is None:
+        mid, normal = _midpoint_normal(points, poly, cum)
+    else:
+        mid, normal = _midpoint_normal(scan_points, *_polyline(scan_points))
     chord = _chord(points)
     orientation = float(np.mod(np.arctan2(chord[1], chord[0]), np.pi))
     if abs(orientation - np.pi) <= 1e-8 + 1e-5 * np.pi:  # np.isclose's test, as a scalar
