@@ -146,6 +146,22 @@ def time_rounds(fn, n, n_rounds, *, warm_up=True):
     return ts
 
 
+def time_beside_peak(steps, n_rounds):
+    """Interleaved rounds of ``steps`` (name -> (fn, n, net)), each after a matmul peak reading.
+
+    Returns name -> seconds per image per round, and the (n_rounds,) peaks (GFLOP/s, torch's
+    current threads).
+    """
+    for fn, _, _ in steps.values():
+        fn()  # warm-up: oneDNN primitives, numba kernels, allocator
+    times, pk = {k: [] for k in steps}, []
+    for _ in range(n_rounds):
+        pk.append(matmul_peak(repeats=PEAK_REPEATS))
+        for name, (fn, n, _) in steps.items():
+            times[name] += time_rounds(fn, n, 1, warm_up=False)
+    return times, np.asarray(pk)
+
+
 def _worker(args):
     """One process of the N x 1-thread measurement: per round, its seconds per image and the
     GFLOP/s of a one-thread matmul timed just before, while every other process does the same.
@@ -251,26 +267,14 @@ def bench_cnn(n_channels, batch_size, n_rounds, threads, n_proc):
         f"layers, {threads} threads": make_step(n_channels, batch_size, fused=False),
         f"fused, {threads} threads": make_step(n_channels, batch_size, fused=True),
     }
-    for fn, _, _ in steps.values():
-        fn()
-    times = {k: [] for k in steps}
-    pk = []
-    for _ in range(n_rounds):  # interleaved, each round beside a peak reading
-        pk.append(matmul_peak(repeats=PEAK_REPEATS))
-        for name, (fn, n, _) in steps.items():
-            times[name] += time_rounds(fn, n, 1)
-    for name, ts in times.items():
-        variants[name] = 1 / float(np.median(ts))
-        shares[name] = flops / np.asarray(ts) / 1e9 / np.asarray(pk)
+    times, pk = time_beside_peak(steps, n_rounds)
     torch.set_num_threads(1)
     fn1, n1, net1 = make_step(n_channels, batch_size, fused=True)
-    fn1()
-    ts, pk1 = [], []
-    for _ in range(n_rounds):
-        pk1.append(matmul_peak(repeats=PEAK_REPEATS))
-        ts += time_rounds(fn1, n1, 1, warm_up=False)
-    variants["fused, 1 thread"] = 1 / float(np.median(ts))
-    shares["fused, 1 thread"] = flops / np.asarray(ts) / 1e9 / np.asarray(pk1)
+    one, pk1 = time_beside_peak({"fused, 1 thread": (fn1, n1, net1)}, n_rounds)
+    for ts, peaks_ in ((times, pk), (one, pk1)):
+        for name, t in ts.items():
+            variants[name] = 1 / float(np.median(t))
+            shares[name] = flops / np.asarray(t) / 1e9 / peaks_
     if n_proc > 1:
         name = f"fused, {n_proc} x 1 thread"
         variants[name], round_rates, round_peaks = parallel_rate(
