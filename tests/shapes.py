@@ -26,3 +26,14 @@ def arm_mask(shape, start, length, width, angle_rad):
     t = np.array([np.cos(angle_rad), np.sin(angle_rad)])
     centre = np.asarray(start, float) + t * length / 2
     return bar_mask(shape, centre, length, width, angle_rad)
+
+
+def capsule_mask(shape, start, end, width):
+    """The pixels within ``width / 2`` of the segment ``start`` - ``end`` (rounded ends, as a
+    groove's)."""
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    yy, xx = np.mgrid[: shape[0], : shape[1]]
+    p = np.stack([xx, yy], axis=-1).astype(float) - a
+    d = b - a
+    t = np.clip((p @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
+    return np.hypot(*np.moveaxis(p - t[..., None] * d, -1, 0)) <= width / 2

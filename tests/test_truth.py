@@ -44,9 +44,10 @@ def test_y_and_complex_shapes_become_skeleton_graphs():
 @pytest.mark.parametrize("yaw", [0.6, 1.9])
 def test_the_truth_keeps_the_spurs_the_camera_sees(yaw):
     """The true graph against the product's vision on the plain render of a T of 6 mm grooves:
-    a spur whose centre line ends at the host's rim is a bulge to both, one that sticks out
-    by three quarters of its width a branch to both (the earlier rule, a whole width, dropped
-    it)."""
+    a spur whose centre line ends at the host's rim, or sticks out beyond it by a quarter of
+    its width, is a bulge to both (until 0.24 the vision kept the second: its skeleton is
+    longer than the pruning length); one that sticks out by three quarters of its width a
+    branch to both (the earlier rule, a whole width, dropped it)."""
     from cracklib import vision
     from emulator.surfaces import TilePose
     from emulator.world import World
@@ -54,7 +55,7 @@ def test_the_truth_keeps_the_spurs_the_camera_sees(yaw):
     w, c = 0.006, np.array([0.0625, 0.0625])
     d = np.array([np.cos(yaw), np.sin(yaw)])
     n = np.array([-d[1], d[0]])
-    for stick_out, branches in ((0.0, 1), (0.75, 3)):
+    for stick_out, branches in ((0.0, 1), (0.25, 1), (0.75, 3)):
         host = [CrackBranchGeometry(np.array([c - 0.04 * d, c]), w),
                 CrackBranchGeometry(np.array([c, c + 0.04 * d]), w)]  # fmt: skip
         spur = CrackBranchGeometry(np.array([c, c + (w / 2 + stick_out * w) * n]), w)
@@ -67,6 +68,32 @@ def test_the_truth_keeps_the_spurs_the_camera_sees(yaw):
         (x0, y0), (x1, y1) = np.floor(corners.min(0)).astype(int), np.ceil(corners.max(0))
         x1, y1 = int(x1), int(y1)
         assert len(vision.analyse(image[y0:y1, x0:x1]).branches) == branches, stick_out
+
+
+@pytest.mark.parametrize("yaw", [0.3, 2.5])
+def test_a_sharp_bend_where_the_crack_widens_is_one_branch_to_the_camera(yaw):
+    """A 2.8 mm groove turning by 120 degrees into a 4.9 mm one (crack-complex-1's bend): one
+    edge of the true graph, and one branch to the product's vision on the plain render; until
+    0.24 the outer corner of the bend was a stub to the skeleton, which split the crack in
+    three."""
+    from cracklib import vision
+    from emulator.surfaces import TilePose
+    from emulator.world import World
+
+    c = np.array([0.0625, 0.0625])
+    d = np.array([np.cos(yaw), np.sin(yaw)])
+    turn = np.radians(120.0)
+    u = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ d
+    arms = (CrackBranchGeometry(np.array([c - 0.045 * d, c]), 0.0028),
+            CrackBranchGeometry(np.array([c, c + 0.02 * u]), 0.0049))  # fmt: skip
+    s = crack_surface(arms, surface_id="t", rng=0)
+    assert len(s.truth.edges) == 1
+    pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=s.thickness_m, size_m=s.size_m)
+    with World(s, tile_pose=pose, with_robot=False) as world:
+        image = world.render()
+        corners = world.camera.world_to_pixel(pose.tile_to_world(np.array([[0, 0], s.size_m])))
+    (x0, y0), (x1, y1) = np.floor(corners.min(0)).astype(int), np.ceil(corners.max(0))
+    assert vision.analyse(image[y0 : int(y1), x0 : int(x1)]).n_branches == 1
 
 
 def test_truth_edges_lie_on_the_grooves_and_paint_of_every_tile():

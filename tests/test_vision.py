@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from shapes import arm_mask, bar_mask
+from shapes import arm_mask, bar_mask, capsule_mask
 
 # every front end, the learned one included
 from cracklib.vision.graph import (
     METHODS,
     analyse,
     graph_from_mask,
+    mask_growth_px,
     segment,
     segment_stages,
     to_grey,
@@ -164,6 +165,38 @@ def test_junction_of_wide_strokes_is_where_their_centre_lines_meet():
         a = np.arctan2(*(tip - c)[::-1]) % (2 * np.pi)
         true = next(n for k, n in arms.items() if abs((a - k + np.pi) % (2 * np.pi) - np.pi) < 0.3)
         assert abs(b.length_px - true) < 0.03 * true, (b.length_px, true)
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.5, 1.2])
+@pytest.mark.parametrize(("stick_out", "branches"), [(0.0, 1), (0.25, 1), (0.8, 3), (1.2, 3)])
+def test_a_bulge_of_the_hosts_rim_is_not_a_branch(angle, stick_out, branches):
+    """A 24 px groove with a 24 px spur (rounded ends): a spur whose centre line sticks out
+    beyond the host's rim by a quarter of its width or less is a bulge of the rim (its lobe,
+    up to 0.75 widths, is shorter than it is wide), as the true graph has it (emulator.truth);
+    by 0.8 widths it is a branch. The bulge's skeleton is longer than the pruning length (10
+    px): before the rule the graph kept it as two extra branches."""
+    c = np.array([130.0, 130.0])
+    t = np.array([np.cos(angle), np.sin(angle)])
+    n = np.array([-t[1], t[0]])
+    w = 24.0
+    mask = capsule_mask((260, 260), c - 90 * t, c + 90 * t, w)
+    mask |= capsule_mask(mask.shape, c, c + (w / 2 + stick_out * w) * n, w)
+    assert graph_from_mask(mask).n_branches == branches
+
+
+def test_mask_growth_is_what_the_paper_chain_adds_to_a_bar():
+    """The paper front end's mask growth, taken off a spur's own width by the bulge rule, is the
+    widening of a dark bar's branch by its chain (dilations), at any width; the front ends that
+    trace a stroke's edge add none."""
+    growth = mask_growth_px("paper")
+    assert 4.0 <= growth <= 7.0
+    for w in (4, 7, 12):
+        img = np.full((80, 200), 210, np.uint8)
+        img[30 : 30 + w, 20:180] = 30
+        assert abs(analyse(img, method="paper").branches[0].width_px - w - growth) <= 1.0, w
+    assert mask_growth_px("robust") == mask_growth_px("learned") == 0.0
+    with pytest.raises(ValueError, match="method"):
+        mask_growth_px("canny")
 
 
 def test_refined_junction_leaves_the_scan_points(monkeypatch):

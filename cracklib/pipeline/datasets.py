@@ -58,8 +58,10 @@ DATASET_VERSION = 3
 #: branches' simplified polylines (:func:`cracklib.vision.branch_polyline`); 5: the true
 #: lengths are the grooves' extents (:meth:`emulator.truth.TruthGraph.extent_m`); 6: the true
 #: graph's spur rule (:data:`DATASET_VERSION` 3); 7: the vision's junctions where the arms'
-#: centre lines meet (lengths, orientations; the midpoints, so the plans, stay the chain's).
-EXPLORATIONS_FORMAT = "online/7"
+#: centre lines meet (lengths, orientations; the midpoints, so the plans, stay the chain's);
+#: 8: a terminal branch whose lobe beyond its host's rim is shorter than its own width is a
+#: bulge of the rim, not a branch (the true graph's rule, on the vision's side).
+EXPLORATIONS_FORMAT = "online/8"
 
 
 def _emulator_constants() -> dict:
@@ -421,7 +423,7 @@ def explorations_params(key_params: Mapping) -> dict:
     --------
     >>> p = explorations_params({"seed": 1})
     >>> p["seed"], p["format"], sorted(p)
-    (1, 'online/7', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
+    (1, 'online/8', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
     """
     if not isinstance(key_params, Mapping):
         raise TypeError(f"'key_params' must be a mapping, got {type(key_params).__name__}.")

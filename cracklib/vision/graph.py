@@ -305,7 +305,10 @@ def analyse(
     scale = _check_scale(scale, method)
     stages = _segment_stages(image, method, scale)
     graph = _graph_from_mask(
-        stages["mask"], prune_px=prune_px, pruner="plantcv" if method == "paper" else "graph"
+        stages["mask"],
+        prune_px=prune_px,
+        pruner="plantcv" if method == "paper" else "graph",
+        growth_px=mask_growth_px(method),
     )
     return CrackGraph(
         mask=graph.mask,
@@ -316,6 +319,37 @@ def analyse(
         method=method,
         stages=stages,
     )
+
+
+@functools.cache
+def mask_growth_px(method: str) -> float:
+    """How much wider than a crisp dark stroke a front end's mask is, both edges together, px.
+
+    The paper's chain dilates the threshold, then dilates its Canny edges before
+    filling the contours: its mask is wider than the stroke by a fixed few
+    pixels, which the graph's widths carry and the rule that tells a branch
+    from a bulge of its host's rim takes off (see :func:`graph_from_mask`).
+    Measured by running the chain on a 6 px dark bar (the widths' own half-pixel
+    bias across an axis-aligned stroke included); the other front ends trace a
+    stroke's edge (their masks are taken as they are: 0).
+
+    Examples
+    --------
+    >>> mask_growth_px("paper")
+    5.5
+    >>> mask_growth_px("robust")
+    0.0
+    """
+    check_option("method", method, METHODS)
+    if method != "paper":
+        return 0.0
+    img = np.full((64, 160), 210, np.uint8)
+    img[29:35, 16:144] = 30
+    mask = _paper_stages(img)["mask"]
+    from cracklib._ndimage import edt
+
+    ridge = edt(mask)[:, 40:120].max(axis=0)  # the centre line, far from the bar's ends
+    return float(np.median(2.0 * ridge - 0.5)) - 6.0
 
 
 def graph_from_mask(
@@ -354,7 +388,13 @@ def graph_from_mask(
 
 
 def _graph_from_mask(
-    mask: np.ndarray, *, prune_px: float, pruner: str, end_caps: bool = True, crop: bool = True
+    mask: np.ndarray,
+    *,
+    prune_px: float,
+    pruner: str,
+    end_caps: bool = True,
+    crop: bool = True,
+    growth_px: float = 0.0,
 ) -> CrackGraph:
     from cracklib._ndimage import edt
 
@@ -375,9 +415,13 @@ def _graph_from_mask(
     if skeleton.any():
         dist[box] = edt(mask[box])
     nodes, edges = _clean_graph(*_skeleton_graph(skeleton), prune_px=graph_prune)
+    nodes_px, degree, branches = _branches(nodes, edges, dist, end_caps=end_caps)
+    while (k := _bulge(branches, degree, dist, growth_px=growth_px)) is not None:
+        edges = [e for e in edges if e is not _edge_order(nodes, edges)[k]]
+        nodes, edges = _clean_graph(nodes, edges, prune_px=0.0)
+        nodes_px, degree, branches = _branches(nodes, edges, dist, end_caps=end_caps)
     # sknw adds each vertex's centre to its edges, which need not be a skeleton pixel.
     skeleton = _render(nodes, edges, mask.shape) & skeleton
-    nodes_px, degree, branches = _branches(nodes, edges, dist, end_caps=end_caps)
     return CrackGraph(
         mask=mask,
         skeleton=skeleton,
@@ -686,7 +730,7 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
     deg = _degrees(nodes, edges)
     degree = np.array([deg[n] for n in order], dtype=int)
     branches, raw = [], []
-    for u, v, pts_rc in sorted(edges, key=lambda e: (index[e[0]], index[e[1]], len(e[2]))):
+    for u, v, pts_rc in _edge_order(nodes, edges):
         pts = pts_rc[:, ::-1].astype(float)
         # The distance to the nearest background pixel centre is w/2 + 1/2 across
         # an axis-aligned stroke of w pixels and about w/2 across an oblique one:
@@ -714,6 +758,88 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
     for i, x in moved.items():
         nodes_px[i] = x
     return nodes_px, degree, tuple(branches)
+
+
+def _edge_order(nodes, edges) -> list:
+    """The edges in the order of :func:`_branches`' branches (by end vertices, then size)."""
+    index = {n: i for i, n in enumerate(sorted(nodes))}
+    return sorted(edges, key=lambda e: (index[e[0]], index[e[1]], len(e[2])))
+
+
+def _bulge(branches, degree, dist: np.ndarray, *, growth_px: float):
+    """The index of the terminal branch that is most a bulge of its host's rim, or None.
+
+    The vision's side of the true graph's rule (:func:`emulator.truth.truth_graph`
+    drops such a spur, and so does a crack's definition of a branch): a terminal
+    branch whose lobe beyond the widest other arm's rim (its length from the
+    junction to its tip, minus that arm's half-width) is shorter than its own
+    width is the rim's bulge, such as the outer corner of a sharp bend where a
+    crack widens, not a branch. The length runs from the host's centre line
+    to the mask's end (:func:`_reach`). The front end's widening of the mask
+    (``growth_px``, both edges together) cancels from the lobe (the end moves
+    out by half of it, the rim too) and is taken off the own width, which is
+    measured beyond the host's rim (inside it the distance map reads the host).
+    """
+    worst, worst_margin = None, 0.0
+    for k, b in enumerate(branches):
+        if b.start_node == b.end_node:
+            continue
+        for root, tip, pts in (
+            (b.start_node, b.end_node, b.points_px),
+            (b.end_node, b.start_node, b.points_px[::-1]),
+        ):
+            if degree[tip] != 1 or degree[root] < 3:
+                continue
+            arms = [o for j, o in enumerate(branches)
+                    if j != k and root in (o.start_node, o.end_node)]  # fmt: skip
+            if not arms:
+                continue
+            widest = max(arms, key=lambda o: o.width_px)
+            host = widest.width_px
+            host_pts = widest.points_px if widest.start_node == root else widest.points_px[::-1]
+            # Its own width over its chain beyond the host's rim, tip left out (a
+            # capped tip lies on the mask's edge); over the whole chain if that
+            # stretch is under three points.
+            outside = pts[:-1][_cumulative_arc(pts)[:-1] > host / 2.0]
+            width = b.width_px
+            if len(outside) >= 3:
+                rc = np.round(outside[:, ::-1]).astype(int)
+                rc = np.clip(rc, 0, np.array(dist.shape) - 1)
+                width = float(np.median(2.0 * dist[rc[:, 0], rc[:, 1]] - 0.5))
+            width -= growth_px
+            margin = (_reach(pts, dist, host_pts, host) - host / 2.0) - width
+            if margin < worst_margin:
+                worst, worst_margin = k, margin
+    return worst
+
+
+def _reach(pts: np.ndarray, dist: np.ndarray, host_pts: np.ndarray, host_width: float) -> float:
+    """How far the mask reaches along a terminal branch from its host's centre line, px.
+
+    ``pts`` run from the junction to the tip, ``host_pts`` from the junction along
+    the widest other arm. The skeleton stops about the mask's half-width short
+    of a free end (a short branch has no end cap, :func:`_add_end_caps`), and
+    thinning puts a T's junction into its stem, off the host's centre line,
+    where the host's arms are in line and the junction cannot be refined: the
+    reach is the chain's length, plus the mask's half-width at its tip, plus
+    the junction's offset from the host's centre line (fitted over 2 to 6 of
+    its half-widths from the junction, as :func:`_refine_junctions`) along the
+    branch.
+    """
+    tip_rc = np.clip(np.round(pts[-1, ::-1]).astype(int), 0, np.array(dist.shape) - 1)
+    reach = _arc_length(pts) + max(float(dist[tuple(tip_rc)]) - 0.5, 0.0)
+    r = _half_width(host_width)
+    arc = _cumulative_arc(host_pts)
+    seg = host_pts[(arc >= 2 * r) & (arc <= 6 * r)]
+    if len(seg) < 3:
+        return reach
+    centre = seg.mean(axis=0)
+    axis = np.linalg.svd(seg - centre, full_matrices=False)[2][0]
+    start = centre + axis * ((pts[0] - centre) @ axis)
+    chord = pts[-1] - start
+    if np.hypot(*chord) == 0:
+        return reach
+    return reach + float((pts[0] - start) @ chord) / float(np.hypot(*chord))
 
 
 def _beyond(pts: np.ndarray, arc_px: float) -> np.ndarray:
