@@ -46,6 +46,7 @@ __all__ = [
     "analyse",
     "branch_polyline",
     "graph_from_mask",
+    "mask_growth_px",
     "segment",
     "segment_stages",
     "to_grey",
@@ -356,6 +357,15 @@ def graph_from_mask(
     mask: np.ndarray, *, prune_px: float = PRUNE_PX, end_caps: bool = True
 ) -> CrackGraph:
     """Skeletonise a crack mask, prune it and build its graph.
+
+    Spurs up to ``prune_px`` long are pruned; then a terminal branch whose lobe
+    beyond its host's rim (from the host's centre line to the mask's end, less
+    the host's half-width) is shorter than the branch's own width is dropped as
+    a bulge of the rim (the outer corner of a sharp bend, a short stub at a
+    junction), and its host's two arms become one branch: the rule of the true
+    graph (:func:`emulator.truth.truth_graph`). The mask is taken as the
+    crack's extent (:func:`analyse` takes the paper front end's widening,
+    :func:`mask_growth_px`, off the own widths).
 
     Parameters
     ----------
