@@ -1,16 +1,19 @@
 """The online model's geometry MREs on a profile's explorations, without the CNN trainings.
 
-Run:  .venv/bin/python benchmarks/bench_geometry.py [profile]   (default: paper)
+Run:  .venv/bin/python benchmarks/bench_geometry.py [profile] [seed]   (default: paper 0)
 
 Notebook 60's own cells up to its explorations (the detector, the online forest, the
 calibration print's scans, the explorations: all cached, so a second run costs seconds),
 then notebook 70's computations for the online model only (RF D1,2+P): the line-spread
 fitted to the calibration scans, every node characterised, and the MREs of both
-protocols with their bootstrap intervals over cracks. The notebooks themselves also score
-the 12 CNN / M-CNN rows, which need notebook 50's trainings (on two AVX2 cores about
-40 minutes); the online model's figures do not depend on them. Prints the calibration
-table, the MREs, the width results and where the length errors lie (by topology and by
-true length). Never asserts.
+protocols with their bootstrap intervals over cracks. ``seed`` is notebook 60's (its
+``-p seed=`` in a suite run: scenes, placements, the detector's and the forest's data).
+The notebooks themselves also score the 12 CNN / M-CNN rows, which need notebook 50's
+trainings (on two AVX2 cores about 40 minutes); the online model's figures do not depend
+on them. Prints the calibration
+table, the MREs, the width results, where the length errors lie (by topology and by
+true length) and the branch count per detection: the forest's count beside the count with
+every node's true label as the decision (what vision's graph alone gets wrong). Never asserts.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ from cracklib.pipeline.suite import load_profiles  # noqa: E402
 CELLS = ("dd5b6477", "32ee4615", "e387c75f", "820f49f5", "calibration-60", "e83b3293")
 
 
-def main(profile: str = "paper") -> None:
+def main(profile: str = "paper", seed: str | int = 0) -> None:
     nb = json.loads((paths.ROOT / "notebooks" / "60_online_experiment.ipynb").read_text())
     cells = {c.get("id"): "".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"}
     prof = load_profiles()[profile]
@@ -45,6 +48,7 @@ def main(profile: str = "paper") -> None:
         exec(compile(cells[cid], f"60:{cid}", "exec"), ns)  # noqa: S102 - the notebook's own code
         if cid == "dd5b6477":  # the parameters cell: the profile's values, as papermill injects
             ns.update(overrides)
+            ns["seed"] = int(seed)
             ns["rng"] = np.random.default_rng(ns["seed"])
     print(f"notebook 60 to its explorations: {time.perf_counter() - t0:.0f} s")
     online = [r for r in ns["online"] if not r.meta["modality"].startswith("3")]
@@ -90,8 +94,19 @@ def main(profile: str = "paper") -> None:
     share = 100 * big.rel_err_length.sum() / cr.rel_err_length.sum()
     print(f"{len(big)} nodes beyond 30 % carry {share:.0f} % of the length MRE's sum; by tile: "
           f"{tiles.value_counts().to_dict()}")  # fmt: skip
+    counted = metrics.branch_count_per_crack(nodes, decided)
+    oracle = metrics.branch_count_per_crack(nodes, (nodes.label == "crack").to_numpy())
+    both = counted.merge(oracle[["detection", "counted", "rel_err"]], on="detection",
+                         suffixes=("", " (true labels)"))  # fmt: skip
+    units = both.rel_err.sum()
+    print(
+        f"\nbranch count per detection: {100 * both.rel_err.mean():.1f} % over {len(both)} "
+        f"detections ({units:.2f} units of relative error); with every node's true label "
+        f"{100 * both['rel_err (true labels)'].mean():.1f} %; the detections off by the most:"
+    )
+    print(both.sort_values("rel_err", ascending=False).head(8).round(2).to_string(index=False))
     print(f"\n{time.perf_counter() - t0:.0f} s in all")
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:2])
+    main(*sys.argv[1:3])
