@@ -426,8 +426,9 @@ def _graph_from_mask(
         dist[box] = edt(mask[box])
     nodes, edges = _clean_graph(*_skeleton_graph(skeleton), prune_px=graph_prune)
     nodes_px, degree, branches = _branches(nodes, edges, dist, end_caps=end_caps)
-    while (k := _bulge(branches, degree, dist, growth_px=growth_px)) is not None:
-        edges = [e for e in edges if e is not _edge_order(nodes, edges)[k]]
+    while bulges := _bulges(branches, degree, dist, growth_px=growth_px):
+        drop = {id(e) for k, e in enumerate(_edge_order(nodes, edges)) if k in bulges}
+        edges = [e for e in edges if id(e) not in drop]
         nodes, edges = _clean_graph(nodes, edges, prune_px=0.0)
         nodes_px, degree, branches = _branches(nodes, edges, dist, end_caps=end_caps)
     # sknw adds each vertex's centre to its edges, which need not be a skeleton pixel.
@@ -742,10 +743,7 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
     branches, raw = [], []
     for u, v, pts_rc in _edge_order(nodes, edges):
         pts = pts_rc[:, ::-1].astype(float)
-        # The distance to the nearest background pixel centre is w/2 + 1/2 across
-        # an axis-aligned stroke of w pixels and about w/2 across an oblique one:
-        # 2 d - 1/2 is within half a pixel of the width either way.
-        widths = 2.0 * dist[pts_rc[:, 0], pts_rc[:, 1]] - 0.5
+        widths = _widths(dist, (pts_rc[:, 0], pts_rc[:, 1]))
         width = float(np.median(widths)) if len(widths) else float("nan")
         raw.append((pts, index[u], index[v], width))
     moved = _refine_junctions(raw, degree, nodes_px)
@@ -770,14 +768,47 @@ def _branches(nodes, edges, dist: np.ndarray, *, end_caps: bool):
     return nodes_px, degree, tuple(branches)
 
 
+def _widths(dist: np.ndarray, rows_cols) -> np.ndarray:
+    """The mask's width at pixels ``(rows, cols)`` of its centre line, from its distance map.
+
+    The distance to the nearest background pixel centre is w/2 + 1/2 across
+    an axis-aligned stroke of w pixels and about w/2 across an oblique one:
+    2 d - 1/2 is within half a pixel of the width either way.
+    """
+    return 2.0 * dist[rows_cols] - 0.5
+
+
+def _pixels(points: np.ndarray, shape) -> tuple[np.ndarray, np.ndarray]:
+    """The ``(rows, cols)`` of the pixels nearest (x, y) points, clipped to ``shape``."""
+    rc = np.clip(np.round(points[:, ::-1]).astype(int), 0, np.array(shape[:2]) - 1)
+    return rc[:, 0], rc[:, 1]
+
+
+def _centre_line(points: np.ndarray, r: float):
+    """``(centre, axis)`` of a chain's stretch from 2 to 6 half-widths ``r`` along it, or None.
+
+    The principal axis of that stretch: an arm's centre line near a junction,
+    beyond the junction's disc (fewer than three points there: None).
+    """
+    arc = _cumulative_arc(points)
+    seg = points[(arc >= 2 * r) & (arc <= 6 * r)]
+    if len(seg) < 3:
+        return None
+    centre = seg.mean(axis=0)
+    return centre, np.linalg.svd(seg - centre, full_matrices=False)[2][0]
+
+
 def _edge_order(nodes, edges) -> list:
     """The edges in the order of :func:`_branches`' branches (by end vertices, then size)."""
     index = {n: i for i, n in enumerate(sorted(nodes))}
     return sorted(edges, key=lambda e: (index[e[0]], index[e[1]], len(e[2])))
 
 
-def _bulge(branches, degree, dist: np.ndarray, *, growth_px: float):
-    """The index of the terminal branch that is most a bulge of its host's rim, or None.
+def _bulges(branches, degree, dist: np.ndarray, *, growth_px: float) -> set:
+    """The indices of the terminal branches that are bulges of their host's rim.
+
+    One per junction, the one shortest of its own width (the others at that
+    junction are judged again once it is gone and its host's arms are one).
 
     The vision's side of the true graph's rule (:func:`emulator.truth.truth_graph`
     drops such a spur, and so does a crack's definition of a branch): a terminal
@@ -790,7 +821,7 @@ def _bulge(branches, degree, dist: np.ndarray, *, growth_px: float):
     out by half of it, the rim too) and is taken off the own width, which is
     measured beyond the host's rim (inside it the distance map reads the host).
     """
-    worst, worst_margin = None, 0.0
+    worst: dict = {}  # junction -> (margin, branch index)
     for k, b in enumerate(branches):
         if b.start_node == b.end_node:
             continue
@@ -813,14 +844,12 @@ def _bulge(branches, degree, dist: np.ndarray, *, growth_px: float):
             outside = pts[:-1][_cumulative_arc(pts)[:-1] > host / 2.0]
             width = b.width_px
             if len(outside) >= 3:
-                rc = np.round(outside[:, ::-1]).astype(int)
-                rc = np.clip(rc, 0, np.array(dist.shape) - 1)
-                width = float(np.median(2.0 * dist[rc[:, 0], rc[:, 1]] - 0.5))
+                width = float(np.median(_widths(dist, _pixels(outside, dist.shape))))
             width -= growth_px
             margin = (_reach(pts, dist, host_pts, host) - host / 2.0) - width
-            if margin < worst_margin:
-                worst, worst_margin = k, margin
-    return worst
+            if margin < min(0.0, worst.get(root, (0.0,))[0]):
+                worst[root] = (margin, k)
+    return {k for _, k in worst.values()}
 
 
 def _reach(pts: np.ndarray, dist: np.ndarray, host_pts: np.ndarray, host_width: float) -> float:
@@ -833,18 +862,13 @@ def _reach(pts: np.ndarray, dist: np.ndarray, host_pts: np.ndarray, host_width: 
     where the host's arms are in line and the junction cannot be refined: the
     reach is the chain's length, plus the mask's half-width at its tip, plus
     the junction's offset from the host's centre line (fitted over 2 to 6 of
-    its half-widths from the junction, as :func:`_refine_junctions`) along the
-    branch.
+    its half-widths from the junction, :func:`_centre_line`) along the branch.
     """
-    tip_rc = np.clip(np.round(pts[-1, ::-1]).astype(int), 0, np.array(dist.shape) - 1)
-    reach = _arc_length(pts) + max(float(dist[tuple(tip_rc)]) - 0.5, 0.0)
-    r = _half_width(host_width)
-    arc = _cumulative_arc(host_pts)
-    seg = host_pts[(arc >= 2 * r) & (arc <= 6 * r)]
-    if len(seg) < 3:
+    reach = _arc_length(pts) + max(float(dist[_pixels(pts[-1:], dist.shape)][0]) - 0.5, 0.0)
+    line = _centre_line(host_pts, _half_width(host_width))
+    if line is None:
         return reach
-    centre = seg.mean(axis=0)
-    axis = np.linalg.svd(seg - centre, full_matrices=False)[2][0]
+    centre, axis = line
     start = centre + axis * ((pts[0] - centre) @ axis)
     chord = pts[-1] - start
     if np.hypot(*chord) == 0:
@@ -888,13 +912,9 @@ def _refine_junctions(raw, degree, nodes_px) -> dict:
         for node, q in ((iu, pts), (iv, pts[::-1])):
             if degree[node] < 3:
                 continue
-            arc = _cumulative_arc(q)
-            seg = q[(arc >= 2 * r) & (arc <= 6 * r)]
-            if len(seg) < 3:
-                continue
-            centre = seg.mean(axis=0)
-            axis = np.linalg.svd(seg - centre, full_matrices=False)[2][0]
-            lines.setdefault(node, []).append((centre, axis, width))
+            line = _centre_line(q, r)
+            if line is not None:
+                lines.setdefault(node, []).append((*line, width))
     moved = {}
     for node, found in lines.items():
         if len(found) < 2:
