@@ -10,10 +10,10 @@ protocols with their bootstrap intervals over cracks. ``seed`` is notebook 60's 
 ``-p seed=`` in a suite run: scenes, placements, the detector's and the forest's data).
 The notebooks themselves also score the 12 CNN / M-CNN rows, which need notebook 50's
 trainings (on two AVX2 cores about 40 minutes); the online model's figures do not depend
-on them. Prints the calibration
-table, the MREs, the width results, where the length errors lie (by topology and by
-true length) and the branch count per detection: the forest's count beside the count with
-every node's true label as the decision (what vision's graph alone gets wrong). Never asserts.
+on them. Prints the calibration table, the MREs, the width results, where the length
+errors lie (by topology and by true length) and the branch count per detection: the
+forest's count beside the count with every node's true label as the decision (what
+vision's graph alone gets wrong). Never asserts.
 """
 
 from __future__ import annotations

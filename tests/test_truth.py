@@ -41,6 +41,22 @@ def test_y_and_complex_shapes_become_skeleton_graphs():
     assert len(truth_graph([trunk, cont, stub]).edges) == 3  # a lobe as long as it is wide
 
 
+def _plain_render(surface):
+    """The camera's render of ``surface`` lying unrotated under it, cropped to the tile."""
+    from emulator.surfaces import TilePose
+    from emulator.world import World
+
+    pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=surface.thickness_m,
+                    size_m=surface.size_m)  # fmt: skip
+    with World(surface, tile_pose=pose, with_robot=False) as world:
+        image = world.render()
+        corners = world.camera.world_to_pixel(
+            pose.tile_to_world(np.array([[0, 0], surface.size_m]))
+        )
+    (x0, y0), (x1, y1) = np.floor(corners.min(0)).astype(int), np.ceil(corners.max(0)).astype(int)
+    return image[y0:y1, x0:x1]
+
+
 @pytest.mark.parametrize("yaw", [0.6, 1.9])
 def test_the_truth_keeps_the_spurs_the_camera_sees(yaw):
     """The true graph against the product's vision on the plain render of a T of 6 mm grooves:
@@ -49,8 +65,6 @@ def test_the_truth_keeps_the_spurs_the_camera_sees(yaw):
     longer than the pruning length); one that sticks out by three quarters of its width a
     branch to both (the earlier rule, a whole width, dropped it)."""
     from cracklib import vision
-    from emulator.surfaces import TilePose
-    from emulator.world import World
 
     w, c = 0.006, np.array([0.0625, 0.0625])
     d = np.array([np.cos(yaw), np.sin(yaw)])
@@ -61,13 +75,7 @@ def test_the_truth_keeps_the_spurs_the_camera_sees(yaw):
         spur = CrackBranchGeometry(np.array([c, c + (w / 2 + stick_out * w) * n]), w)
         s = crack_surface((*host, spur), surface_id="t", rng=0)
         assert len(s.truth.edges) == branches, stick_out
-        pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=s.thickness_m, size_m=s.size_m)
-        with World(s, tile_pose=pose, with_robot=False) as world:
-            image = world.render()
-            corners = world.camera.world_to_pixel(pose.tile_to_world(np.array([[0, 0], s.size_m])))
-        (x0, y0), (x1, y1) = np.floor(corners.min(0)).astype(int), np.ceil(corners.max(0))
-        x1, y1 = int(x1), int(y1)
-        assert len(vision.analyse(image[y0:y1, x0:x1]).branches) == branches, stick_out
+        assert len(vision.analyse(_plain_render(s)).branches) == branches, stick_out
 
 
 @pytest.mark.parametrize("yaw", [0.3, 2.5])
@@ -77,8 +85,6 @@ def test_a_sharp_bend_where_the_crack_widens_is_one_branch_to_the_camera(yaw):
     0.24 the outer corner of the bend was a stub to the skeleton, which split the crack in
     three."""
     from cracklib import vision
-    from emulator.surfaces import TilePose
-    from emulator.world import World
 
     c = np.array([0.0625, 0.0625])
     d = np.array([np.cos(yaw), np.sin(yaw)])
@@ -88,12 +94,7 @@ def test_a_sharp_bend_where_the_crack_widens_is_one_branch_to_the_camera(yaw):
             CrackBranchGeometry(np.array([c, c + 0.02 * u]), 0.0049))  # fmt: skip
     s = crack_surface(arms, surface_id="t", rng=0)
     assert len(s.truth.edges) == 1
-    pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.0, top_z_m=s.thickness_m, size_m=s.size_m)
-    with World(s, tile_pose=pose, with_robot=False) as world:
-        image = world.render()
-        corners = world.camera.world_to_pixel(pose.tile_to_world(np.array([[0, 0], s.size_m])))
-    (x0, y0), (x1, y1) = np.floor(corners.min(0)).astype(int), np.ceil(corners.max(0))
-    assert vision.analyse(image[y0 : int(y1), x0 : int(x1)]).n_branches == 1
+    assert vision.analyse(_plain_render(s)).n_branches == 1
 
 
 def test_truth_edges_lie_on_the_grooves_and_paint_of_every_tile():

@@ -821,6 +821,10 @@ def _bulges(branches, degree, dist: np.ndarray, *, growth_px: float) -> set:
     out by half of it, the rim too) and is taken off the own width, which is
     measured beyond the host's rim (inside it the distance map reads the host).
     """
+    at: dict = {}  # vertex -> the branches that end there
+    for j, o in enumerate(branches):
+        for node in {o.start_node, o.end_node}:
+            at.setdefault(node, []).append(j)
     worst: dict = {}  # junction -> (margin, branch index)
     for k, b in enumerate(branches):
         if b.start_node == b.end_node:
@@ -831,8 +835,7 @@ def _bulges(branches, degree, dist: np.ndarray, *, growth_px: float) -> set:
         ):
             if degree[tip] != 1 or degree[root] < 3:
                 continue
-            arms = [o for j, o in enumerate(branches)
-                    if j != k and root in (o.start_node, o.end_node)]  # fmt: skip
+            arms = [branches[j] for j in at[root] if j != k]
             if not arms:
                 continue
             widest = max(arms, key=lambda o: o.width_px)
