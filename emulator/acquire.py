@@ -45,6 +45,7 @@ __all__ = [
     "run_exploration",
     "run_raster",
     "scan_height_m",
+    "ScanNoise",
 ]
 
 DATASET_SETUPS = ("panda", "rig2020")
@@ -223,6 +224,62 @@ def record_scan(world, sensor, *, start_m, end_m, rng=None, meta=None):
     return _recording(world, sensor, traj, rng=rng, meta=info), traj
 
 
+#: Resolution of the scan line that keys a scan's noise stream, m (1 um).
+NOISE_KEY_RESOLUTION_M = 1e-6
+
+
+class ScanNoise:
+    """Each scan's own noise stream, keyed by where the scan goes: paired comparisons.
+
+    A real finger's noise in one scan does not depend on which scans the robot
+    made before it. Drawing every scan from one generator in scan order would
+    make it so: a vision change that adds or drops one scan would give every
+    later scan other noise, and two versions of the loop could then only be
+    compared through their noise. Here one root is drawn from ``rng`` when the
+    source is made; a scan's generator is then seeded by the root, its line
+    (start and end in the plane, to :data:`NOISE_KEY_RESOLUTION_M`) and how many
+    times this source has already scanned that line (a repeat is a new draw).
+
+    Parameters
+    ----------
+    rng : None, int or numpy.random.Generator
+        Where the root comes from (one draw).
+
+    Examples
+    --------
+    >>> a, b = ScanNoise(0), ScanNoise(0)
+    >>> x = a.generator([0.5, 0.0, 0.01], [0.52, 0.0, 0.01]).normal()
+    >>> _ = b.generator([0.1, 0.1, 0.01], [0.12, 0.1, 0.01])  # another scan first
+    >>> bool(x == b.generator([0.5, 0.0, 0.01], [0.52, 0.0, 0.01]).normal())
+    True
+    >>> bool(x == a.generator([0.5, 0.0, 0.01], [0.52, 0.0, 0.01]).normal())  # a repeat
+    False
+    """
+
+    def __init__(self, rng=None):
+        self.root = int(check_rng(rng).integers(2**63))
+        self._seen: dict[bytes, int] = {}
+
+    def __repr__(self) -> str:
+        return f"ScanNoise(root={self.root}, scans={sum(self._seen.values())})"
+
+    def generator(self, start_m, end_m) -> np.random.Generator:
+        """The noise stream of the next scan from ``start_m`` to ``end_m`` (world m; z ignored)."""
+        import hashlib
+
+        line = np.concatenate([np.asarray(start_m, float)[:2], np.asarray(end_m, float)[:2]])
+        if line.shape != (4,) or not np.all(np.isfinite(line)):
+            raise ValueError(
+                f"'start_m' and 'end_m' must be finite points with x and y, got {start_m!r}, "
+                f"{end_m!r}."
+            )
+        key = np.round(line / NOISE_KEY_RESOLUTION_M).astype(np.int64).tobytes()
+        repeat = self._seen.get(key, 0)
+        self._seen[key] = repeat + 1
+        digest = int.from_bytes(hashlib.blake2b(key, digest_size=8).digest(), "little")
+        return np.random.default_rng(np.random.SeedSequence([self.root, digest, repeat]))
+
+
 #: What a plan's loop does with a scan the robot cannot reach.
 UNREACHABLE_POLICIES = ("skip", "raise")
 
@@ -242,8 +299,10 @@ def execute_plan(world, sensor, plan, *, rng=None, meta=None, unreachable: str =
         The mounted finger.
     plan : cracklib.planning.ExplorationPlan
         In world coordinates.
-    rng : None, int or numpy.random.Generator
-        Random source of the sensor.
+    rng : None, int, numpy.random.Generator or ScanNoise
+        Random source of the sensor: each scan draws its noise from its own
+        stream, keyed by its line (:class:`ScanNoise`; a generator or seed is
+        made into one), so a scan's noise does not depend on the scans before it.
     meta : dict, optional
         Metadata added to every recording.
     unreachable : {'skip', 'raise'}
@@ -267,7 +326,7 @@ def execute_plan(world, sensor, plan, *, rng=None, meta=None, unreachable: str =
     from emulator.panda import Trajectory, UnreachableError
 
     check_option("unreachable", unreachable, UNREACHABLE_POLICIES)
-    rng = check_rng(rng)
+    noise = rng if isinstance(rng, ScanNoise) else ScanNoise(rng)
     t0 = world.clock_s
     z_travel = scan_height_m(sensor, top_z_m=world.tile_pose.top_z_m) + APPROACH_HEIGHT_M
     parts, recs, failures, here = [], [], [], None
@@ -281,8 +340,8 @@ def execute_plan(world, sensor, plan, *, rng=None, meta=None, unreachable: str =
                     world.panda.travel(here, above, speed_m_s=plan.time_model.travel_speed_m_s)
                 )
             rec, traj = record_scan(
-                world, sensor, start_m=scan.start_m, end_m=scan.end_m, rng=rng,
-                meta={**info, **(meta or {})},
+                world, sensor, start_m=scan.start_m, end_m=scan.end_m,
+                rng=noise.generator(scan.start_m, scan.end_m), meta={**info, **(meta or {})},
             )  # fmt: skip
         except UnreachableError as exc:
             if unreachable == "raise":

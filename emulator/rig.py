@@ -159,7 +159,9 @@ class EmulatedRig:
     sensor : emulator.finger.FingerSensor
         The mounted finger.
     rng : None, int or numpy.random.Generator
-        Random source of the sensor's noise.
+        Random source of the sensor's noise: one draw, the root of every
+        scan's own stream (:class:`emulator.acquire.ScanNoise`), so a scan's
+        noise depends on where it goes, not on the scans made before it.
 
     Examples
     --------
@@ -177,7 +179,9 @@ class EmulatedRig:
     def __init__(self, world, sensor, *, rng=None):
         self.world = world
         self.sensor = sensor
-        self.rng = check_rng(rng)
+        from emulator.acquire import ScanNoise
+
+        self.noise = ScanNoise(rng)
 
     def render(self) -> np.ndarray:
         """The camera image, (H, W, 3) uint8 RGB."""
@@ -214,7 +218,7 @@ class EmulatedRig:
         from emulator.acquire import execute_plan
 
         recs, failures, _, seconds = execute_plan(
-            self.world, self.sensor, plan, rng=self.rng, meta=meta, unreachable="skip"
+            self.world, self.sensor, plan, rng=self.noise, meta=meta, unreachable="skip"
         )
         return RigRun(recs, failures, seconds)
 

@@ -105,6 +105,66 @@ def test_exploration_and_raster_times(world, params):
     assert run.robot_time_s == pytest.approx(raster.duration_s, rel=0.02)
 
 
+def test_a_scans_noise_does_not_depend_on_the_scans_before_it(world, params):
+    """Paired comparisons: dropping a plan's first scan leaves the others' streams as they were.
+
+    Exactly so without the mains hum and the lamps' flicker, whose phase runs with the robot's
+    clock (a scan that starts later sees them at another phase); with them, by their amplitude.
+    """
+    from dataclasses import replace
+
+    from cracklib.vision.graph import analyse
+    from emulator.finger import AMBIENT_FLICKER
+
+    cam = world.camera
+    nodes = scan_nodes(analyse(world.render()), offset_m=0.015, px_per_m=cam.px_per_m)
+    plan = plan_exploration(
+        nodes, to_world=lambda px: cam.pixel_to_world(px, z_m=world.tile_pose.top_z_m)
+    )
+    first = plan.scans[0]
+    along = np.array([0.004, 0.002, 0.0])  # 4.5 mm apart: three lines over the tile
+    scans = [
+        replace(first, node_index=k, start_m=first.start_m + k * along,
+                end_m=first.end_m + k * along)
+        for k in range(3)
+    ]  # fmt: skip
+    panda = params[1]["panda"]
+    quiet = replace(panda, mains_amplitude_counts=0.0, proximity_ambient_counts=0.0)
+
+    def run(chosen, setup=quiet, rng=4):
+        with World(world.surface, tile_pose=world.tile_pose) as w:
+            sensor = FingerSensor(params[0], setup, rng=3)
+            recs, failures, _, _ = acquire.execute_plan(
+                w, sensor, replace(plan, scans=tuple(chosen)), rng=rng
+            )
+        assert not failures
+        return recs
+
+    full, later = run(scans), run(scans[1:])
+    for a, b in zip(full[1:], later, strict=True):
+        assert a.meta["node_id"] == b.meta["node_id"]
+        assert a.t_s[0] != b.t_s[0]  # the later start of the full plan's scans
+        for c in a.channels:
+            assert np.array_equal(a.channels[c], b.channels[c]), c
+    # With the hum: apart by at most its amplitude (both signs) and the ADC's rounding.
+    a, b = run(scans, setup=panda)[1], run(scans[1:], setup=panda)[0]
+    hum = 2 * panda.mains_amplitude_counts + 1
+    assert np.abs(a.channels["D1"] - b.channels["D1"]).max() <= hum
+    flicker = 2 * panda.proximity_ambient_counts * AMBIENT_FLICKER
+    assert np.abs(a.channels["P"] - b.channels["P"]).max() <= hum + flicker
+    # A repeat of a line is a new draw; another root is other noise.
+    again = run([scans[1], scans[1]])
+    assert not np.array_equal(again[0].channels["P"], again[1].channels["P"])
+    assert np.array_equal(again[0].channels["P"], later[0].channels["P"])
+    other = run([scans[1]], rng=5)
+    assert not np.array_equal(other[0].channels["P"], later[0].channels["P"])
+
+
+def test_scan_noise_names_a_bad_line():
+    with pytest.raises(ValueError, match="'start_m' and 'end_m'"):
+        acquire.ScanNoise(0).generator([np.nan, 0.0], [0.1, 0.0])
+
+
 @pytest.mark.parametrize("setup", ["panda", "rig2020"])
 def test_make_dataset_is_reproducible_and_balanced(setup):
     a = acquire.make_dataset(setup, n_per_class=3, seed=11, px_per_m=2000)

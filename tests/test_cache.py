@@ -52,7 +52,7 @@ def _old_explore_params(key_params):
         **dict(key_params),
         "finger_yaml": (paths.ROOT / "emulator" / "finger.yaml").read_text(),
         "tiles_yaml": (paths.SAMPLES / "tiles.yaml").read_text(),
-        "format": "online/8",
+        "format": "online/9",
     }
 
 

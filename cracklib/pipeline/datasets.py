@@ -60,8 +60,9 @@ DATASET_VERSION = 3
 #: graph's spur rule (:data:`DATASET_VERSION` 3); 7: the vision's junctions where the arms'
 #: centre lines meet (lengths, orientations; the midpoints, so the plans, stay the chain's);
 #: 8: a terminal branch whose lobe beyond its host's rim is shorter than its own width is a
-#: bulge of the rim, not a branch (the true graph's rule, on the vision's side).
-EXPLORATIONS_FORMAT = "online/8"
+#: bulge of the rim, not a branch (the true graph's rule, on the vision's side); 9: each
+#: exploration and each scan draws from its own noise stream (emulator.acquire.ScanNoise).
+EXPLORATIONS_FORMAT = "online/9"
 
 
 def _emulator_constants() -> dict:
@@ -382,13 +383,20 @@ def run_explorations(runs, *, detector, classify, rng, noise_scale: float = 1.0,
     Tiles (not boards) also get the paper's ground truth
     (:func:`emulator.rig.plain_render_truth`, once per tile), as
     ``truth_paper`` per scan.
+
+    ``rng`` gives one draw, the root of every exploration's own stream
+    (seeded by the root and the exploration's index), and each scan draws its
+    noise from a stream keyed by its line (:class:`emulator.acquire.ScanNoise`):
+    a change that adds or drops scans leaves every other scan's noise as it
+    was, so two versions of the loop compare scan for scan.
     """
+    import numpy as np
     import pandas as pd
 
     from cracklib.progress import progress_bar as tqdm
     from emulator.rig import plain_render_truth
 
-    rng = check_rng(rng)
+    root = int(check_rng(rng).integers(2**63))  # one draw: each exploration its own stream
     online, rows, plain = [], [], {}
     for i, (modality, tile_id, s, p) in enumerate(
         tqdm(runs, desc="explorations", disable=not progress)
@@ -400,7 +408,8 @@ def run_explorations(runs, *, detector, classify, rng, noise_scale: float = 1.0,
                 plain[tile_id] = plain_render_truth(s, detector=detector)
             paper_truth = plain[tile_id]
         res, recs = explore_surface(
-            s, p, detector=detector, classify=classify, rng=rng, noise_scale=noise_scale,
+            s, p, detector=detector, classify=classify, noise_scale=noise_scale,
+            rng=np.random.default_rng(np.random.SeedSequence([root, i])),
             meta={"exploration": ex, "modality": modality, "tile_id": tile_id},
             paper_truth=paper_truth,
         )  # fmt: skip
@@ -423,7 +432,7 @@ def explorations_params(key_params: Mapping) -> dict:
     --------
     >>> p = explorations_params({"seed": 1})
     >>> p["seed"], p["format"], sorted(p)
-    (1, 'online/8', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
+    (1, 'online/9', ['finger_yaml', 'format', 'seed', 'tiles_yaml'])
     """
     if not isinstance(key_params, Mapping):
         raise TypeError(f"'key_params' must be a mapping, got {type(key_params).__name__}.")
