@@ -1,6 +1,7 @@
 """The online model's geometry MREs on a profile's explorations, without the CNN trainings.
 
-Run:  .venv/bin/python benchmarks/bench_geometry.py [profile] [seed]   (default: paper 0)
+Run:  .venv/bin/python benchmarks/bench_geometry.py [profile] [seed] [noise draws]
+      (default: paper 0 0)
 
 Notebook 60's own cells up to its explorations (the detector, the online forest, the
 calibration print's scans, the explorations: all cached, so a second run costs seconds),
@@ -14,10 +15,16 @@ on them. Prints the calibration table, the MREs, the width results, where the le
 errors lie (by topology and by true length) and the branch count per detection: the
 forest's count beside the count with every node's true label as the decision (what
 vision's graph alone gets wrong). Never asserts.
+
+``noise draws`` > 0 explores the same scenes again (same detector, placements and forest)
+with that many other noise roots (``run_explorations``' ``rng``; not cached, each costs
+about what the first exploration did) and prints every draw's MREs: how much of each
+figure the sensor's noise alone moves, the spread a verdict on one seed has to beat.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import sys
 import time
@@ -31,13 +38,17 @@ import pandas as pd  # noqa: E402
 
 from cracklib import metrics, tactile  # noqa: E402
 from cracklib.pipeline import experiments, paths, report  # noqa: E402
+from cracklib.pipeline.datasets import run_explorations  # noqa: E402
 from cracklib.pipeline.suite import load_profiles  # noqa: E402
+from emulator.rig import modality_runs  # noqa: E402
 
 #: Notebook 60's cells that lead to the explorations, in order.
 CELLS = ("dd5b6477", "32ee4615", "e387c75f", "820f49f5", "calibration-60", "e83b3293")
+#: Mixed into the other noise draws' seeds (never the suite's own root).
+NOISE_DRAW_SALT = 2026
 
 
-def main(profile: str = "paper", seed: str | int = 0) -> None:
+def main(profile: str = "paper", seed: str | int = 0, noise_draws: str | int = 0) -> None:
     nb = json.loads((paths.ROOT / "notebooks" / "60_online_experiment.ipynb").read_text())
     cells = {c.get("id"): "".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"}
     prof = load_profiles()[profile]
@@ -45,34 +56,68 @@ def main(profile: str = "paper", seed: str | int = 0) -> None:
     ns: dict = {}
     t0 = time.perf_counter()
     for cid in CELLS:
+        if cid == CELLS[-1]:  # the scenes' draws start here: kept for the other noise draws
+            before = copy.deepcopy(ns["rng"])
         exec(compile(cells[cid], f"60:{cid}", "exec"), ns)  # noqa: S102 - the notebook's own code
         if cid == "dd5b6477":  # the parameters cell: the profile's values, as papermill injects
             ns.update(overrides)
             ns["seed"] = int(seed)
             ns["rng"] = np.random.default_rng(ns["seed"])
     print(f"notebook 60 to its explorations: {time.perf_counter() - t0:.0f} s")
-    online = [r for r in ns["online"] if not r.meta["modality"].startswith("3")]
-    ex = ns["explorations"]
-    ex = ex[~ex.modality.str.startswith("3")]
-    true_branches = dict(zip(ex["exploration"], ex["true branches"], strict=True))
     ls = tactile.calibrate_line_spread(ns["calibration"])
     c = ls.as_dict()
     print(f"line-spread: scale {1e3 * c['scale_m']:.2f} mm, shape {c['shape']:.2f}, offset "
           f"{1e3 * c['offset_m']:+.2f} mm, scatter {1e3 * c['noise_m']:.2f} mm, resolution "
           f"{1e3 * c['resolution_m']:.2f} mm ({c['n_scans']} scans)")  # fmt: skip
     print(ls.table().round(2).to_string(index=False))
+    rows = [_score(ns, ns["online"], ns["explorations"], ls, profile, verbose=True)]
+    for k in range(1, int(noise_draws) + 1):
+        t1 = time.perf_counter()
+        rng = copy.deepcopy(before)
+        counts = {k: ns[k] for k in ("n_orientations", "n_multi", "n_occluded", "n_painted")}
+        runs = modality_runs(**counts, rng=rng)
+        online, ex = run_explorations(
+            runs, detector=ns["detector"], classify=ns["classify"], progress=False,
+            rng=np.random.default_rng([ns["seed"], NOISE_DRAW_SALT, k]),
+            noise_scale=ns["emulator_noise"],
+        )  # fmt: skip
+        rows.append(_score(ns, online, ex, ls, profile, verbose=False))
+        print(f"noise draw {k}: {time.perf_counter() - t1:.0f} s")
+    if len(rows) > 1:
+        table = pd.DataFrame(rows).rename_axis("noise draw")
+        print(f"\nthe same scenes, {len(rows)} noise draws (MRE %; draw 0 is the suite's):")
+        print(table.round(2).to_string())
+        print("mean, sd over draws:")
+        print(table.agg(["mean", "std"]).round(2).to_string())
+    print(f"\n{time.perf_counter() - t0:.0f} s in all")
+
+
+def _score(ns, online, ex, ls, profile, *, verbose) -> dict:
+    """The online model's MREs on one exploration set; with ``verbose`` every breakdown."""
+    online = [r for r in online if not r.meta["modality"].startswith("3")]
+    ex = ex[~ex.modality.str.startswith("3")]
+    true_branches = dict(zip(ex["exploration"], ex["true branches"], strict=True))
     nodes = tactile.characterise_nodes(online, line_spread=ls)
     data = experiments.prepare_setup("online", online, with_images=False)
     model, sensors = ns["online_model"], ns["online_sensors"]
     decided = experiments.predict(model, ns["online_net"], sensors, data) >= 0.5
     mre = metrics.geometry_mre(nodes, decided, true_branches=true_branches)
+    counted = metrics.branch_count_per_crack(nodes, decided)
+    oracle = metrics.branch_count_per_crack(nodes, (nodes.label == "crack").to_numpy())
+    both = counted.merge(oracle[["detection", "counted", "rel_err"]], on="detection",
+                         suffixes=("", " (true labels)"))  # fmt: skip
+    cr = nodes[(nodes.label == "crack") & decided]
     iv = pd.DataFrame(report.geometry_intervals(nodes, decided, true_branches=true_branches,
                                                 seed=ns["seed"]))  # fmt: skip
+    out = dict(zip(iv["quantity"], iv["mean"], strict=True))
+    out["branches (true labels)"] = 100 * both["rel_err (true labels)"].mean()
+    out["crack recall"] = 100 * decided[(nodes.label == "crack").to_numpy()].mean()
+    if not verbose:
+        return out
     n_crack = int((nodes.label == "crack").sum())
     print(f"\n{model} {sensors}, {mre['confirmed']} nodes confirmed of {len(nodes)} "
           f"({n_crack} across a crack), profile {profile}")  # fmt: skip
     print(iv[["quantity", "mean", "low", "high", "n_units"]].round(1).to_string(index=False))
-    cr = nodes[(nodes.label == "crack") & decided]
     print("\nwidths over the confirmed crack nodes (MRE %, no width %):")
     for m in ("paper", "half", "calibrated"):
         print(f"  {m:>10}: {100 * cr[f'rel_err_width_{m}'].mean():5.1f}  "
@@ -94,19 +139,15 @@ def main(profile: str = "paper", seed: str | int = 0) -> None:
     share = 100 * big.rel_err_length.sum() / cr.rel_err_length.sum()
     print(f"{len(big)} nodes beyond 30 % carry {share:.0f} % of the length MRE's sum; by tile: "
           f"{tiles.value_counts().to_dict()}")  # fmt: skip
-    counted = metrics.branch_count_per_crack(nodes, decided)
-    oracle = metrics.branch_count_per_crack(nodes, (nodes.label == "crack").to_numpy())
-    both = counted.merge(oracle[["detection", "counted", "rel_err"]], on="detection",
-                         suffixes=("", " (true labels)"))  # fmt: skip
     units = both.rel_err.sum()
     print(
         f"\nbranch count per detection: {100 * both.rel_err.mean():.1f} % over {len(both)} "
         f"detections ({units:.2f} units of relative error); with every node's true label "
-        f"{100 * both['rel_err (true labels)'].mean():.1f} %; the detections off by the most:"
+        f"{out['branches (true labels)']:.1f} %; the detections off by the most:"
     )
     print(both.sort_values("rel_err", ascending=False).head(8).round(2).to_string(index=False))
-    print(f"\n{time.perf_counter() - t0:.0f} s in all")
+    return out
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:3])
+    main(*sys.argv[1:4])
