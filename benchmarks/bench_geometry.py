@@ -111,7 +111,10 @@ def _score(ns, online, ex, ls, profile, *, verbose) -> dict:
                                                 seed=ns["seed"]))  # fmt: skip
     out = dict(zip(iv["quantity"], iv["mean"], strict=True))
     out["branches (true labels)"] = 100 * both["rel_err (true labels)"].mean()
-    out["crack recall"] = 100 * decided[(nodes.label == "crack").to_numpy()].mean()
+    crack = (nodes.label == "crack").to_numpy()
+    width_mm = 1e3 * nodes.true_width_m.to_numpy()
+    for name, lo, hi in (("<= 2 mm", 0, 2), ("2-3 mm", 2, 3), ("> 3 mm", 3, np.inf)):
+        out[f"recall {name}"] = 100 * decided[crack & (width_mm > lo) & (width_mm <= hi)].mean()
     if not verbose:
         return out
     n_crack = int((nodes.label == "crack").sum())
