@@ -244,8 +244,8 @@ def open_rig(surface, tile_pose, *, rng=None, noise_scale: float = 1.0):
     tile_pose : emulator.surfaces.TilePose
         Where it lies.
     rng : None, int or numpy.random.Generator
-        Random source of the mounting and the sensor noise (one generator for
-        both, in that order).
+        Random source of the mounting, then of the root of the scans' own
+        noise streams (:class:`emulator.acquire.ScanNoise`).
     noise_scale : float
         Scale of the finger's white noise (see :func:`emulator.acquire.make_dataset`).
 

@@ -167,6 +167,44 @@ class DarkBoxDetector:
         return np.array([[xs.min() - 8.0, ys.min() - 8.0, xs.max() + 8.0, ys.max() + 8.0]]), [0.9]
 
 
+def test_an_explorations_noise_does_not_depend_on_the_explorations_before_it():
+    """Paired runs: what the first exploration scans leaves the second one's streams alone.
+
+    (Each exploration its own stream, each scan its own: 0.24's one generator in scan order
+    fails this, the first exploration's scans moving every later draw.)
+    """
+    from cracklib.pipeline.datasets import run_explorations
+    from emulator.surfaces import TilePose
+    from emulator.tiles import build_tile
+    from emulator.world import World
+
+    scene = {}
+    for tile_id in ("crack-y-1", "flat"):
+        s = build_tile(tile_id, px_per_m=2000)
+        pose = TilePose(centre_m=(0.5, 0.0), yaw_rad=0.4, top_z_m=s.thickness_m,
+                        size_m=s.size_m)  # fmt: skip
+        scene[tile_id] = ("1", tile_id, s, pose)
+    _, _, s, pose = scene["crack-y-1"]
+    with World(s, tile_pose=pose) as world:
+        pts = np.vstack([b.points_m for b in s.cracks])
+        px = world.camera.world_to_pixel(pose.tile_to_world(pts))
+    detector = BoxDetector([[*px.min(axis=0) - 8, *px.max(axis=0) + 8]])
+    out = {}
+    for first in ("crack-y-1", "flat"):  # the same box: the flat tile's crop has no graph
+        recs, table = run_explorations(
+            [scene[first], scene["crack-y-1"]], detector=detector,
+            classify=lambda r: np.full(len(r), 0.7), rng=0, progress=False,
+        )  # fmt: skip
+        assert (table.nodes[0] > 0) == (first != "flat")
+        out[first] = [r for r in recs if r.meta["exploration"] == "e001"]
+    a, b = out["crack-y-1"], out["flat"]
+    assert len(a) == len(b) >= 3
+    for x, y in zip(a, b, strict=True):
+        assert x.name == y.name
+        for c in x.channels:
+            assert np.array_equal(x.channels[c], y.channels[c]), (x.name, c)
+
+
 def test_explore_surface_labels_and_matches_follow_the_geometry():
     """Physical invariants on the product's path: labels from the map, matches on the truth."""
     from cracklib.metrics import match_branches
