@@ -13,7 +13,9 @@ Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
    ``scale`` left at 1 and with ``scale`` set to 1 / factor (the tolerance
    scales with the image);
 3. the median milliseconds of ``vision.analyse`` per 480 x 320 photograph and
-   per 100 x 200 crop on one core (target for 'learned': <= 50 ms).
+   per 100 x 200 crop on one core (target for 'learned': <= 50 ms);
+4. each front end's branch count on notebook 10's procedural tiles (three kinds, four
+   seeds) beside the true count: what the emulated tiles ask of a front end.
 
 The DeepCrack / CRACK500 crops are read from ``cracklib.pipeline.paths.REAL_CRACKS_TRAIN``
 (``$CRACKLIB_REAL_CRACKS_TRAIN``); without them only CrackForest is scored.
@@ -158,6 +160,30 @@ def main() -> None:
             crop_ms.append(median_ms(lambda c=crop, m=method: vision.analyse(c, method=m)))
             full_ms.append(median_ms(lambda im=image, m=method: vision.analyse(im, method=m)))
         print(f"{method:<8s} {np.median(crop_ms):14.1f} {np.median(full_ms):14.1f}")
+
+    tile_branch_counts()
+
+
+def tile_branch_counts(seeds=range(4)) -> None:
+    """Section 4: branch counts on notebook 10's procedural tiles, per front end."""
+    from emulator.surfaces import procedural_crack, render_albedo
+
+    print("\n4. branch counts on procedural tiles (notebook 10's), true and per front end")
+    print(f"{'tile':<12s} {'true':>5s} " + " ".join(f"{m:>8s}" for m in vision.METHODS))
+    hits = dict.fromkeys(vision.METHODS, 0)
+    n = 0
+    for kind in ("simple", "y", "complex"):
+        for seed in seeds:
+            rng = np.random.default_rng(seed)
+            branches = procedural_crack(kind, rng=rng)
+            tile = (render_albedo(branches, rng=rng) * 255).astype(np.uint8)
+            counts = {m: vision.analyse(tile, method=m).n_branches for m in vision.METHODS}
+            n += 1
+            for m, c in counts.items():
+                hits[m] += c == len(branches)
+            cells = " ".join(f"{counts[m]:>8d}" for m in vision.METHODS)
+            print(f"{kind + f' {seed}':<12s} {len(branches):>5d} {cells}")
+    print("equal to the truth: " + ", ".join(f"{m} {hits[m]} of {n}" for m in vision.METHODS))
 
 
 if __name__ == "__main__":
