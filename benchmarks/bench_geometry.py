@@ -87,7 +87,8 @@ def main(profile: str = "paper", seed: str | int = 0, noise_draws: str | int = 0
         table = pd.DataFrame(rows).rename_axis("noise draw")
         print(f"\nthe same scenes, {len(rows)} noise draws (MRE %; draw 0 is the suite's):")
         print(table.round(2).to_string())
-        print("mean, sd over draws:")
+        print("mean, sd over draws (beside the branches' sd over draws, the bootstrap's sd over")
+        print("cracks of one draw, from its 95 % interval):")
         print(table.agg(["mean", "std"]).round(2).to_string())
     print(f"\n{time.perf_counter() - t0:.0f} s in all")
 
@@ -110,6 +111,8 @@ def _score(ns, online, ex, ls, profile, *, verbose) -> dict:
     iv = pd.DataFrame(report.geometry_intervals(nodes, decided, true_branches=true_branches,
                                                 seed=ns["seed"]))  # fmt: skip
     out = dict(zip(iv["quantity"], iv["mean"], strict=True))
+    row = iv.set_index("quantity").loc["branches"]
+    out["branches: bootstrap sd"] = (row["high"] - row["low"]) / 3.92  # its 95 % interval's
     out["branches (true labels)"] = 100 * both["rel_err (true labels)"].mean()
     crack = (nodes.label == "crack").to_numpy()
     width_mm = 1e3 * nodes.true_width_m.to_numpy()
