@@ -74,7 +74,7 @@ def main(profile: str = "paper", seed: str | int = 0, noise_draws: str | int = 0
     for k in range(1, int(noise_draws) + 1):
         t1 = time.perf_counter()
         rng = copy.deepcopy(before)
-        counts = {k: ns[k] for k in ("n_orientations", "n_multi", "n_occluded", "n_painted")}
+        counts = {n: ns[n] for n in ("n_orientations", "n_multi", "n_occluded", "n_painted")}
         runs = modality_runs(**counts, rng=rng)
         online, ex = run_explorations(
             runs, detector=ns["detector"], classify=ns["classify"], progress=False,

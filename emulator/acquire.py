@@ -36,6 +36,7 @@ __all__ = [
     "Acquisition",
     "CONTACT_PHASES",
     "DATASET_SETUPS",
+    "ScanNoise",
     "emulate_palermo2020",
     "execute_plan",
     "make_dataset",
@@ -45,7 +46,6 @@ __all__ = [
     "run_exploration",
     "run_raster",
     "scan_height_m",
-    "ScanNoise",
 ]
 
 DATASET_SETUPS = ("panda", "rig2020")
@@ -267,7 +267,8 @@ class ScanNoise:
         """The noise stream of the next scan from ``start_m`` to ``end_m`` (world m; z ignored)."""
         import hashlib
 
-        line = np.concatenate([np.asarray(start_m, float)[:2], np.asarray(end_m, float)[:2]])
+        ends = [np.atleast_1d(np.asarray(p, float))[:2] for p in (start_m, end_m)]
+        line = np.concatenate(ends)
         if line.shape != (4,) or not np.all(np.isfinite(line)):
             raise ValueError(
                 f"'start_m' and 'end_m' must be finite points with x and y, got {start_m!r}, "
