@@ -102,7 +102,6 @@ def _score(ns, online, ex, ls, profile, *, verbose) -> dict:
     data = experiments.prepare_setup("online", online, with_images=False)
     model, sensors = ns["online_model"], ns["online_sensors"]
     decided = experiments.predict(model, ns["online_net"], sensors, data) >= 0.5
-    mre = metrics.geometry_mre(nodes, decided, true_branches=true_branches)
     counted = metrics.branch_count_per_crack(nodes, decided)
     oracle = metrics.branch_count_per_crack(nodes, (nodes.label == "crack").to_numpy())
     both = counted.merge(oracle[["detection", "counted", "rel_err"]], on="detection",
@@ -120,6 +119,7 @@ def _score(ns, online, ex, ls, profile, *, verbose) -> dict:
         out[f"recall {name}"] = 100 * decided[crack & (width_mm > lo) & (width_mm <= hi)].mean()
     if not verbose:
         return out
+    mre = metrics.geometry_mre(nodes, decided, true_branches=true_branches)
     n_crack = int((nodes.label == "crack").sum())
     print(f"\n{model} {sensors}, {mre['confirmed']} nodes confirmed of {len(nodes)} "
           f"({n_crack} across a crack), profile {profile}")  # fmt: skip
