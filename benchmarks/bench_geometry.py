@@ -1,7 +1,7 @@
 """The online model's geometry MREs on a profile's explorations, without the CNN trainings.
 
-Run:  .venv/bin/python benchmarks/bench_geometry.py [profile] [seed] [noise draws]
-      (default: paper 0 0)
+Run:  .venv/bin/python benchmarks/bench_geometry.py [profile] [seed] [noise draws] [models]
+      (default: paper 0 0 and the profile's online model)
 
 Notebook 60's own cells up to its explorations (the detector, the online forest, the
 calibration print's scans, the explorations: all cached, so a second run costs seconds),
@@ -20,6 +20,10 @@ vision's graph alone gets wrong). Never asserts.
 with that many other noise roots (``run_explorations``' ``rng``; not cached, each costs
 about what the first exploration did) and prints every draw's MREs: how much of each
 figure the sensor's noise alone moves, the spread a verdict on one seed has to beat.
+
+``models`` (comma-separated, e.g. ``RF,RF-level``) scores every draw with each of those
+models on the online sensors (notebook 50's model seed 0 on the same training data): the
+explorations are shared, so the models are compared on the same scans.
 """
 
 from __future__ import annotations
@@ -48,7 +52,8 @@ CELLS = ("dd5b6477", "32ee4615", "e387c75f", "820f49f5", "calibration-60", "e83b
 NOISE_DRAW_SALT = 2026
 
 
-def main(profile: str = "paper", seed: str | int = 0, noise_draws: str | int = 0) -> None:
+def main(profile: str = "paper", seed: str | int = 0, noise_draws: str | int = 0,
+         models: str = "") -> None:  # fmt: skip
     nb = json.loads((paths.ROOT / "notebooks" / "60_online_experiment.ipynb").read_text())
     cells = {c.get("id"): "".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"}
     prof = load_profiles()[profile]
@@ -70,7 +75,16 @@ def main(profile: str = "paper", seed: str | int = 0, noise_draws: str | int = 0
           f"{1e3 * c['offset_m']:+.2f} mm, scatter {1e3 * c['noise_m']:.2f} mm, resolution "
           f"{1e3 * c['resolution_m']:.2f} mm ({c['n_scans']} scans)")  # fmt: skip
     print(ls.table().round(2).to_string(index=False))
-    rows = [_score(ns, ns["online"], ns["explorations"], ls, profile, verbose=True)]
+    sensors = ns["online_sensors"]
+    nets = {m: experiments.trained_model(m, sensors, 0, ns["train"], epochs=ns["epochs"])[0]
+            for m in (models.split(",") if models else [ns["online_model"]])}  # fmt: skip
+
+    def score(online, ex, draw, verbose):
+        return [{"draw": draw, "model": m, **_score(ns, online, ex, ls, profile, m, net,
+                                                    verbose=verbose)}
+                for m, net in nets.items()]  # fmt: skip
+
+    rows = score(ns["online"], ns["explorations"], 0, True)
     for k in range(1, int(noise_draws) + 1):
         t1 = time.perf_counter()
         rng = copy.deepcopy(before)
@@ -81,27 +95,28 @@ def main(profile: str = "paper", seed: str | int = 0, noise_draws: str | int = 0
             rng=np.random.default_rng([ns["seed"], NOISE_DRAW_SALT, k]),
             noise_scale=ns["emulator_noise"],
         )  # fmt: skip
-        rows.append(_score(ns, online, ex, ls, profile, verbose=False))
+        rows += score(online, ex, k, False)
         print(f"noise draw {k}: {time.perf_counter() - t1:.0f} s")
     if len(rows) > 1:
-        table = pd.DataFrame(rows).rename_axis("noise draw")
-        print(f"\nthe same scenes, {len(rows)} noise draws (MRE %; draw 0 is the suite's):")
+        table = pd.DataFrame(rows).set_index(["model", "draw"]).sort_index()
+        print(f"\nthe same scenes, {int(noise_draws) + 1} noise draws (MRE %; draw 0 is the "
+              f"suite's):")  # fmt: skip
         print(table.round(2).to_string())
         print("mean, sd over draws (beside the branches' sd over draws, the bootstrap's sd over")
         print("cracks of one draw, from its 95 % interval):")
-        print(table.agg(["mean", "std"]).round(2).to_string())
+        print(table.groupby(level="model").agg(["mean", "std"]).T.round(2).to_string())
     print(f"\n{time.perf_counter() - t0:.0f} s in all")
 
 
-def _score(ns, online, ex, ls, profile, *, verbose) -> dict:
-    """The online model's MREs on one exploration set; with ``verbose`` every breakdown."""
+def _score(ns, online, ex, ls, profile, model, net, *, verbose) -> dict:
+    """A model's MREs on one exploration set; with ``verbose`` every breakdown."""
     online = [r for r in online if not r.meta["modality"].startswith("3")]
     ex = ex[~ex.modality.str.startswith("3")]
     true_branches = dict(zip(ex["exploration"], ex["true branches"], strict=True))
     nodes = tactile.characterise_nodes(online, line_spread=ls)
     data = experiments.prepare_setup("online", online, with_images=False)
-    model, sensors = ns["online_model"], ns["online_sensors"]
-    decided = experiments.predict(model, ns["online_net"], sensors, data) >= 0.5
+    sensors = ns["online_sensors"]
+    decided = experiments.predict(model, net, sensors, data) >= 0.5
     counted = metrics.branch_count_per_crack(nodes, decided)
     oracle = metrics.branch_count_per_crack(nodes, (nodes.label == "crack").to_numpy())
     both = counted.merge(oracle[["detection", "counted", "rel_err"]], on="detection",
@@ -156,4 +171,4 @@ def _score(ns, online, ex, ls, profile, *, verbose) -> dict:
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:4])
+    main(*sys.argv[1:5])

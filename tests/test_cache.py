@@ -313,7 +313,9 @@ def test_a_relabelled_training_row_is_a_new_training(tmp_path):
     table = pd.DataFrame(rng.normal(size=(40, 3)), columns=["P_fft_max", "P_fft_mean", "P_a"],
                          index=[f"acq{i:03d}" for i in range(40)])  # fmt: skip
     y = np.tile([0, 1], 20)
-    setup = experiments.SetupData("panda", tuple(table.index), y, table, table, None, "f" * 16)
+    levels = pd.DataFrame({"P": 500.0}, index=table.index)
+    ids = tuple(table.index)
+    setup = experiments.SetupData("panda", ids, y, table, table, None, "f" * 16, levels)
     tr, va, _ = split_indices(y, fractions=(0.6, 0.2, 0.2), seed=0)
     params = experiments._fit_params("RF", "P", 0, setup, tr, epochs=1, batch_size=16)
     relabelled = y.copy()

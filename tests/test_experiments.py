@@ -190,6 +190,62 @@ def test_node_decisions_per_node_from_the_cache(tiny_setups, tmp_path, monkeypat
         experiments.node_decisions(bare, train, classifiers)
 
 
+def _mounted(recs, gains):
+    """The recordings through another mounting: each channel times its gain."""
+    return [Recording(r.t_s, {c: gains[c] * v for c, v in r.channels.items()}, r.meta)
+            for r in recs]  # fmt: skip
+
+
+def test_the_level_forest_reads_a_node_alike_through_any_mounting(tmp_path, monkeypatch):
+    """'RF-level': its decisions do not move with a channel's gain; its cache key holds the
+    training set's levels and its predictions the tested set's."""
+    from cracklib.pipeline import paths
+    from cracklib.pipeline.cache import key
+
+    monkeypatch.setattr(paths, "PROCESSED", tmp_path)
+    rng = np.random.default_rng(3)
+    t = np.arange(2400) / 400.0
+
+    def recs(name, n, depth):
+        out = []
+        for k in range(n):
+            crack = k % 2 == 1
+            dip = depth * np.exp(-(((t - 4.0) / 0.08) ** 2)) if crack else 0.0
+            chans = {c: (500.0 - dip) * (1 + rng.normal(0, 0.002, t.size)) for c in
+                     ("D1", "D2", "D3", "P")}  # fmt: skip
+            meta = {"acquisition_id": f"{name}{k:02d}", "label": "crack" if crack else "no_crack"}
+            out.append(Recording(t, chans, meta))
+        return out
+
+    train_recs, test_recs = recs("tr", 40, 60.0), recs("te", 12, 60.0)
+    gains = {"D1": 1.0, "D2": 1.0, "D3": 1.0, "P": 0.4}  # a mounting with 40 % of the light
+    train = experiments.prepare_setup("panda", train_recs, with_images=False)
+    test = experiments.prepare_setup("online", test_recs, with_images=False)
+    low = experiments.prepare_setup("online", _mounted(test_recs, gains), with_images=False)
+    net, _ = experiments.trained_model("RF-level", "P", 0, train)
+    plain = experiments.predict("RF-level", net, "P", test)
+    np.testing.assert_allclose(experiments.predict("RF-level", net, "P", low), plain)
+    assert ((plain >= 0.5) == (test.y == 1)).mean() >= 0.9  # it does tell the dips
+    counts, _ = experiments.trained_model("RF", "P", 0, train)
+    seen_low = experiments.predict("RF", counts, "P", low)
+    assert not np.allclose(seen_low, experiments.predict("RF", counts, "P", test))
+    assert len(list((tmp_path / "predictions").glob("RFlevel_P-*.npy"))) == 2
+    # the same features over other levels: another model and other predictions
+    relevelled = experiments.SetupData(**{**train.__dict__, "levels": train.levels * 2})
+    tr = np.arange(10)
+
+    def fit_key(model, setup):
+        return key(experiments._fit_params(model, "P", 0, setup, tr, epochs=1, batch_size=1))
+
+    assert fit_key("RF-level", train) != fit_key("RF-level", relevelled)
+    assert fit_key("RF", train) == fit_key("RF", relevelled)  # the counts forest reads no level
+    signed = experiments.prepare_setup("signed", [Recording(
+        t, {**r.channels, "P": r.channels["P"] - 600.0}, r.meta) for r in test_recs[:2]],
+        with_images=False)  # fmt: skip
+    with pytest.raises(ValueError, match="channel 'P' of recording 'te00' has no positive"):
+        experiments.predict("RF-level", net, "P", signed)
+
+
 def test_pretrain_errors_name_the_parameter(tiny_setups):
     train, _ = tiny_setups
     with pytest.raises(ValueError, match="'n_workers'"):

@@ -16,6 +16,8 @@ from cracklib.tactile.features import (
     SENSOR_SUBSETS,
     TIME_STATS,
     feature_table,
+    over_resting_level,
+    resting_levels,
     rf_features,
     select_sensors,
     sensor_channels,
@@ -275,6 +277,56 @@ def test_table_bad_inputs_name_the_recording(labelled):
         rf_features("r00")
     with pytest.raises(ValueError, match="'table' has no columns for channel"):
         select_sensors(feature_table(labelled[:1], channels="P"), "D1,2+P")
+
+
+def _gained(rec, gains):
+    """``rec`` through another mounting: each channel times its gain."""
+    return Recording(rec.t_s, {c: gains[c] * v for c, v in rec.channels.items()}, rec.meta)
+
+
+def test_resting_level_is_the_rest_before_the_scan():
+    t = np.arange(2400) / 400.0  # 2 s at rest, then a 30-count step over a groove
+    rec = Recording(t, {"P": 600.0 + 0.5 * np.sin(40 * t) - 300.0 * (t > 2.5),
+                        "D1": -5.0 + 0 * t}, {"acquisition_id": "s"})  # fmt: skip
+    levels = resting_levels(rec, channels=("P", "D1"))
+    assert levels.index.tolist() == ["s"] and levels.columns.tolist() == ["P", "D1"]
+    assert levels.loc["s", "P"] == pytest.approx(600.0, abs=1.0)  # the groove is not the rest
+    assert np.isnan(levels.loc["s", "D1"])  # a signed channel has no level to divide by
+    assert resting_levels(rec, channels=("P",), resting_s=5.0).loc["s", "P"] < 590.0
+    with pytest.raises(ValueError, match="'resting_s'"):
+        resting_levels(rec, resting_s=0.0)
+
+
+def test_peak_heights_over_the_resting_level_do_not_see_the_mounting():
+    """A mounting's gain scales every count of a channel: over the rest, nothing moves."""
+    recs = [make("dip" if i % 2 else "flat", name=f"g{i}", seed=i) for i in range(4)]
+    gains = {"D1": 0.6, "D2": 1.7, "D3": 1.0, "P": 0.45}
+    plain = [feature_table(recs), resting_levels(recs)]
+    mounted = [_gained(r, gains) for r in recs]
+    seen = [feature_table(mounted), resting_levels(mounted)]
+    assert not np.allclose(plain[0].to_numpy(float), seen[0].to_numpy(float))  # counts move
+    a, b = over_resting_level(*plain), over_resting_level(*seen)
+    np.testing.assert_allclose(a.to_numpy(float), b.to_numpy(float), rtol=1e-9)
+    heights = [c for c in a.columns if c.endswith("_peak")]
+    counts = [c for c in a.columns if c.endswith("_n_peaks")]
+    assert len(heights) == 16 and len(counts) == 8
+    assert (a[counts] == plain[0][counts]).all().all()  # the peak counts stay as they were
+    np.testing.assert_allclose(a["P_fft_max_peak"], plain[0]["P_fft_max_peak"] / plain[1]["P"])
+
+
+def test_over_resting_level_names_what_it_cannot_divide():
+    recs = [make(name="a"), make("dip", name="b", seed=1)]
+    table, levels = feature_table(recs), resting_levels(recs)
+    with pytest.raises(ValueError, match="no resting level for 1 acquisition.*'b'"):
+        over_resting_level(table, levels.loc[["a"]])
+    bad = levels.copy()
+    bad.loc["b", "D2"] = np.nan
+    with pytest.raises(ValueError, match="channel 'D2' of recording 'b' has no positive"):
+        over_resting_level(table, bad)
+    with pytest.raises(ValueError, match="no column for channel 'P'"):
+        over_resting_level(table, levels.drop(columns="P"))
+    only_d = select_sensors(table, "D1,2,3")  # a subset needs only its own channels' levels
+    assert over_resting_level(only_d, levels.drop(columns="P")).shape == only_d.shape
 
 
 def test_time_features_on_constant_and_sine():

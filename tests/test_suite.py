@@ -257,6 +257,35 @@ def test_quick_widths_are_read_through_the_calibrated_spot(quick_run):
     assert intervals["width (calibrated)"]["mean"] == pytest.approx(online["width (calibrated)"])
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group(QUICK_RUN)
+def test_quick_level_forest_runs_beside_the_paper_forest(quick_run):
+    """'RF-level' (peak heights over each channel's resting level) is trained, scored across
+    setups and on the real 2020 slides (notebook 50), online (60) and on the geometry (70),
+    beside the paper's RF, on the same nodes."""
+    subsets = {"P", "D1,2,3", "D1,2+P", "D1,3+P", "D2,3+P", "D1,2,3+P"}
+    r50 = io.read_results(quick_run.run_dir, "50_model_training")
+    for table in ("within_setup", "cross_setup"):
+        rows = [r for r in r50[table] if r["model"] == "RF-level"]
+        assert {r["sensors"] for r in rows} == subsets, table
+        assert all(0 <= r["f1_mean"] <= 100 for r in rows)
+    level_real = [r for r in r50["sim_to_real"] if r["model"] == "RF-level"]
+    assert {r["train"] for r in level_real} == {"panda", "rig2020"}
+    assert {r["sensors"] for r in level_real} == subsets
+    forests = {r["sensors"]: r for r in r50["forests_by_level"]}
+    assert set(forests) == subsets and "F1 within: RF-level" in forests["P"]
+    r60 = io.read_results(quick_run.run_dir, "60_online_experiment")
+    online = [r for r in r60["scores"] if r["model"] == "RF-level"]
+    rf = [r for r in r60["scores"] if r["model"] == "RF"]
+    assert [r["n"] for r in online] == [r["n"] for r in rf]  # the same nodes, every subset
+    r70 = io.read_results(quick_run.run_dir, "70_geometry_mre")
+    level = next(r for r in r70["mre_percent"]
+                 if r["model"] == "RF-level" and r["sensors"] == "D1,2+P")  # fmt: skip
+    goals = {g["quantity"]: g for g in r70["goals"]}
+    assert goals["branches"]["RF-level D1,2+P % (physical)"] == pytest.approx(
+        level["branches"], abs=0.05)  # fmt: skip
+
+
 def test_profile_typo_is_an_error(tiny_suite, monkeypatch):
     import cracklib.pipeline.suite as suite
 

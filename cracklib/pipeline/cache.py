@@ -81,7 +81,7 @@ MODEL_FORMAT = "cracklib-models/3"  # also the state format of cracklib.tactile.
 #: A cached model's predictions (bump when the prediction of a stored model changes).
 PROBA_FORMAT = "cracklib-proba/1"
 #: Features and images of a setup (bump when prepare_setup's computation changes).
-SETUP_FORMAT = "cracklib-setup/1"
+SETUP_FORMAT = "cracklib-setup/2"
 #: Table of an explorations entry, beside the data set's own table.
 EXPLORATIONS_TABLE = "explorations.parquet"
 _NAME_OK = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_")

@@ -23,6 +23,7 @@ from cracklib.check import check_option
 
 __all__ = [
     "MODELS",
+    "MODEL_INPUTS",
     "SetupData",
     "node_decisions",
     "offline_experiment",
@@ -37,7 +38,15 @@ __all__ = [
     "trained_model",
 ]
 
-MODELS = ("RF", "CNN", "M-CNN", "RF-time")
+MODELS = ("RF", "CNN", "M-CNN", "RF-time", "RF-level")
+#: What each of :data:`MODELS` reads (its inputs, for the docs and the tables' readers).
+MODEL_INPUTS = {
+    "RF": "FFT + DWT peak statistics, peak heights in the recording's units (the paper)",
+    "CNN": "CWT and spectrogram images, each min-max normalised (the paper)",
+    "M-CNN": "the images and the RF's peak statistics (the paper)",
+    "RF-time": "time-domain statistics (the authors' earlier baseline)",
+    "RF-level": "the RF's peak statistics, peak heights over each channel's resting level",
+}
 #: Format tag of the cached result tables (bump when the scoring changes).
 RESULTS_FORMAT = "cracklib-offline/1"
 
@@ -62,6 +71,10 @@ class SetupData:
         CWT and spectrogram images per channel (CNN, M-CNN).
     fingerprint : str
         Hash of the features: part of every cached model's key.
+    levels : pandas.DataFrame
+        Each channel's resting level per acquisition
+        (:func:`cracklib.tactile.resting_levels`): what ``'RF-level'`` divides the
+        peak heights by.
     """
 
     name: str
@@ -71,6 +84,7 @@ class SetupData:
     time_table: object
     images: np.ndarray | None
     fingerprint: str
+    levels: object
 
 
 def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=False,
@@ -117,6 +131,7 @@ def _setup_fields(name, recordings, with_images, progress) -> dict:
     processed = preprocess_many(recordings)
     table = tactile.feature_table(processed)
     time_table = tactile.time_features(processed, sensors="D1,2,3+P")
+    levels = tactile.resting_levels(processed)
     # Unlabelled acquisitions (the online loop deciding) get y = -1.
     y = tactile.encode_labels(table["label"]) if "label" in table else np.full(len(table), -1)
     images = None
@@ -130,7 +145,8 @@ def _setup_fields(name, recordings, with_images, progress) -> dict:
     digest.update("|".join(table.index.astype(str)).encode())
     fingerprint = digest.hexdigest()[:16]
     return {"name": name, "ids": tuple(table.index.astype(str)), "y": y, "table": table,
-            "time_table": time_table, "images": images, "fingerprint": fingerprint}  # fmt: skip
+            "time_table": time_table, "images": images, "fingerprint": fingerprint,
+            "levels": levels}  # fmt: skip
 
 
 def _channel_index(sensors):
@@ -147,6 +163,20 @@ def _xy(table, sensors, rows):
     return sub.drop(columns="label", errors="ignore").to_numpy(float)[rows]
 
 
+def _xy_level(data: SetupData, sensors, rows):
+    """The 'RF-level' inputs: the subset's peak statistics, heights over the resting levels."""
+    from cracklib import tactile
+
+    sub = tactile.select_sensors(data.table, sensors).iloc[rows]
+    return _xy(tactile.over_resting_level(sub, data.levels), sensors, slice(None))
+
+
+def _levels_digest(data: SetupData) -> str:
+    """Hash of a setup's resting levels: part of the 'RF-level' cache keys."""
+    values = np.ascontiguousarray(data.levels.to_numpy(float))
+    return hashlib.sha256(values.tobytes()).hexdigest()[:16]
+
+
 def _sensor_stem(sensors: str) -> str:
     """A sensor subset as a cache entry's name part: 'D1,2+P' -> 'D12P'."""
     return "".join(ch for ch in sensors if ch.isalnum())
@@ -156,9 +186,12 @@ def _fit_params(model, sensors, seed, train: SetupData, tr, *, epochs, batch_siz
     """The cache parameters of one (model, sensors, seed) training."""
     from cracklib.pipeline.cache import model_params
 
-    name = {"RF": "rf", "CNN": "cnn", "M-CNN": "mcnn", "RF-time": "rftime"}[model]
+    name = {"RF": "rf", "CNN": "cnn", "M-CNN": "mcnn", "RF-time": "rftime",
+            "RF-level": "rflevel"}[model]  # fmt: skip
     name += "_" + _sensor_stem(sensors)
     settings = {"model": model, "sensors": sensors, "seed": int(seed), "data": train.fingerprint}
+    if model == "RF-level":
+        settings["levels"] = _levels_digest(train)
     if model in ("CNN", "M-CNN"):
         from cracklib.tactile import TRAIN_THREADS
 
@@ -179,6 +212,8 @@ def _fit(model, sensors, seed, train: SetupData, tr, va, *, epochs, batch_size, 
             return tactile.fit_rf(_xy(train.table, sensors, tr), train.y[tr], seed=seed)
         if model == "RF-time":
             return tactile.fit_rf(_xy(train.time_table, sensors, tr), train.y[tr], seed=seed)
+        if model == "RF-level":
+            return tactile.fit_rf(_xy_level(train, sensors, tr), train.y[tr], seed=seed)
         ch = _channel_index(sensors)
         img = tactile.stack_images(train.images[:, ch])
         feats = _xy(train.table, sensors, slice(None)) if model == "M-CNN" else None
@@ -403,6 +438,8 @@ def _proba(model, net, sensors, data: SetupData, rows):
         return net.predict_proba(_xy(data.table, sensors, rows))
     if model == "RF-time":
         return net.predict_proba(_xy(data.time_table, sensors, rows))
+    if model == "RF-level":
+        return net.predict_proba(_xy_level(data, sensors, rows))
     img = tactile.stack_images(data.images[:, _channel_index(sensors)][rows])
     if model == "M-CNN":
         return net.predict_proba(img, _xy(data.table, sensors, rows))
@@ -438,8 +475,10 @@ def offline_experiment(
     train, test : SetupData
         From :func:`prepare_setup` (the test setup may lack images when no
         CNN runs).
-    models : sequence of {'RF', 'CNN', 'M-CNN', 'RF-time'}
-        ``'RF-time'`` is the Random Forest on the time-domain baseline.
+    models : sequence of {'RF', 'CNN', 'M-CNN', 'RF-time', 'RF-level'}
+        ``'RF-time'`` is the Random Forest on the time-domain baseline,
+        ``'RF-level'`` the RF with its peak heights over each channel's resting
+        level (:data:`MODEL_INPUTS`).
     subsets : sequence of str, optional
         Sensor subsets (default the paper's six).
     seeds_rf, seeds_cnn : iterable of int
@@ -689,9 +728,10 @@ def predict(kind: str, model, sensors: str, data: SetupData, rows=slice(None)) -
 
     Parameters
     ----------
-    kind : {'RF', 'CNN', 'M-CNN', 'RF-time'}
+    kind : {'RF', 'CNN', 'M-CNN', 'RF-time', 'RF-level'}
         Which of :data:`MODELS` ``model`` is: it decides the inputs (feature
-        table, time-domain table, CNN images, or images and table).
+        table, time-domain table, CNN images, images and table, or the table
+        over the resting levels: :data:`MODEL_INPUTS`).
     model : TrainedRF or TrainedNet
         As :func:`trained_model` returns it (a forest for the RF kinds, a
         network for the CNN kinds).
@@ -718,6 +758,8 @@ def predict(kind: str, model, sensors: str, data: SetupData, rows=slice(None)) -
     which = hashlib.sha256(index.tobytes()).hexdigest()[:16]
     params = {"name": f"{kind}_{sensors}", "model": entry, "kind": kind, "sensors": sensors,
               "data": data.fingerprint, "rows": which}  # fmt: skip
+    if kind == "RF-level":
+        params["levels"] = _levels_digest(data)
     return cached_proba(params, len(index), lambda: _proba(kind, model, sensors, data, rows),
                         folder=folder)  # fmt: skip
 

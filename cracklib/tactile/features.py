@@ -45,6 +45,8 @@ __all__ = [
     "select_sensors",
     "rf_features",
     "time_features",
+    "resting_levels",
+    "over_resting_level",
 ]
 
 #: The paper's six sensor combinations, by the name its tables use.
@@ -61,6 +63,15 @@ SENSOR_SUBSETS = {
 #: The three statistics of each feature (paper: "the number of peaks, the max
 #: value of the peak and the minimum value of the peak").
 PEAK_STATS = ("n_peaks", "max_peak", "min_peak")
+
+
+#: The statistics that carry the signal's units (the peak heights): the ones
+#: :func:`over_resting_level` divides by a channel's resting level.
+AMPLITUDE_STATS = ("max_peak", "min_peak")
+
+#: Default window of :func:`resting_levels`, s: the Panda's settling dwell in contact
+#: before the first pass (``cracklib.planning.TimeModel.dwell_s``).
+RESTING_S = 2.0
 
 
 #: The time-domain baseline's statistics (see :func:`time_features`).
@@ -386,3 +397,118 @@ def _time_features(processed, chans, hysteresis):
             row[f"{c}_n_zero_crossings"] = _n_zero_crossings(d, hysteresis)
         rows.append(row)
     return _frame(rows, processed, [f"{c}_{s}" for c in chans for s in TIME_STATS])
+
+
+# ---------------------------------------------------------------------------
+# Levels: peak heights over each channel's resting level
+# ---------------------------------------------------------------------------
+def resting_levels(data, *, channels=CHANNELS, resting_s: float = RESTING_S):
+    """Each channel's resting level: its median over the recording's first ``resting_s``.
+
+    A scan starts at rest on the surface (the Panda settles ``dwell_s`` in contact
+    before its first pass): the median of the low-passed channel over that window
+    is where the fibres sit for this mounting (its stand-off, its gain). The peak
+    heights of :func:`feature_table` scale with it; :func:`over_resting_level`
+    divides them by it, so a groove reads as a fraction of the level instead of a
+    number of counts (the peak counts and the CNN images, min-max normalised, are
+    level-free already).
+
+    Parameters
+    ----------
+    data : Recording, ProcessedRecording or iterable of them
+        As :func:`feature_table`.
+    channels : sequence of str
+        Channels to include.
+    resting_s : float
+        Window from the first sample, s. A recording without a rest at its start
+        (the 2020 rig's slides) gives the level over its first ``resting_s`` of
+        sliding.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``acquisition_id``; one column per channel (the recording's units); NaN
+        where the level is not a positive finite number (a signed channel, a
+        window without samples), which :func:`over_resting_level` refuses.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cracklib.types import Recording
+    >>> t = np.arange(2000) / 400.0
+    >>> rec = Recording(t, {"P": 500.0 + 100.0 * (t > 3)}, {"acquisition_id": "s"})
+    >>> resting_levels(rec, channels=("P",)).round(1).to_dict("records")
+    [{'P': 500.0}]
+    """
+    import pandas as pd
+
+    channels = sensor_channels(channels)
+    resting_s = check_positive("resting_s", resting_s)
+    processed = _as_processed(data, channels)
+    rows = []
+    for pr in processed:
+        window = pr.t_s < pr.t_s[0] + resting_s
+        row = {}
+        for c in channels:
+            level = float(np.median(pr.filtered[c][window])) if window.any() else np.nan
+            row[c] = level if np.isfinite(level) and level > 0 else np.nan
+        rows.append(row)
+    table = pd.DataFrame(rows, columns=list(channels), index=pd.Index([p.name for p in processed]))
+    table.index.name = "acquisition_id"
+    return table
+
+
+def over_resting_level(table, levels):
+    """A feature table with every peak height over its channel's resting level.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`feature_table` (or :func:`select_sensors` of one).
+    levels : pandas.DataFrame
+        From :func:`resting_levels`, for the same acquisitions (matched by index).
+
+    Returns
+    -------
+    pandas.DataFrame
+        A copy: the :data:`AMPLITUDE_STATS` columns divided by the level of their
+        channel; the peak counts and ``label`` as they were.
+
+    Raises
+    ------
+    ValueError
+        An acquisition of ``table`` missing from ``levels``, or a level of a channel
+        the table holds that is not positive and finite (named, with its recording).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> t = pd.DataFrame({"P_fft_n_peaks": [3], "P_fft_max_peak": [50.0]}, index=["s"])
+    >>> over_resting_level(t, pd.DataFrame({"P": [500.0]}, index=["s"])).to_dict("records")
+    [{'P_fft_n_peaks': 3, 'P_fft_max_peak': 0.1}]
+    """
+    missing = table.index.difference(levels.index)
+    if len(missing):
+        raise ValueError(
+            f"'levels' has no resting level for {len(missing)} acquisition(s) of 'table' "
+            f"(e.g. {missing[0]!r})."
+        )
+    out = table.copy()
+    by_channel: dict[str, list] = {}
+    for col in table.columns:
+        ch, _, stat = str(col).partition("_")
+        if any(stat.endswith(f"_{a}") for a in AMPLITUDE_STATS):
+            by_channel.setdefault(ch, []).append(col)
+    for ch, cols in by_channel.items():
+        if ch not in levels.columns:
+            raise ValueError(f"'levels' has no column for channel {ch!r} of 'table'.")
+        level = levels.loc[table.index, ch].to_numpy(float)
+        bad = ~(np.isfinite(level) & (level > 0))
+        if bad.any():
+            raise ValueError(
+                f"channel {ch!r} of recording {table.index[bad.argmax()]!r} has no positive "
+                f"resting level (got {level[bad.argmax()]}): its peak heights cannot be read "
+                f"over it; use the counts (model 'RF')."
+            )
+        out[cols] = table[cols].to_numpy(float) / level[:, None]
+    return out
