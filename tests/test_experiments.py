@@ -244,6 +244,12 @@ def test_the_level_forest_reads_a_node_alike_through_any_mounting(tmp_path, monk
         with_images=False)  # fmt: skip
     with pytest.raises(ValueError, match="channel 'P' of recording 'te00' has no positive"):
         experiments.predict("RF-level", net, "P", signed)
+    # a notebook leaves the level forest out for such recordings, and says why
+    assert experiments.usable_models(["RF", "RF-level"], train, None, test) == ["RF", "RF-level"]
+    with pytest.warns(UserWarning, match="setup 'signed': channel.s. P have no positive"):
+        assert experiments.usable_models(["RF", "RF-level"], train, signed) == ["RF"]
+    with pytest.raises(ValueError, match="'models'"):
+        experiments.usable_models(["RF", "SVM"], train)
 
 
 def test_pretrain_errors_name_the_parameter(tiny_setups):

@@ -36,6 +36,7 @@ __all__ = [
     "score_models",
     "summarise",
     "trained_model",
+    "usable_models",
 ]
 
 MODELS = ("RF", "CNN", "M-CNN", "RF-time", "RF-level")
@@ -85,6 +86,46 @@ class SetupData:
     images: np.ndarray | None
     fingerprint: str
     levels: object
+
+
+def usable_models(models, *setups):
+    """``models`` without ``'RF-level'`` where a setup has no positive resting level.
+
+    A recording's channel in signed units (a level near zero or below) has no resting
+    level to divide by; the other models read it as they are. Says which setup and
+    channel dropped the level forest (a warning), so a notebook runs on any recordings.
+
+    Parameters
+    ----------
+    models : sequence of str
+        Among :data:`MODELS`.
+    *setups : SetupData or None
+        Every setup the models train on or are scored on (None is skipped).
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> usable_models(["RF", "CNN"])
+    ['RF', 'CNN']
+    """
+    import warnings
+
+    models = [check_option("models", m, MODELS) for m in models]
+    if "RF-level" not in models:
+        return models
+    for setup in (s for s in setups if s is not None):
+        bad = setup.levels.columns[setup.levels.isna().any().to_numpy()]
+        if len(bad):
+            warnings.warn(
+                f"setup {setup.name!r}: channel(s) {', '.join(map(str, bad))} have no positive "
+                f"resting level in some recordings (signed units?): 'RF-level' is left out.",
+                stacklevel=2,
+            )
+            return [m for m in models if m != "RF-level"]
+    return models
 
 
 def prepare_setup(name: str, recordings, *, with_images: bool = True, progress=False,
