@@ -285,6 +285,14 @@ def test_online_comparison_and_findings_agree():
     assert found["online_f1"]["measured"].startswith("F1 91.2")
     assert found["painted_fool_p"]["measured"].startswith("accuracy: D-only 97.5, with P 42.5")
     assert report.online_comparison(pd.DataFrame(), n_nodes={}).empty
+    # a model beyond the paper's three (the level forest) is shown, not counted in its claims
+    beyond = [{**r, "model": "RF-level", "accuracy": 0.0 if "P" not in r["sensors"] else 100.0}
+              for r in scores if r["modality"] == "3 painted" and r["model"] == "RF"]  # fmt: skip
+    table = report.online_comparison(scores + beyond, n_nodes={m["modality"]: 7 for m in scores})
+    assert dict(zip(table["quantity"], table["here"], strict=True)) == here
+    results = {"60_online_experiment": {"scores": scores + beyond}}
+    found = {f["id"]: f for f in report.findings(results)}
+    assert found["painted_fool_p"]["measured"].startswith("accuracy: D-only 97.5, with P 42.5")
 
 
 def test_online_and_geometry_findings_are_judged_on_their_intervals():

@@ -512,7 +512,11 @@ def _online_row(scores, modality, model, sensors):
 
 
 def _painted_accuracy(m3):
-    """Mean accuracy of the D1,2,3 models and of the models with P on the painted nodes."""
+    """Mean accuracy of the paper's D1,2,3 models and of its models with P on the painted nodes.
+
+    The paper's three models only: the intervals' classifiers (:data:`ONLINE_CLASSIFIERS`).
+    """
+    m3 = m3[m3["model"].isin(_MODELS)]
     d_only = m3[m3["sensors"] == "D1,2,3"]["accuracy"].mean()
     with_p = m3[m3["sensors"].str.contains("P")]["accuracy"].mean()
     return d_only, with_p
