@@ -23,7 +23,6 @@ from cracklib.check import check_option
 
 __all__ = [
     "MODELS",
-    "MODEL_INPUTS",
     "SetupData",
     "node_decisions",
     "offline_experiment",
@@ -40,14 +39,6 @@ __all__ = [
 ]
 
 MODELS = ("RF", "CNN", "M-CNN", "RF-time", "RF-level")
-#: What each of :data:`MODELS` reads (its inputs, for the docs and the tables' readers).
-MODEL_INPUTS = {
-    "RF": "FFT + DWT peak statistics, peak heights in the recording's units (the paper)",
-    "CNN": "CWT and spectrogram images, each min-max normalised (the paper)",
-    "M-CNN": "the images and the RF's peak statistics (the paper)",
-    "RF-time": "time-domain statistics (the authors' earlier baseline)",
-    "RF-level": "the RF's peak statistics, peak heights over each channel's resting level",
-}
 #: Format tag of the cached result tables (bump when the scoring changes).
 RESULTS_FORMAT = "cracklib-offline/1"
 
@@ -519,7 +510,7 @@ def offline_experiment(
     models : sequence of {'RF', 'CNN', 'M-CNN', 'RF-time', 'RF-level'}
         ``'RF-time'`` is the Random Forest on the time-domain baseline,
         ``'RF-level'`` the RF with its peak heights over each channel's resting
-        level (:data:`MODEL_INPUTS`).
+        level (:func:`cracklib.tactile.over_resting_level`).
     subsets : sequence of str, optional
         Sensor subsets (default the paper's six).
     seeds_rf, seeds_cnn : iterable of int
@@ -772,7 +763,7 @@ def predict(kind: str, model, sensors: str, data: SetupData, rows=slice(None)) -
     kind : {'RF', 'CNN', 'M-CNN', 'RF-time', 'RF-level'}
         Which of :data:`MODELS` ``model`` is: it decides the inputs (feature
         table, time-domain table, CNN images, images and table, or the table
-        over the resting levels: :data:`MODEL_INPUTS`).
+        over the resting levels).
     model : TrainedRF or TrainedNet
         As :func:`trained_model` returns it (a forest for the RF kinds, a
         network for the CNN kinds).
