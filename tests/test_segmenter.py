@@ -246,6 +246,39 @@ def test_inference_averages_the_scales_it_names():
     assert not np.array_equal(each[0], each[1])
 
 
+def test_hysteresis_keeps_what_connects_to_a_sure_pixel():
+    p = np.zeros((5, 12), np.float32)
+    p[2, 1:8] = [0.9, 0.45, 0.45, 0.42, 0.45, 0.3, 0.45]  # a crack fading out, then a gap
+    p[0, 10:12] = 0.48  # a faint blob alone
+    p[4, 9] = 0.6  # diagonal neighbours connect (8-connectivity)
+    p[3, 10] = 0.45
+    got = segmenter.hysteresis(p, 0.4, 0.5)
+    want = np.zeros_like(got)
+    want[2, 1:5] = want[4, 9] = want[3, 10] = want[2, 5] = True
+    np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(segmenter.hysteresis(p, 0.5, 0.5), p > 0.5)  # one threshold
+    with pytest.raises(ValueError, match="'low' and 'high'"):
+        segmenter.hysteresis(p, 0.6, 0.5)
+
+
+def test_the_mask_keeps_a_cracks_faint_stretch_and_no_faint_blob_alone():
+    """On the product's path: every mask pixel is above LOW_THRESHOLD, every component holds a
+    pixel above THRESHOLD, and a crack whose contrast fades along it is longer in the mask than
+    its sure part alone."""
+    img = np.full((96, 240), 180.0)
+    fade = np.linspace(110, 0, 200)  # contrast of the groove's shadow, dark to none
+    img[46:50, 20:220] -= fade[None, :]
+    img = np.clip(img + np.random.default_rng(0).normal(0, 5, img.shape), 0, 255).astype(np.uint8)
+    out = segmenter.segment(img)
+    prob, mask = out["probability"], out["mask"]
+    assert mask.any() and np.all(prob[mask] > segmenter.LOW_THRESHOLD)
+    n, labels = cv2.connectedComponents(mask.view(np.uint8), connectivity=8)
+    assert all(prob[labels == k].max() > segmenter.THRESHOLD for k in range(1, n))
+    sure = prob > segmenter.THRESHOLD
+    assert np.all(mask[sure & mask] == sure[sure & mask])
+    assert np.flatnonzero(mask.any(0)).max() > np.flatnonzero(sure.any(0)).max()  # farther on
+
+
 def test_train_segmenter_command_reports_bad_folders(tmp_path, capsys):
     from cracklib.pipeline.cli import main
 

@@ -71,6 +71,7 @@ __all__ = [
     "SCALE_RANGE",
     "TrainConfig",
     "held_out",
+    "hysteresis",
     "load_weights",
     "make_net",
     "normalise",
@@ -107,8 +108,15 @@ SCALE_RANGE = (0.5, 2.0)
 #: smaller copy has half the pixels, so inference costs ~1.5x. An octave up would help
 #: hairlines (README, *Vision stage in figures*) but costs 2x more pixels.
 INFERENCE_SCALES = (1.0, 2**-0.5)
-#: Decision threshold on P(crack).
+#: Decision threshold on P(crack): a crack pixel is above it, or above
+#: :data:`LOW_THRESHOLD` and connected (8-neighbours, through such pixels) to one above it.
 THRESHOLD = 0.5
+#: Hysteresis: the faint stretches of a crack the network is sure of elsewhere are kept
+#: (a thin crack's P(crack) dips along it), faint blobs alone are not. Chosen on the
+#: leave-one-data-set-out figures of three training seeds (README, *Vision stage in
+#: figures*): unseen CrackForest +0.03 to +0.05 skeleton F1 with every seed, the crops'
+#: mean unchanged; 0.3 gains more on CrackForest and costs DeepCrack's wide cracks more.
+LOW_THRESHOLD = 0.4
 #: Encoder widths at 1/4, 1/8 and 1/16 resolution.
 WIDTHS = (16, 32, 48)
 
@@ -410,7 +418,8 @@ def _infer_at(net, grey, scale):
 def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str, np.ndarray]:
     """Stages of the learned front end: ``grey``, ``probability``, ``mask``.
 
-    The mask is P(crack) > ``THRESHOLD`` without connected components shorter
+    The mask is P(crack) > ``THRESHOLD`` and what connects to it above
+    ``LOW_THRESHOLD`` (hysteresis), without connected components shorter
     than ``MIN_LENGTH_PX`` / ``scale`` (bounding-box diagonal); it is empty
     where fewer pixels than that are ``DARK_Z`` spreads below the background
     (a crack is a shadow: a uniform image, which the network never saw, has
@@ -430,7 +439,7 @@ def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str,
 def _segment(image: np.ndarray, scale: float, weights) -> dict[str, np.ndarray]:
     """:func:`segment` on checked arguments."""
     prob, dark, grey = _infer(image, scale, weights)
-    mask = prob > THRESHOLD
+    mask = hysteresis(prob, LOW_THRESHOLD, THRESHOLD)
     if np.count_nonzero(dark) < MIN_LENGTH_PX / scale:
         mask[:] = False
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity=8)
@@ -440,6 +449,27 @@ def _segment(image: np.ndarray, scale: float, weights) -> dict[str, np.ndarray]:
         keep[1:] = diag >= MIN_LENGTH_PX / scale
         mask = keep[labels]
     return {"grey": grey, "probability": prob, "mask": mask}
+
+
+def hysteresis(prob: np.ndarray, low: float, high: float) -> np.ndarray:
+    """Pixels above ``high``, and those above ``low`` connected to them (8-neighbours).
+
+    Examples
+    --------
+    >>> p = np.array([[0.9, 0.45, 0.45, 0.1, 0.45]])
+    >>> hysteresis(p, 0.4, 0.5).astype(int).tolist()
+    [[1, 1, 1, 0, 0]]
+    """
+    if not 0.0 <= low <= high <= 1.0:
+        raise ValueError(
+            f"'low' and 'high' must satisfy 0 <= low <= high <= 1, got {low}, {high}."
+        )
+    weak = prob > low
+    n, labels = cv2.connectedComponents(weak.view(np.uint8), connectivity=8)
+    keep = np.zeros(n, bool)
+    keep[np.unique(labels[prob > high])] = True
+    keep[0] = False
+    return keep[labels]
 
 
 #: Components of the thresholded probability shorter than this (bounding-box
