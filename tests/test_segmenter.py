@@ -257,8 +257,12 @@ def test_hysteresis_keeps_what_connects_to_a_sure_pixel():
     want[2, 1:5] = want[4, 9] = want[3, 10] = want[2, 5] = True
     np.testing.assert_array_equal(got, want)
     np.testing.assert_array_equal(segmenter.hysteresis(p, 0.5, 0.5), p > 0.5)  # one threshold
-    with pytest.raises(ValueError, match="'low' and 'high'"):
+    with pytest.raises(ValueError, match="'low' must not exceed 'high'"):
         segmenter.hysteresis(p, 0.6, 0.5)
+    long = np.zeros((5, 30), np.float32)
+    long[1, 2:25] = 0.45
+    long[1, 5] = long[3, 27] = 0.9  # a 23 px crack and a 1 px speck, both sure somewhere
+    assert segmenter.hysteresis(long, 0.4, 0.5, min_length_px=15).sum() == 23
 
 
 def test_the_mask_keeps_a_cracks_faint_stretch_and_no_faint_blob_alone():

@@ -35,6 +35,8 @@ import cv2
 import numpy as np
 from skimage.morphology import skeletonize
 
+from cracklib._ndimage import hysteresis
+
 __all__ = ["ridge_response", "robust_mask"]
 
 #: Work at 1/DOWNSAMPLE resolution for the line filters. Cracks are 1-4 px
@@ -169,7 +171,7 @@ def robust_mask(grey: np.ndarray) -> np.ndarray:
         return empty  # no crack of the minimum length fits
 
     z, small = _response_z(grey)
-    region = _long_hysteresis(z)
+    region = hysteresis(z, LOW_Z, HIGH_Z, min_length_px=MIN_LENGTH_PX)
     if not region.any():
         return empty
     centre = skeletonize(region).astype(np.uint8)
@@ -292,18 +294,6 @@ def _line_response(f: np.ndarray) -> np.ndarray:
         )
         best = resp if best is None else np.maximum(best, resp, out=best)
     return best[r : r + h, r : r + w]
-
-
-def _long_hysteresis(z: np.ndarray) -> np.ndarray:
-    """Regions above LOW_Z holding a pixel above HIGH_Z and MIN_LENGTH_PX long."""
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(
-        (z > LOW_Z).astype(np.uint8), connectivity=8
-    )
-    seeded = np.bincount(labels[z > HIGH_Z], minlength=n) > 0
-    long_enough = np.hypot(stats[:, cv2.CC_STAT_WIDTH], stats[:, cv2.CC_STAT_HEIGHT])
-    keep = seeded & (long_enough >= MIN_LENGTH_PX)
-    keep[0] = False
-    return keep[labels]
 
 
 def _neighbours(skel: np.ndarray) -> np.ndarray:

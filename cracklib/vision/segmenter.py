@@ -62,6 +62,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from cracklib._ndimage import hysteresis
 from cracklib.check import check_image, check_positive
 
 __all__ = [
@@ -439,37 +440,10 @@ def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str,
 def _segment(image: np.ndarray, scale: float, weights) -> dict[str, np.ndarray]:
     """:func:`segment` on checked arguments."""
     prob, dark, grey = _infer(image, scale, weights)
-    mask = hysteresis(prob, LOW_THRESHOLD, THRESHOLD)
+    mask = hysteresis(prob, LOW_THRESHOLD, THRESHOLD, min_length_px=MIN_LENGTH_PX / scale)
     if np.count_nonzero(dark) < MIN_LENGTH_PX / scale:
         mask[:] = False
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity=8)
-    if n > 1:
-        diag = np.hypot(stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_HEIGHT])
-        keep = np.zeros(n, bool)
-        keep[1:] = diag >= MIN_LENGTH_PX / scale
-        mask = keep[labels]
     return {"grey": grey, "probability": prob, "mask": mask}
-
-
-def hysteresis(prob: np.ndarray, low: float, high: float) -> np.ndarray:
-    """Pixels above ``high``, and those above ``low`` connected to them (8-neighbours).
-
-    Examples
-    --------
-    >>> p = np.array([[0.9, 0.45, 0.45, 0.1, 0.45]])
-    >>> hysteresis(p, 0.4, 0.5).astype(int).tolist()
-    [[1, 1, 1, 0, 0]]
-    """
-    if not 0.0 <= low <= high <= 1.0:
-        raise ValueError(
-            f"'low' and 'high' must satisfy 0 <= low <= high <= 1, got {low}, {high}."
-        )
-    weak = prob > low
-    n, labels = cv2.connectedComponents(weak.view(np.uint8), connectivity=8)
-    keep = np.zeros(n, bool)
-    keep[np.unique(labels[prob > high])] = True
-    keep[0] = False
-    return keep[labels]
 
 
 #: Components of the thresholded probability shorter than this (bounding-box
