@@ -200,7 +200,8 @@ def _xy_level(data: SetupData, sensors, rows):
     from cracklib import tactile
 
     sub = tactile.select_sensors(data.table, sensors).iloc[rows]
-    return _xy(tactile.over_resting_level(sub, data.levels), sensors, slice(None))
+    levelled = tactile.over_resting_level(sub, data.levels)
+    return levelled.drop(columns="label", errors="ignore").to_numpy(float)
 
 
 def _levels_digest(data: SetupData) -> str:

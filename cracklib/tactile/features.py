@@ -428,8 +428,8 @@ def resting_levels(data, *, channels=CHANNELS, resting_s: float = RESTING_S):
     -------
     pandas.DataFrame
         Index ``acquisition_id``; one column per channel (the recording's units); NaN
-        where the level is not a positive finite number (a signed channel, a
-        window without samples), which :func:`over_resting_level` refuses.
+        where the level is not a positive finite number (a signed channel), which
+        :func:`over_resting_level` refuses.
 
     Examples
     --------
@@ -450,7 +450,7 @@ def resting_levels(data, *, channels=CHANNELS, resting_s: float = RESTING_S):
         window = pr.t_s < pr.t_s[0] + resting_s
         row = {}
         for c in channels:
-            level = float(np.median(pr.filtered[c][window])) if window.any() else np.nan
+            level = float(np.median(pr.filtered[c][window]))  # the first sample at least
             row[c] = level if np.isfinite(level) and level > 0 else np.nan
         rows.append(row)
     table = pd.DataFrame(rows, columns=list(channels), index=pd.Index([p.name for p in processed]))
