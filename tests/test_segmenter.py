@@ -194,6 +194,45 @@ def test_shipped_weights_are_small_and_never_saw_their_held_out_photographs():
     assert meta["train_photos"]["CrackForest"] == len(rows) - len(held)
 
 
+#: sha256 (first 16 hex) of the shipped weights' training settings, canonical JSON: a change of
+#: ``TrainConfig``'s defaults fails here until the weights are retrained (``make segmenter
+#: segmenter-lodo``) and this pin is updated with them.
+SHIPPED_CONFIG_SHA = "f315bf56151f242c"
+
+
+def _config_sha(config: dict) -> str:
+    import hashlib
+    import json
+
+    return hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def test_shipped_weights_are_what_make_segmenter_trains_today():
+    """Provenance: every shipped weights file's key is the one ``make segmenter`` (or
+    ``segmenter-lodo``) computes today from ``TrainConfig()`` and the data it names."""
+    config = training.cache_key([], segmenter.TrainConfig())["config"]
+    assert _config_sha(config) == SHIPPED_CONFIG_SHA
+    sources = {"CrackForest": paths.REAL_CRACKS,
+               "DeepCrack": paths.REAL_CRACKS_TRAIN / "DeepCrack",
+               "Crack500": paths.REAL_CRACKS_TRAIN / "Crack500"}  # fmt: skip
+    files = [segmenter.DEFAULT_WEIGHTS, *sorted(segmenter.LODO_WEIGHTS.glob("without-*.pt"))]
+    assert len(files) == 4
+    for path in files:
+        meta = segmenter.read_meta(path)
+        assert meta["cache_key"]["config"] == config, path.name
+        assert meta["config"]["seed"] == 0 and set(meta["train_photos"]) <= set(sources)
+        if not all(sources[s].is_dir() for s in meta["train_photos"]):
+            continue  # the crops live outside the repository (README): the settings only
+        rows = []
+        for s in (s for s in sources if s in meta["train_photos"]):  # the Makefile's order
+            rows += training.load_folder(sources[s], source=s)
+        train, _ = segmenter.split_by_photo(rows, test_fraction=meta["test_fraction"])
+        assert (
+            training.cache_key(train, segmenter.TrainConfig())["data"]
+            == (meta["cache_key"]["data"])
+        ), path.name
+
+
 def test_learned_front_end_on_held_out_real_photographs():
     """The photographs the shipped weights never saw: real-output figures, not a fit."""
     held = segmenter.held_out(training.load_folder(paths.REAL_CRACKS, source="CrackForest"))
@@ -281,6 +320,24 @@ def test_the_mask_keeps_a_cracks_faint_stretch_and_no_faint_blob_alone():
     sure = prob > segmenter.THRESHOLD
     assert np.all(mask[sure & mask] == sure[sure & mask])
     assert np.flatnonzero(mask.any(0)).max() > np.flatnonzero(sure.any(0)).max()  # farther on
+
+
+def test_the_faint_rim_of_a_wide_crack_does_not_widen_its_mask():
+    """On the product's path: across a wide crack with soft edges the mask is its sure part,
+    where the plain hysteresis adds the faint rim (and moves the skeleton where it is uneven)."""
+    img = np.full((96, 240), 180.0)
+    img[41:55, 20:220] = 90  # a 14 px groove, its edges blurred over ~5 px
+    img = cv2.GaussianBlur(img, (0, 0), 5)
+    img = np.clip(img + np.random.default_rng(0).normal(0, 5, img.shape), 0, 255).astype(np.uint8)
+    out = segmenter.segment(img)
+    prob, mask = out["probability"], out["mask"]
+    sure = prob > segmenter.THRESHOLD
+    plain = segmenter.hysteresis(prob, segmenter.LOW_THRESHOLD, segmenter.THRESHOLD)
+    middle = slice(60, 180)
+    width = mask[:, middle].sum(axis=0).mean()
+    assert width == sure[:, middle].sum(axis=0).mean() > 10
+    assert plain[:, middle].sum(axis=0).mean() > width + 0.5  # the rim is there to leave out
+    assert np.all(mask <= plain)
 
 
 def test_train_segmenter_command_reports_bad_folders(tmp_path, capsys):

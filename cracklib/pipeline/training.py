@@ -24,7 +24,7 @@ from cracklib.vision.segmenter import (
     train,
 )
 
-__all__ = ["development_sets", "load_folder", "save_weights", "train_from_folders"]
+__all__ = ["cache_key", "development_sets", "load_folder", "save_weights", "train_from_folders"]
 
 
 def load_folder(folder, *, source: str | None = None) -> list[dict]:
@@ -98,6 +98,32 @@ def save_weights(blob: dict, path) -> Path:
     return path
 
 
+def cache_key(train_rows, config: TrainConfig) -> dict:
+    """What a weights file was trained from: its training rows' hash and its settings.
+
+    ``train_rows`` are the rows :func:`split_by_photo` keeps for training; ``threads``
+    is left out (it changes the time, not the weights). :func:`train_from_folders` stores
+    the key in the weights' metadata (``cache_key``) and retrains only when it changes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> row = {"source": "s", "name": "a", "grey": np.zeros((4, 4), np.uint8),
+    ...        "mask": np.zeros((4, 4), bool)}
+    >>> key = cache_key([row], TrainConfig(threads=2))
+    >>> key == cache_key([row], TrainConfig()), "threads" in key["config"]
+    (True, False)
+    >>> key == cache_key([row], TrainConfig(seed=1))
+    False
+    """
+    config_items = asdict(config).items()
+    return {
+        "data": _fingerprint(train_rows),
+        "config": {k: list(v) if isinstance(v, tuple) else v for k, v in config_items
+                   if k != "threads"},
+    }  # fmt: skip
+
+
 def train_from_folders(
     folders, out, *, config: TrainConfig = TrainConfig(),  # noqa: B008 (a frozen dataclass)
     test_fraction: float = 0.25, force: bool = False, progress: bool = True,
@@ -130,11 +156,7 @@ def train_from_folders(
     train_rows, test_rows = split_by_photo(rows, test_fraction=test_fraction)
     if not train_rows:
         raise ValueError(f"test_fraction={test_fraction} leaves no photograph to train on.")
-    key = {
-        "data": _fingerprint(train_rows),
-        "config": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(config).items()
-                   if k != "threads"},
-    }  # fmt: skip
+    key = cache_key(train_rows, config)
     out = Path(out)
     if out.exists() and not force:
         try:

@@ -73,6 +73,7 @@ __all__ = [
     "TrainConfig",
     "held_out",
     "hysteresis",
+    "hysteresis_along",
     "load_weights",
     "make_net",
     "normalise",
@@ -112,11 +113,12 @@ INFERENCE_SCALES = (1.0, 2**-0.5)
 #: Decision threshold on P(crack): a crack pixel is above it, or above
 #: :data:`LOW_THRESHOLD` and connected (8-neighbours, through such pixels) to one above it.
 THRESHOLD = 0.5
-#: Hysteresis: the faint stretches of a crack the network is sure of elsewhere are kept
-#: (a thin crack's P(crack) dips along it), faint blobs alone are not. Chosen on the
-#: leave-one-data-set-out figures of three training seeds (README, *Vision stage in
-#: figures*): unseen CrackForest +0.03 to +0.05 skeleton F1 with every seed, the crops'
-#: mean unchanged; 0.3 gains more on CrackForest and costs DeepCrack's wide cracks more.
+#: Hysteresis (:func:`hysteresis_along`): the faint stretches of a crack the network is sure
+#: of elsewhere are kept (a thin crack's P(crack) dips along it), faint blobs alone are not,
+#: nor a faint rim around a wide crack. Chosen on the leave-one-data-set-out figures of three
+#: training seeds and the held-out photographs (README, *Vision stage in figures*): unseen
+#: CrackForest +0.03 to +0.05 skeleton F1 with every seed, the crops' mean unchanged; 0.3
+#: gains more on CrackForest and costs DeepCrack's wide cracks more.
 LOW_THRESHOLD = 0.4
 #: Encoder widths at 1/4, 1/8 and 1/16 resolution.
 WIDTHS = (16, 32, 48)
@@ -419,8 +421,8 @@ def _infer_at(net, grey, scale):
 def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str, np.ndarray]:
     """Stages of the learned front end: ``grey``, ``probability``, ``mask``.
 
-    The mask is P(crack) > ``THRESHOLD`` and what connects to it above
-    ``LOW_THRESHOLD`` (hysteresis), without connected components shorter
+    The mask is P(crack) > ``THRESHOLD`` and what continues it above
+    ``LOW_THRESHOLD`` (:func:`hysteresis_along`), without connected components shorter
     than ``MIN_LENGTH_PX`` / ``scale`` (bounding-box diagonal); it is empty
     where fewer pixels than that are ``DARK_Z`` spreads below the background
     (a crack is a shadow: a uniform image, which the network never saw, has
@@ -440,10 +442,52 @@ def segment(image: np.ndarray, *, scale: float = 1.0, weights=None) -> dict[str,
 def _segment(image: np.ndarray, scale: float, weights) -> dict[str, np.ndarray]:
     """:func:`segment` on checked arguments."""
     prob, dark, grey = _infer(image, scale, weights)
-    mask = hysteresis(prob, LOW_THRESHOLD, THRESHOLD, min_length_px=MIN_LENGTH_PX / scale)
+    mask = hysteresis_along(prob, LOW_THRESHOLD, THRESHOLD, min_length_px=MIN_LENGTH_PX / scale)
     if np.count_nonzero(dark) < MIN_LENGTH_PX / scale:
         mask[:] = False
     return {"grey": grey, "probability": prob, "mask": mask}
+
+
+def hysteresis_along(prob: np.ndarray, low: float, high: float, *, min_length_px: float = 0.0):
+    """Hysteresis whose faint pixels join a crack along its centre line, not around it.
+
+    The regions above ``low`` that hold a pixel above ``high`` (:func:`hysteresis`), less
+    their faint pixels (``low`` to ``high``) farther than one pixel (8-neighbours) from the
+    region's skeleton. A hairline's faint stretch between two sure pieces is one to three
+    pixels wide, so it lies on the skeleton and joins; the faint rim around a wide crack
+    lies a half-width away from it and stays out: it would widen the mask by a pixel or two
+    on either side and move its skeleton off the crack's centre where the rim is uneven.
+    Measured (README, *Vision stage in figures*): held-out CRACK500 crops 0.442 with the
+    plain hysteresis, 0.461 with this one, 0.473 with one threshold; unseen CrackForest keeps
+    the plain hysteresis' gain.
+
+    Examples
+    --------
+    A 9-px-wide crack with a faint rim, and a hairline broken by a faint stretch:
+
+    >>> p = np.zeros((20, 40), np.float32)
+    >>> p[2:11, 5:35] = 0.45
+    >>> p[3:10, 5:35] = 0.9
+    >>> p[15, 5:35] = 0.9
+    >>> p[15, 18:22] = 0.45
+    >>> mask = hysteresis_along(p, 0.4, 0.5)
+    >>> bool(mask[2, 20]), bool(mask[10, 20]), bool(mask[15, 18:22].all())
+    (False, False, True)
+    >>> int(hysteresis(p, 0.4, 0.5).sum() - mask.sum())  # the two rim rows, 30 px each
+    60
+    """
+    from skimage.morphology import skeletonize
+
+    from cracklib.vision.graph import _bounding_box
+
+    region = hysteresis(prob, low, high, min_length_px=min_length_px)
+    box = _bounding_box(region, margin=2)
+    if box is None or low == high:
+        return region
+    skeleton = np.zeros_like(region)
+    skeleton[box] = skeletonize(region[box])
+    near = cv2.dilate(skeleton.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool)
+    return region & ((prob > high) | near)
 
 
 #: Components of the thresholded probability shorter than this (bounding-box
