@@ -15,30 +15,13 @@ side with the machine's CPU model and vector units. Never asserts on time.
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 from cracklib.pipeline import io, paths
-
-
-def machine() -> str:
-    """The CPU's model line, core count and the vector units that matter for torch."""
-    model, flags = "unknown CPU", set()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            key, _, value = line.partition(":")
-            if key.strip() == "model name" and model == "unknown CPU":
-                model = value.strip()
-            elif key.strip() == "flags" and not flags:
-                flags = set(value.split())
-    except OSError:
-        pass
-    units = [f for f in ("avx2", "avx512f", "avx512_bf16", "amx_bf16") if f in flags]
-    kind = "AVX-512" if "avx512f" in flags else ("AVX2" if "avx2" in flags else "no AVX2")
-    return f"{model}, {os.cpu_count()} CPUs, {kind} ({' '.join(units) or 'none of avx2/avx512'})"
+from cracklib.pipeline.suite import machine
 
 
 def _flat(d, prefix=""):

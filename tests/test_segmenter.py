@@ -320,6 +320,10 @@ def test_the_mask_keeps_a_cracks_faint_stretch_and_no_faint_blob_alone():
     sure = prob > segmenter.THRESHOLD
     assert np.all(mask[sure & mask] == sure[sure & mask])
     assert np.flatnonzero(mask.any(0)).max() > np.flatnonzero(sure.any(0)).max()  # farther on
+    with segmenter.use_thresholds(low=segmenter.THRESHOLD):  # one threshold: the sure part
+        one = segmenter.segment(img)["mask"]
+    assert segmenter.LOW_THRESHOLD < segmenter.THRESHOLD
+    np.testing.assert_array_equal(one, mask & sure)
 
 
 def test_the_faint_rim_of_a_wide_crack_does_not_widen_its_mask():

@@ -9,6 +9,7 @@ quick:
     n_real_images: 3
     n_timing_repeats: 1
     n_held_out_crops: 30
+    n_worst: 2
   20_path_planning:
     n_tiles_per_kind: 1
   30_emulated_acquisition:

@@ -194,6 +194,32 @@ def package_versions() -> dict[str, str]:
     return out
 
 
+def machine() -> str:
+    """The CPU's model line, core count and the vector units that matter for torch.
+
+    Every timing the suite prints names its machine (a CPU without AVX-512 runs the CNNs
+    ~2.3x slower).
+
+    Examples
+    --------
+    >>> "CPUs" in machine()
+    True
+    """
+    model, flags = "unknown CPU", set()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name" and model == "unknown CPU":
+                model = value.strip()
+            elif key.strip() == "flags" and not flags:
+                flags = set(value.split())
+    except OSError:
+        pass
+    units = [f for f in ("avx2", "avx512f", "avx512_bf16", "amx_bf16") if f in flags]
+    kind = "AVX-512" if "avx512f" in flags else ("AVX2" if "avx2" in flags else "no AVX2")
+    return f"{model}, {os.cpu_count()} CPUs, {kind} ({' '.join(units) or 'none of avx2/avx512'})"
+
+
 def _link_latest(reports_dir: Path, run_dir: Path) -> None:
     latest = reports_dir / "latest"
     tmp = reports_dir / f".latest.{os.getpid()}"

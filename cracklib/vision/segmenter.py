@@ -83,6 +83,7 @@ __all__ = [
     "segment",
     "split_by_photo",
     "train",
+    "use_thresholds",
     "use_weights",
     "weights_path",
 ]
@@ -298,6 +299,45 @@ def weights_path() -> Path:
     everywhere (``vision.analyse(method="learned")``, the online loop).
     """
     return Path(os.environ.get("CRACKLIB_SEGMENTER_WEIGHTS", DEFAULT_WEIGHTS))
+
+
+@contextlib.contextmanager
+def use_thresholds(*, low: float | None = None, high: float | None = None):
+    """Within the block, the learned mask's thresholds on P(crack) are these.
+
+    ``high`` stands for :data:`THRESHOLD`, ``low`` for :data:`LOW_THRESHOLD` (each kept
+    where not given); both are restored on exit. ``low == high`` is one threshold, the
+    mask before issue 33's hysteresis (notebook 10 compares the two). P(crack) is the
+    network's, calibrated on its training data sets: on a camera of one's own, a pair chosen
+    on one's own annotated photographs may serve better.
+
+    Examples
+    --------
+    >>> with use_thresholds(low=0.5):
+    ...     LOW_THRESHOLD, THRESHOLD
+    (0.5, 0.5)
+    >>> LOW_THRESHOLD < THRESHOLD
+    True
+    >>> with use_thresholds(low=0.7):
+    ...     pass
+    Traceback (most recent call last):
+    ...
+    ValueError: 'low' must be in (0, high] and 'high' in (0, 1), got low=0.7, high=0.5.
+    """
+    global LOW_THRESHOLD, THRESHOLD
+    new_low = LOW_THRESHOLD if low is None else float(low)
+    new_high = THRESHOLD if high is None else float(high)
+    if not (0.0 < new_low <= new_high < 1.0):
+        raise ValueError(
+            "'low' must be in (0, high] and 'high' in (0, 1), "
+            f"got low={new_low:g}, high={new_high:g}."
+        )
+    old = LOW_THRESHOLD, THRESHOLD
+    LOW_THRESHOLD, THRESHOLD = new_low, new_high
+    try:
+        yield
+    finally:
+        LOW_THRESHOLD, THRESHOLD = old
 
 
 @contextlib.contextmanager
