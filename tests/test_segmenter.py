@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import cv2
 import numpy as np
 import pytest
@@ -180,6 +182,20 @@ def test_bad_weights_file_is_named(tmp_path):
         segmenter.load_weights(bad)
     with pytest.raises(FileNotFoundError, match="train-segmenter"):
         segmenter.load_weights(tmp_path / "missing.pt")
+
+
+def test_switching_weights_files_loads_each_once(tmp_path):
+    """Two weights files used in turn (a model and its leave-one-out twin): each is traced
+    once; tracing again on every switch held ~6 MB more each time (TorchScript frees no graph)."""
+    import shutil
+
+    other = tmp_path / "other.pt"
+    shutil.copy(segmenter.LODO_WEIGHTS / "without-Crack500.pt", other)
+    first = segmenter.load_weights()[0], segmenter.load_weights(other)[0]
+    again = segmenter.load_weights()[0], segmenter.load_weights(other)[0]
+    assert again[0] is first[0] and again[1] is first[1] and first[0] is not first[1]
+    os.utime(other, ns=(1, 1))  # a new version of the file is loaded anew
+    assert segmenter.load_weights(other)[0] is not first[1]
 
 
 # --- the shipped weights --------------------------------------------------------

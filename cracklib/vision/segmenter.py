@@ -367,7 +367,7 @@ def use_weights(path):
 
 
 def load_weights(path=None):
-    """The inference network of a weights file (cached per path; BN folded)."""
+    """The inference network of a weights file (cached per path and version; BN folded)."""
     import torch
 
     path = Path(path) if path is not None else weights_path()
@@ -385,7 +385,11 @@ def load_weights(path=None):
     net = make_net(tuple(blob["widths"]))
     net.load_state_dict(blob["state"])
     net = _frozen(_fold_batchnorm(net.eval()))
-    _LOADED.clear()
+    # One network per file (and version) for the process's life: a traced and frozen module's
+    # graph is never freed (pytorch/pytorch#35600, #96726), so re-tracing a file on every
+    # switch between two weights files grew memory by ~6 MB a switch.
+    for stale in [k for k in _LOADED if k[0] == key[0]]:
+        del _LOADED[stale]
     _LOADED[key] = (net, json.loads(blob["meta"]))
     return _LOADED[key]
 
