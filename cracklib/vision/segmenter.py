@@ -112,7 +112,7 @@ SCALE_RANGE = (0.5, 2.0)
 #: hairlines (README, *Vision stage in figures*) but costs 2x more pixels.
 INFERENCE_SCALES = (1.0, 2**-0.5)
 #: Decision threshold on P(crack): a crack pixel is above it, or above
-#: :data:`LOW_THRESHOLD` and connected (8-neighbours, through such pixels) to one above it.
+#: :data:`LOW_THRESHOLD` where it continues such pixels (:func:`hysteresis_along`).
 THRESHOLD = 0.5
 #: Hysteresis (:func:`hysteresis_along`): the faint stretches of a crack the network is sure
 #: of elsewhere are kept (a thin crack's P(crack) dips along it), faint blobs alone are not,
@@ -307,7 +307,7 @@ def use_thresholds(*, low: float | None = None, high: float | None = None):
 
     ``high`` stands for :data:`THRESHOLD`, ``low`` for :data:`LOW_THRESHOLD` (each kept
     where not given); both are restored on exit. ``low == high`` is one threshold, the
-    mask before issue 33's hysteresis (notebook 10 compares the two). P(crack) is the
+    mask of 0.25 and before (notebook 10 compares the two). P(crack) is the
     network's, calibrated on its training data sets: on a camera of one's own, a pair chosen
     on one's own annotated photographs may serve better.
 
