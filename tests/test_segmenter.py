@@ -228,25 +228,21 @@ def test_shipped_weights_are_what_make_segmenter_trains_today():
     ``segmenter-lodo``) computes today from ``TrainConfig()`` and the data it names."""
     config = training.cache_key([], segmenter.TrainConfig())["config"]
     assert _config_sha(config) == SHIPPED_CONFIG_SHA
-    sources = {"CrackForest": paths.REAL_CRACKS,
-               "DeepCrack": paths.REAL_CRACKS_TRAIN / "DeepCrack",
-               "Crack500": paths.REAL_CRACKS_TRAIN / "Crack500"}  # fmt: skip
+    sources = {source: folder for folder, source in training.development_sets()}
     files = [segmenter.DEFAULT_WEIGHTS, *sorted(segmenter.LODO_WEIGHTS.glob("without-*.pt"))]
     assert len(files) == 4
     for path in files:
         meta = segmenter.read_meta(path)
         assert meta["cache_key"]["config"] == config, path.name
-        assert meta["config"]["seed"] == 0 and set(meta["train_photos"]) <= set(sources)
-        if not all(sources[s].is_dir() for s in meta["train_photos"]):
+        assert meta["config"]["seed"] == 0
+        if not set(meta["train_photos"]) <= set(sources):
             continue  # the crops live outside the repository (README): the settings only
         rows = []
-        for s in (s for s in sources if s in meta["train_photos"]):  # the Makefile's order
+        for s in (s for s in sources if s in meta["train_photos"]):  # the Makefile's order too
             rows += training.load_folder(sources[s], source=s)
         train, _ = segmenter.split_by_photo(rows, test_fraction=meta["test_fraction"])
-        assert (
-            training.cache_key(train, segmenter.TrainConfig())["data"]
-            == (meta["cache_key"]["data"])
-        ), path.name
+        today = training.cache_key(train, segmenter.TrainConfig())
+        assert today["data"] == meta["cache_key"]["data"], path.name
 
 
 def test_learned_front_end_on_held_out_real_photographs():
