@@ -91,6 +91,7 @@ def test_training_is_seeded_and_learns(tmp_path):
     out = training.save_weights(a, tmp_path / "w.pt")
     meta = segmenter.read_meta(out)
     assert meta["config"]["steps"] == 30 and meta["train_images"] == {"synthetic": 8}
+    assert meta["torch_threads"] == 1  # what the last bits depend on
     with pytest.raises(ValueError, match="empty"):
         segmenter.train([], cfg)
 
@@ -213,7 +214,7 @@ def test_shipped_weights_are_small_and_never_saw_their_held_out_photographs():
 #: sha256 (first 16 hex) of the shipped weights' training settings, canonical JSON: a change of
 #: ``TrainConfig``'s defaults fails here until the weights are retrained (``make segmenter
 #: segmenter-lodo``) and this pin is updated with them.
-SHIPPED_CONFIG_SHA = "f315bf56151f242c"
+SHIPPED_CONFIG_SHA = "7dd3ebd5fbe41e38"
 
 
 def _config_sha(config: dict) -> str:
@@ -450,5 +451,6 @@ def test_shipped_leave_one_out_weights_never_saw_their_source():
         meta = segmenter.read_meta(f)
         left_out = f.stem.removeprefix("without-")
         assert set(meta["train_photos"]) == set(shipped["train_photos"]) - {left_out}
-        assert meta["config"] == shipped["config"]
+        # the settings; ``threads`` (the time, the last bits) may differ
+        assert meta["cache_key"]["config"] == shipped["cache_key"]["config"]
         assert meta["test_fraction"] == shipped["test_fraction"]

@@ -102,7 +102,10 @@ def cache_key(train_rows, config: TrainConfig) -> dict:
     """What a weights file was trained from: its training rows' hash and its settings.
 
     ``train_rows`` are the rows :func:`split_by_photo` keeps for training; ``threads``
-    is left out (it changes the time, not the weights). :func:`train_from_folders` stores
+    is left out: it changes the time and the weights' last bits (torch sums in another
+    order: 60 steps on 1 and on 2 threads give different bits), not what they were trained
+    from. A retraining is bit-identical on the same thread count (``torch_threads`` in the
+    metadata; ``OMP_NUM_THREADS`` sets torch's default). :func:`train_from_folders` stores
     the key in the weights' metadata (``cache_key``) and retrains only when it changes.
 
     Examples

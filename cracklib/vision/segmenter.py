@@ -102,8 +102,11 @@ BACKGROUND_SIGMA_PX = 12.0
 MIN_SPREAD = 4.0
 #: Normalised values are clipped to +/- this many spreads.
 CLIP = 8.0
-#: Resampling factors seen in training (log-uniform).
-SCALE_RANGE = (0.5, 2.0)
+#: Resampling factors seen in training (log-uniform): 3 octaves, a crack from ~0.35x to
+#: ~2.8x its width in the training photographs. With 0.5-2x (2 octaves) the weights
+#: trained without CrackForest scored its 12 photographs 0.835 / 0.658 / 0.734 with training
+#: seeds 0 / 1 / 2; with 0.35-2.8x 0.798 / 0.826 / 0.858 (README, *Vision stage in figures*).
+SCALE_RANGE = (0.35, 2.8)
 #: Inference averages P(crack) over the image resampled by each of these factors (times
 #: ``scale``): at its own size and half an octave smaller, where a crack is 1/sqrt(2) as
 #: wide in pixels (both inside :data:`SCALE_RANGE`). A wide crack's interior and a coarse
@@ -632,8 +635,9 @@ def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
     dict
         The weights blob (``format``, ``widths``, ``state``, ``meta``) that
         ``pipeline.training.save_weights`` writes and :func:`load_weights` reads;
-        ``meta`` holds the config, the training photographs' count per source and the
-        loss curve (mean per 100 steps).
+        ``meta`` holds the config, the training photographs' count per source, the
+        loss curve (mean per 100 steps) and the thread count it ran on
+        (``torch_threads``).
     """
     from cracklib._torch import torch_threads
 
@@ -704,6 +708,8 @@ def _train(rows, config: TrainConfig, *, progress: bool):
         "train_images": {s: len(pool) for s, pool in zip(sources, by_source, strict=True)},
         "loss_per_100_steps": curve,
         "train_seconds": round(time.perf_counter() - t0, 1),
+        # the thread count the weights' last bits depend on (float sums in another order)
+        "torch_threads": torch.get_num_threads(),
     }
     state = {k: v.detach().clone() for k, v in net.state_dict().items()}
     return {"format": _FORMAT, "widths": list(config.widths), "state": state,
