@@ -44,4 +44,4 @@ pipeline
     (``python -m cracklib``).
 """
 
-__version__ = "0.27.0"
+__version__ = "0.28.0"
