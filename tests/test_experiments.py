@@ -8,6 +8,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+from mounting import mounted
 
 from cracklib.pipeline import experiments
 from cracklib.types import Recording
@@ -190,12 +191,6 @@ def test_node_decisions_per_node_from_the_cache(tiny_setups, tmp_path, monkeypat
         experiments.node_decisions(bare, train, classifiers)
 
 
-def _mounted(recs, gains):
-    """The recordings through another mounting: each channel times its gain."""
-    return [Recording(r.t_s, {c: gains[c] * v for c, v in r.channels.items()}, r.meta)
-            for r in recs]  # fmt: skip
-
-
 def test_the_level_forest_reads_a_node_alike_through_any_mounting(tmp_path, monkeypatch):
     """'RF-level': its decisions do not move with a channel's gain; its cache key holds the
     training set's levels and its predictions the tested set's."""
@@ -221,7 +216,8 @@ def test_the_level_forest_reads_a_node_alike_through_any_mounting(tmp_path, monk
     gains = {"D1": 1.0, "D2": 1.0, "D3": 1.0, "P": 0.4}  # a mounting with 40 % of the light
     train = experiments.prepare_setup("panda", train_recs, with_images=False)
     test = experiments.prepare_setup("online", test_recs, with_images=False)
-    low = experiments.prepare_setup("online", _mounted(test_recs, gains), with_images=False)
+    low_recs = [mounted(r, gains) for r in test_recs]
+    low = experiments.prepare_setup("online", low_recs, with_images=False)
     net, _ = experiments.trained_model("RF-level", "P", 0, train)
     plain = experiments.predict("RF-level", net, "P", test)
     np.testing.assert_allclose(experiments.predict("RF-level", net, "P", low), plain)

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import pywt
+from mounting import mounted
 
 from cracklib.pipeline.cache import cache_params, cached_table
 from cracklib.tactile import transforms as F
@@ -279,11 +280,6 @@ def test_table_bad_inputs_name_the_recording(labelled):
         select_sensors(feature_table(labelled[:1], channels="P"), "D1,2+P")
 
 
-def _gained(rec, gains):
-    """``rec`` through another mounting: each channel times its gain."""
-    return Recording(rec.t_s, {c: gains[c] * v for c, v in rec.channels.items()}, rec.meta)
-
-
 def test_resting_level_is_the_rest_before_the_scan():
     t = np.arange(2400) / 400.0  # 2 s at rest, then a 30-count step over a groove
     rec = Recording(t, {"P": 600.0 + 0.5 * np.sin(40 * t) - 300.0 * (t > 2.5),
@@ -302,8 +298,8 @@ def test_peak_heights_over_the_resting_level_do_not_see_the_mounting():
     recs = [make("dip" if i % 2 else "flat", name=f"g{i}", seed=i) for i in range(4)]
     gains = {"D1": 0.6, "D2": 1.7, "D3": 1.0, "P": 0.45}
     plain = [feature_table(recs), resting_levels(recs)]
-    mounted = [_gained(r, gains) for r in recs]
-    seen = [feature_table(mounted), resting_levels(mounted)]
+    through = [mounted(r, gains) for r in recs]
+    seen = [feature_table(through), resting_levels(through)]
     assert not np.allclose(plain[0].to_numpy(float), seen[0].to_numpy(float))  # counts move
     a, b = over_resting_level(*plain), over_resting_level(*seen)
     np.testing.assert_allclose(a.to_numpy(float), b.to_numpy(float), rtol=1e-9)
