@@ -236,6 +236,7 @@ def test_shipped_weights_are_what_make_segmenter_trains_today():
         meta = segmenter.read_meta(path)
         assert meta["cache_key"]["config"] == config, path.name
         assert meta["config"]["seed"] == 0
+        assert set(meta["train_photos"]) <= {"CrackForest", "DeepCrack", "Crack500"}, path.name
         if not set(meta["train_photos"]) <= set(sources):
             continue  # the crops live outside the repository (README): the settings only
         rows = []
