@@ -15,7 +15,12 @@ Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
 3. the median milliseconds of ``vision.analyse`` per 480 x 320 photograph and
    per 100 x 200 crop on one core (target for 'learned': <= 50 ms);
 4. each front end's branch count on notebook 10's procedural tiles (three kinds, four
-   seeds) beside the true count: what the emulated tiles ask of a front end.
+   seeds) beside the true count: what the emulated tiles ask of a front end;
+5. the segmenter's training step on one core (a batch of ``TrainConfig``'s patches):
+   milliseconds of the network's forward and backward with BCE + Dice, and of the clDice
+   term's soft skeletons (what ``make segmenter``'s time is made of).
+
+``python benchmarks/bench_vision.py train`` prints section 5 alone.
 
 The DeepCrack / CRACK500 crops are read from ``cracklib.pipeline.paths.REAL_CRACKS_TRAIN``
 (``$CRACKLIB_REAL_CRACKS_TRAIN``); without them only CrackForest is scored.
@@ -162,6 +167,41 @@ def main() -> None:
         print(f"{method:<8s} {np.median(crop_ms):14.1f} {np.median(full_ms):14.1f}")
 
     tile_branch_counts()
+    train_step_ms()
+
+
+def train_step_ms(repeats: int = 10) -> None:
+    """Section 5: ms per training step of the segmenter (one core), by part of the loss."""
+    from torch.nn import functional as F
+
+    cfg = segmenter.TrainConfig()
+    g = torch.Generator().manual_seed(0)
+    x = torch.randn(cfg.batch, 1, cfg.patch_px, cfg.patch_px, generator=g)
+    y = (torch.rand(x.shape, generator=g) > 0.9).float()
+    net = segmenter.make_net(tuple(cfg.widths))
+    opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr)
+
+    def step(skeleton_weight):
+        logits = net(x)
+        loss = F.binary_cross_entropy_with_logits(logits, y)
+        if skeleton_weight:
+            loss = loss + skeleton_weight * segmenter._cldice(torch.sigmoid(logits), y)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+
+    def skeleton_only():
+        p = torch.sigmoid(x).requires_grad_()
+        segmenter._soft_skeleton(p).sum().backward()
+
+    print(f"\n5. segmenter training step, one core, batch {cfg.batch} of {cfg.patch_px} x "
+          f"{cfg.patch_px} patches, median of {repeats} (ms)")  # fmt: skip
+    net_ms = median_ms(lambda: step(0.0), repeats)
+    full_ms = median_ms(lambda: step(1.0), repeats)
+    print(f"network, BCE (forward + backward + AdamW) {net_ms:8.1f}")
+    print(f"+ clDice (skeleton_weight 1, the default)   {full_ms:8.1f}")
+    print(f"soft skeleton of the prediction alone      {median_ms(skeleton_only, repeats):8.1f}")
+    print(f"{cfg.steps} steps: ~{full_ms * cfg.steps / 60e3:.0f} min of steps, plus augmentation")
 
 
 def tile_branch_counts(seeds=range(4)) -> None:
@@ -187,4 +227,7 @@ def tile_branch_counts(seeds=range(4)) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["train"]:
+        train_step_ms()
+    else:
+        main()

@@ -127,6 +127,48 @@ def test_cldice_counts_length_where_dice_counts_area():
     assert c_gap > 0.05 and c_gap > 10 * c_shave
 
 
+def test_soft_skeleton_of_a_batch_is_each_maps_own():
+    """The batch's maps pooled as one channels-last image give each map the skeleton the
+    plain formula (one map per image, every erosion recomputed) gives it, value for value,
+    and its gradient to float precision; no map leaks into its neighbour; OpenCV's
+    skeleton of binary targets is the same."""
+    import torch
+    from torch.nn import functional as F
+
+    def plain(x, iterations=10):
+        def erode(a):
+            return -F.max_pool2d(-a, 3, 1, 1)
+
+        def dilate(a):
+            return F.max_pool2d(a, 3, 1, 1)
+
+        skel = F.relu(x - dilate(erode(x)))
+        for _ in range(iterations):
+            x = erode(x)
+            delta = F.relu(x - dilate(erode(x)))
+            skel = skel + F.relu(delta - skel * delta)
+        return skel
+
+    g = torch.Generator().manual_seed(3)
+    p = torch.sigmoid(4 * torch.randn(5, 1, 40, 56, generator=g))
+    p[2] = 0.0  # an empty map beside full ones
+    a, b = p.clone().requires_grad_(), p.clone().requires_grad_()
+    sa, sb = segmenter._soft_skeleton(a), plain(b)
+    assert sa.shape == p.shape and torch.equal(sa, sb)
+    assert float(sa[2].detach().abs().sum()) == 0.0
+    w = torch.rand(p.shape, generator=g)
+    (sa * w).sum().backward()
+    (sb * w).sum().backward()
+    assert torch.allclose(a.grad, b.grad, rtol=1e-5, atol=1e-6)
+    assert float(b.grad.abs().max()) > 0.1  # the gradient compared is not all zero
+
+    # the targets' skeleton (OpenCV, no gradient): the same values bit for bit, borders included
+    t = (torch.rand(p.shape, generator=g) > 0.6).float()
+    t[1] = 1.0
+    t[3, :, 10:14, :] = 1.0  # a bar through the left and right borders
+    assert torch.equal(segmenter._target_skeleton(t), plain(t))
+
+
 def test_train_from_folders_caches_and_holds_photos_out(tmp_path):
     folder = tmp_path / "set"
     (folder / "image").mkdir(parents=True)

@@ -559,7 +559,8 @@ class TrainConfig:
     weights trained without CrackForest, on its 12 photographs: skeleton F1 0.612 without
     the term, 0.791 with weight 1 with training seed 0, but 0.639 and 0.627 with seed 1
     (README, *Vision stage in figures*): the gain did not reproduce. It makes a training
-    step ~3.8x slower (the soft skeleton's 10 min / max pooling rounds).
+    step ~2.7x slower (the soft skeletons' 10 min / max pooling rounds; ~6x until 0.29,
+    before they pooled the batch as one channels-last image; ``bench_vision.py train``).
     """
 
     seed: int = 0
@@ -716,27 +717,71 @@ def _train(rows, config: TrainConfig, *, progress: bool):
             "meta": json.dumps(meta, sort_keys=True)}  # fmt: skip
 
 
+def _skeleton_rounds(x, erode, dilate, relu, iterations: int):
+    """The soft skeleton's recursion (Shit et al., clDice, 2021) over given 3 x 3 morphology."""
+    eroded = erode(x)
+    skel = relu(x - dilate(eroded))
+    for _ in range(iterations):
+        x = eroded
+        eroded = erode(x)
+        delta = relu(x - dilate(eroded))
+        skel = skel + relu(delta - skel * delta)
+    return skel
+
+
 def _soft_skeleton(x, iterations: int = 10):
-    """Soft morphological skeleton of a (N, 1, H, W) map in 0-1 (Shit et al., clDice, 2021)."""
+    """Soft morphological skeleton of a (N, 1, H, W) map in 0-1 (Shit et al., clDice, 2021).
+
+    The N maps are pooled as the N channels of one channels-last image: torch's CPU max
+    pooling vectorises over channels there and runs per pixel row otherwise. Same values
+    (a maximum does not round) in a third of the time for a 16-patch batch, forward and
+    backward; the gradients agree with the one-map-per-image layout's to the last bits
+    (they are summed in another order).
+
+    Examples
+    --------
+    >>> import torch
+    >>> bar = torch.zeros(1, 1, 9, 9)
+    >>> bar[0, 0, 3:6, :] = 1.0  # a bar 3 px wide
+    >>> [int(v) for v in _soft_skeleton(bar)[0, 0, :, 4]]  # its centre line
+    [0, 0, 0, 0, 1, 0, 0, 0, 0]
+    """
+    import torch
     from torch.nn import functional as F
 
-    def erode(a):
-        return -F.max_pool2d(-a, 3, 1, 1)
+    n, c, h, w = x.shape
+    x = x.reshape(1, n * c, h, w).contiguous(memory_format=torch.channels_last)
+    skel = _skeleton_rounds(
+        x, lambda a: -F.max_pool2d(-a, 3, 1, 1), lambda a: F.max_pool2d(a, 3, 1, 1), F.relu,
+        iterations,
+    )  # fmt: skip
+    return skel.contiguous().reshape(n, c, h, w)
 
-    def dilate(a):
-        return F.max_pool2d(a, 3, 1, 1)
 
-    skel = F.relu(x - dilate(erode(x)))
-    for _ in range(iterations):
-        x = erode(x)
-        delta = F.relu(x - dilate(erode(x)))
-        skel = skel + F.relu(delta - skel * delta)
-    return skel
+_SQUARE = np.ones((3, 3), np.uint8)
+
+
+def _target_skeleton(y, iterations: int = 10):
+    """:func:`_soft_skeleton` of a target batch (no gradient), by OpenCV's morphology.
+
+    The same float32 values bit for bit (OpenCV's borders, like max pooling's, ignore
+    the outside), in a fifth of torch's time: the maps are one image's channels.
+    """
+    import torch
+
+    n, c, h, w = y.shape
+    x = np.ascontiguousarray(y.detach().numpy().reshape(n * c, h, w).transpose(1, 2, 0))
+    skel = _skeleton_rounds(
+        x, lambda a: cv2.erode(a, _SQUARE).reshape(a.shape),
+        lambda a: cv2.dilate(a, _SQUARE).reshape(a.shape), lambda a: np.maximum(a, 0),
+        iterations,
+    )  # fmt: skip
+    return torch.from_numpy(np.ascontiguousarray(skel.transpose(2, 0, 1)).reshape(n, c, h, w))
 
 
 def _cldice(prob, y, iterations: int = 10):
     """1 - clDice: the prediction's soft skeleton inside the mask and the mask's inside it."""
-    sp, sy = _soft_skeleton(prob, iterations), _soft_skeleton(y, iterations)
+    sp, sy = _soft_skeleton(prob, iterations), _target_skeleton(y, iterations)
     dims = (1, 2, 3)
     tprec = ((sp * y).sum(dim=dims) + 1) / (sp.sum(dim=dims) + 1)
     tsens = ((sy * prob).sum(dim=dims) + 1) / (sy.sum(dim=dims) + 1)
