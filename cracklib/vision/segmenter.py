@@ -559,8 +559,9 @@ class TrainConfig:
     weights trained without CrackForest, on its 12 photographs: skeleton F1 0.612 without
     the term, 0.791 with weight 1 with training seed 0, but 0.639 and 0.627 with seed 1
     (README, *Vision stage in figures*): the gain did not reproduce. It makes a training
-    step ~2.7x slower (the soft skeletons' 10 min / max pooling rounds; ~6x until 0.29,
-    before they pooled the batch as one channels-last image; ``bench_vision.py train``).
+    step 2.5x slower (the soft skeletons' 10 min / max pooling rounds: 91 against 37 ms a
+    step on one AVX2 core; 269 ms until 0.29, before they pooled the batch as one
+    channels-last image; ``benchmarks/bench_vision.py train``).
     """
 
     seed: int = 0
