@@ -167,6 +167,8 @@ def test_soft_skeleton_of_a_batch_is_each_maps_own():
     t[1] = 1.0
     t[3, :, 10:14, :] = 1.0  # a bar through the left and right borders
     assert torch.equal(segmenter._target_skeleton(t), plain(t))
+    many = (torch.rand(600, 1, 6, 7, generator=g) > 0.4).float()  # past OpenCV's 512 channels
+    assert torch.equal(segmenter._target_skeleton(many), plain(many))
 
 
 def test_train_from_folders_caches_and_holds_photos_out(tmp_path):

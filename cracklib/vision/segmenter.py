@@ -760,24 +760,30 @@ def _soft_skeleton(x, iterations: int = 10):
 
 
 _SQUARE = np.ones((3, 3), np.uint8)
+_CV_MAX_CHANNELS = 512  # OpenCV's CV_CN_MAX
 
 
 def _target_skeleton(y, iterations: int = 10):
     """:func:`_soft_skeleton` of a target batch (no gradient), by OpenCV's morphology.
 
     The same float32 values bit for bit (OpenCV's borders, like max pooling's, ignore
-    the outside), in a fifth of torch's time: the maps are one image's channels.
+    the outside), in a fifth of torch's time: the maps are one image's channels (at most
+    OpenCV's 512 a call).
     """
     import torch
 
     n, c, h, w = y.shape
-    x = np.ascontiguousarray(y.detach().numpy().reshape(n * c, h, w).transpose(1, 2, 0))
-    skel = _skeleton_rounds(
-        x, lambda a: cv2.erode(a, _SQUARE).reshape(a.shape),
-        lambda a: cv2.dilate(a, _SQUARE).reshape(a.shape), lambda a: np.maximum(a, 0),
-        iterations,
-    )  # fmt: skip
-    return torch.from_numpy(np.ascontiguousarray(skel.transpose(2, 0, 1)).reshape(n, c, h, w))
+    maps = y.detach().numpy().astype(np.float32, copy=False).reshape(n * c, h, w)
+    out = np.empty_like(maps)
+    for i in range(0, n * c, _CV_MAX_CHANNELS):
+        x = np.ascontiguousarray(maps[i : i + _CV_MAX_CHANNELS].transpose(1, 2, 0))
+        skel = _skeleton_rounds(
+            x, lambda a: cv2.erode(a, _SQUARE).reshape(a.shape),
+            lambda a: cv2.dilate(a, _SQUARE).reshape(a.shape), lambda a: np.maximum(a, 0),
+            iterations,
+        )  # fmt: skip
+        out[i : i + _CV_MAX_CHANNELS] = skel.transpose(2, 0, 1)
+    return torch.from_numpy(out.reshape(n, c, h, w))
 
 
 def _cldice(prob, y, iterations: int = 10):
