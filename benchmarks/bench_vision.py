@@ -172,7 +172,7 @@ def main() -> None:
 
 def train_step_ms(repeats: int = 10) -> None:
     """Section 5: ms per training step of the segmenter (one core), by part of the loss."""
-    from torch.nn import functional as F
+    from dataclasses import replace
 
     cfg = segmenter.TrainConfig()
     g = torch.Generator().manual_seed(0)
@@ -181,11 +181,8 @@ def train_step_ms(repeats: int = 10) -> None:
     net = segmenter.make_net(tuple(cfg.widths))
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr)
 
-    def step(skeleton_weight):
-        logits = net(x)
-        loss = F.binary_cross_entropy_with_logits(logits, y)
-        if skeleton_weight:
-            loss = loss + skeleton_weight * segmenter._cldice(torch.sigmoid(logits), y)
+    def step(config):
+        loss = segmenter._loss(net(x), y, config)  # the training's own loss
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
@@ -196,10 +193,10 @@ def train_step_ms(repeats: int = 10) -> None:
 
     print(f"\n5. segmenter training step, one core, batch {cfg.batch} of {cfg.patch_px} x "
           f"{cfg.patch_px} patches, median of {repeats} (ms)")  # fmt: skip
-    net_ms = median_ms(lambda: step(0.0), repeats)
-    full_ms = median_ms(lambda: step(1.0), repeats)
-    print(f"network, BCE (forward + backward + AdamW) {net_ms:8.1f}")
-    print(f"+ clDice (skeleton_weight 1, the default)   {full_ms:8.1f}")
+    net_ms = median_ms(lambda: step(replace(cfg, skeleton_weight=0.0)), repeats)
+    full_ms = median_ms(lambda: step(cfg), repeats)
+    print(f"network, BCE + Dice (fwd + bwd + AdamW)    {net_ms:8.1f}")
+    print(f"+ clDice (skeleton_weight {cfg.skeleton_weight:g}, the default)   {full_ms:8.1f}")
     print(f"soft skeleton of the prediction alone      {median_ms(skeleton_only, repeats):8.1f}")
     print(f"{cfg.steps} steps: ~{full_ms * cfg.steps / 60e3:.0f} min of steps, plus augmentation")
 

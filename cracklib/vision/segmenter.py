@@ -654,7 +654,6 @@ def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
 
 def _train(rows, config: TrainConfig, *, progress: bool):
     import torch
-    from torch.nn import functional as F
 
     from cracklib._torch import flush_denormals
     from cracklib.progress import progress_bar as tqdm
@@ -670,7 +669,6 @@ def _train(rows, config: TrainConfig, *, progress: bool):
             m.reset_parameters()
     opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=config.lr, total_steps=config.steps)
-    pos_weight = torch.tensor(config.pos_weight)
     curve, window = [], []
     t0 = time.perf_counter()
     with flush_denormals():
@@ -685,14 +683,7 @@ def _train(rows, config: TrainConfig, *, progress: bool):
                 ys.append(y)
             x = torch.from_numpy(np.stack(xs))[:, None]
             y = torch.from_numpy(np.stack(ys))[:, None]
-            logits = net(x)
-            bce = F.binary_cross_entropy_with_logits(logits, y, pos_weight=pos_weight)
-            prob = torch.sigmoid(logits)
-            inter = (prob * y).sum(dim=(1, 2, 3))
-            dice = 1 - (2 * inter + 1) / (prob.sum(dim=(1, 2, 3)) + y.sum(dim=(1, 2, 3)) + 1)
-            loss = bce + dice.mean()
-            if config.skeleton_weight > 0:
-                loss = loss + config.skeleton_weight * _cldice(prob, y)
+            loss = _loss(net(x), y, config)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -716,6 +707,22 @@ def _train(rows, config: TrainConfig, *, progress: bool):
     state = {k: v.detach().clone() for k, v in net.state_dict().items()}
     return {"format": _FORMAT, "widths": list(config.widths), "state": state,
             "meta": json.dumps(meta, sort_keys=True)}  # fmt: skip
+
+
+def _loss(logits, y, config: TrainConfig):
+    """A batch's training loss: BCE (``pos_weight``) + soft Dice + ``skeleton_weight`` x clDice."""
+    import torch
+    from torch.nn import functional as F
+
+    pos_weight = torch.tensor(config.pos_weight)
+    bce = F.binary_cross_entropy_with_logits(logits, y, pos_weight=pos_weight)
+    prob = torch.sigmoid(logits)
+    inter = (prob * y).sum(dim=(1, 2, 3))
+    dice = 1 - (2 * inter + 1) / (prob.sum(dim=(1, 2, 3)) + y.sum(dim=(1, 2, 3)) + 1)
+    loss = bce + dice.mean()
+    if config.skeleton_weight > 0:
+        loss = loss + config.skeleton_weight * _cldice(prob, y)
+    return loss
 
 
 def _skeleton_rounds(x, erode, dilate, relu, iterations: int):
