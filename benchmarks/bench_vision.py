@@ -9,6 +9,10 @@ Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
    F1 >= 0.85 and >= 0.65);
    then (1b) each data set scored whole by the leave-one-data-set-out weights trained
    without it (``make segmenter-lodo``): what a collaborator's camera is;
+   (1c) the same weights on the photographs they trained on, beside the held-out figure
+   (equal figures: a task the network does not fit, not a generalisation gap); (1d) the
+   held-out images' scores by their true crack's width (a fixed tolerance in pixels is a
+   small share of a wide crack);
 2. the scale check: the held-out images resampled by 2x and 0.5x, scored with
    ``scale`` left at 1 and with ``scale`` set to 1 / factor (the tolerance
    scales with the image);
@@ -141,6 +145,29 @@ def main() -> None:
         print(f"{'crops':<12s} mean F1, left-out crop sets' images: {lodo['crops_mean']:.3f}")
     if lodo["missing"]:
         print(f"  (no leave-one-out weights for {lodo['missing']}: make segmenter-lodo)")
+
+    print("\n1c. fit against generalisation: learned F1 on the photographs the weights trained "
+          "on beside the held-out ones")  # fmt: skip
+    for source, rows in everything.items():
+        seen = segmenter.trained_on(rows)
+        if not seen:
+            continue
+        fit = evaluate.score_held_out({source: seen}, methods=["learned"], tol_px=TOL_PX)
+        f = fit["per_source"][source]["learned"]
+        print(f"{source:<12s} trained on {len(seen):4d} images: {f['precision']:.2f}/"
+              f"{f['recall']:.2f}/{f['f1']:.3f}   held out: "
+              f"{scores['per_source'][source]['learned']['f1']:.3f}")  # fmt: skip
+
+    print("\n1d. held-out images by their true crack's width (metrics.mask_width_px), "
+          "learned precision / recall / F1")  # fmt: skip
+    by_width = evaluate.f1_by_width(
+        scores, {source: rows for source, (rows, _) in held.items()}, method="learned"
+    )
+    for r in by_width:
+        print(
+            f"{r['source']:<12s} {r['band']:>9s} {r['images']:4d} images, median "
+            f"{r['width_px']:5.1f} px: {r['precision']:.2f}/{r['recall']:.2f}/{r['f1']:.3f}"
+        )
 
     print(
         "\n2. scale: held-out images resampled by a factor; learned F1, scale=1 -> scale=1/factor"

@@ -27,6 +27,7 @@ __all__ = [
     "BranchMatch",
     "match_branches",
     "skeleton_prf",
+    "mask_width_px",
     "METRICS",
     "classification_metrics",
     "recall_first_threshold",
@@ -136,6 +137,35 @@ def skeleton_prf(
     denom = precision + recall
     f1 = 2.0 * precision * recall / denom if denom > 0 else 0.0
     return float(precision), float(recall), float(f1)
+
+
+def mask_width_px(true_mask: np.ndarray) -> float:
+    """Width of a mask's cracks at their centre line, pixels (the median along it).
+
+    The centre line is :func:`skeleton_prf`'s ground-truth skeleton (``skimage``'s); a
+    skeleton pixel ``d`` from the nearest pixel outside the mask lies on a crack ``2 d - 1``
+    pixels wide (odd widths exactly, even ones a pixel narrow). This is the width that a
+    prediction's centre line must be found within ``tol_px`` of: a 3 px tolerance is a third
+    of a 9 px crack's width and a tenth of a 30 px one's. NaN for an empty mask.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> bar = np.zeros((40, 60), bool)
+    >>> bar[15:22, 5:55] = True  # 7 px wide
+    >>> mask_width_px(bar)
+    7.0
+    >>> mask_width_px(np.zeros((5, 5), bool))
+    nan
+    """
+    mask = np.asarray(true_mask)
+    if mask.ndim != 2:
+        raise ValueError(f"'true_mask' must be a 2-D array, got shape {mask.shape}.")
+    mask = mask.astype(bool, copy=False)
+    skel = skeletonize(mask)
+    if not skel.any():
+        return float("nan")
+    return float(np.median(2.0 * edt(mask)[skel] - 1.0))
 
 
 #: The keys of :func:`classification_metrics`, in the paper's column order.

@@ -254,6 +254,13 @@ def test_shipped_weights_are_small_and_never_saw_their_held_out_photographs():
     assert 0 < len(held) < len(rows)
     assert meta["train_photos"]["CrackForest"] == len(rows) - len(held)
 
+    seen = segmenter.trained_on(rows)  # the complement: together every row, once
+    assert sorted(r["name"] for r in seen + held) == sorted(r["name"] for r in rows)
+    assert not {r["name"] for r in seen} & {r["name"] for r in held}
+    assert len(seen) == meta["train_photos"]["CrackForest"]
+    other = [{**r, "source": "never-seen"} for r in rows[:2]]
+    assert segmenter.trained_on(other) == [] and len(segmenter.held_out(other)) == 2
+
 
 #: sha256 (first 16 hex) of the shipped weights' training settings, canonical JSON: a change of
 #: ``TrainConfig``'s defaults fails here until the weights are retrained (``make segmenter
@@ -449,6 +456,43 @@ def test_score_held_out_per_source_and_crops_pooled():
     assert only_photos["crops_pooled"] == {}
     with pytest.raises(ValueError, match="'methods'"):
         evaluate.score_held_out(sets, methods=["nope"])
+
+
+def test_scores_by_width_file_each_image_under_its_true_cracks_width():
+    """f1_by_width files score_held_out's own rows (every scored image once) by the true
+    mask's centre-line width; a bar's width is measured exactly where it is odd."""
+    from cracklib.metrics import mask_width_px
+    from cracklib.pipeline import evaluate
+
+    for w in (1, 3, 7, 21):
+        img, mask = _bar((96, 160), width=w)
+        assert mask_width_px(mask) == w
+        assert mask_width_px(mask[:, :90]) == w  # not its length
+    with pytest.raises(ValueError, match="'true_mask'"):
+        mask_width_px(np.zeros((3, 4, 5), bool))
+    assert np.isnan(mask_width_px(np.zeros((8, 8), bool)))
+
+    def bar(name, w):
+        img, mask = _bar((96, 160), width=w)
+        return {"name": name, "photo": name, "grey": img, "mask": mask}
+
+    sets = {"a": [bar("a2", 3), bar("a12", 13), bar("a25", 25)], "b": [bar("b5", 5)]}
+    s = evaluate.score_held_out(sets, methods=["paper", "robust"])
+    rows = evaluate.f1_by_width(s, sets, method="robust", edges_px=(10, 20))
+    assert [(r["source"], r["band"], r["images"], r["width_px"]) for r in rows] == [
+        ("a", "0-10 px", 1, 3.0), ("a", "10-20 px", 1, 13.0), ("a", ">= 20 px", 1, 25.0),
+        ("b", "0-10 px", 1, 5.0),
+    ]  # fmt: skip
+    by_image = {x["image"]: x["f1"] for x in s["rows"] if x["method"] == "robust"}
+    assert [r["f1"] for r in rows] == [by_image[n] for n in ("a2", "a12", "a25", "b5")]
+    one = evaluate.f1_by_width(s, sets, method="robust", edges_px=(100,))
+    assert [(r["source"], r["images"]) for r in one] == [("a", 3), ("b", 1)]
+    assert one[0]["f1"] == pytest.approx(np.mean([by_image[n] for n in ("a2", "a12", "a25")]))
+    for bad in [(), (20, 10), (0, 5), (float("nan"),)]:
+        with pytest.raises(ValueError, match="'edges_px'"):
+            evaluate.f1_by_width(s, sets, edges_px=bad)
+    with pytest.raises(ValueError, match="lacks the scored images"):
+        evaluate.f1_by_width(s, {"a": sets["a"][:1]}, method="robust")
 
 
 # --- leave one data set out ---------------------------------------------------------

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from cracklib.check import check_int, check_option, check_positive
-from cracklib.metrics import skeleton_prf
+from cracklib.metrics import mask_width_px, skeleton_prf
 
 __all__ = [
     "score_vision",
@@ -21,6 +21,7 @@ __all__ = [
     "format_mean_std",
     "score_held_out",
     "score_leave_one_out",
+    "f1_by_width",
 ]
 
 
@@ -362,3 +363,77 @@ def score_leave_one_out(
         "crops_mean": float(np.mean(crop_f1)) if crop_f1 else float("nan"),
         "missing": missing,
     }
+
+
+def f1_by_width(
+    scores: Mapping, sets: Mapping[str, Iterable[Mapping]], *, method: str = "learned",
+    edges_px: Iterable[float] = (10.0, 20.0, 30.0),
+) -> list[dict]:  # fmt: skip
+    """Skeleton scores by the true crack's width: which cracks a front end misses.
+
+    A skeleton score's tolerance is a fixed number of pixels, so the same centre-line
+    error is a small share of a wide crack and a large one of a hairline; and a wide
+    crack's centre line is only as sure as its hand-drawn outline. Each image's score
+    (``scores["rows"]``, from :func:`score_held_out`) is filed under its true mask's
+    width (:func:`cracklib.metrics.mask_width_px`) in the bands that ``edges_px`` cut.
+
+    Parameters
+    ----------
+    scores : dict
+        :func:`score_held_out`'s result.
+    sets : mapping of str to iterable of dict
+        The same images (``name`` and ``mask`` are read).
+    method : {'paper', 'robust', 'learned'}
+        Front end whose rows are filed.
+    edges_px : iterable of float
+        Increasing band edges, pixels: bands ``[0, e0)``, ``[e0, e1)``, ..., ``[e_last, inf)``.
+
+    Returns
+    -------
+    list of dict
+        One per (source, band) with images in it, in the sources' order then by width:
+        ``source``, ``band`` (e.g. ``'10-20 px'``), ``images``, ``width_px`` (their median
+        width), ``precision``, ``recall``, ``f1`` (means over the band's images).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> def bar(name, w):
+    ...     m = np.zeros((60, 90), bool); m[20:20 + w, 5:85] = True
+    ...     return {"name": name, "photo": name, "grey": np.where(m, 60, 150).astype(np.uint8),
+    ...             "mask": m}
+    >>> sets = {"bars": [bar("thin", 3), bar("wide", 25)]}
+    >>> s = score_held_out(sets, methods=["robust"])
+    >>> [(r["band"], r["images"]) for r in f1_by_width(s, sets, method="robust")]
+    [('0-10 px', 1), ('20-30 px', 1)]
+    """
+    from cracklib.vision.graph import METHODS
+
+    method = check_option("method", method, METHODS)
+    edges = [float(e) for e in edges_px]
+    valid = all(np.isfinite(e) and e > 0 for e in edges) and edges == sorted(set(edges))
+    if not edges or not valid:
+        raise ValueError(f"'edges_px' must be increasing positive numbers, got {edges}.")
+    bounds = [0.0, *edges, float("inf")]
+    labels = [f"{lo:g}-{hi:g} px" if np.isfinite(hi) else f">= {lo:g} px"
+              for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]  # fmt: skip
+    out = []
+    for source, images in sets.items():
+        width = {r["name"]: mask_width_px(r["mask"]) for r in images}
+        rows = [x for x in scores["rows"] if x["source"] == source and x["method"] == method]
+        unknown = sorted({x["image"] for x in rows} - set(width))
+        if unknown:
+            raise ValueError(f"'sets'[{source!r}] lacks the scored images {unknown[:3]}.")
+        band = {x["image"]: int(np.searchsorted(edges, width[x["image"]], side="right"))
+                for x in rows if np.isfinite(width[x["image"]])}  # fmt: skip
+        for k, label in enumerate(labels):
+            sel = [x for x in rows if band.get(x["image"]) == k]
+            if not sel:
+                continue
+            out.append({
+                "source": source, "band": label, "images": len(sel),
+                "width_px": float(np.median([width[x["image"]] for x in sel])),
+                **{key: float(np.mean([x[key] for x in sel]))
+                   for key in ("precision", "recall", "f1")},
+            })  # fmt: skip
+    return out

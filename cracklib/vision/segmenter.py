@@ -83,6 +83,7 @@ __all__ = [
     "segment",
     "split_by_photo",
     "train",
+    "trained_on",
     "use_thresholds",
     "use_weights",
     "weights_path",
@@ -819,10 +820,33 @@ def held_out(rows, weights=None) -> list[dict]:
     held-out photographs (``source/photo``). Sources the weights never saw
     at all are held out whole.
     """
+    held = _never_trained_on(weights)
+    return [r for r in rows if held(r)]
+
+
+def trained_on(rows, weights=None) -> list[dict]:
+    """The rows whose photographs a weights file was trained on: :func:`held_out`'s complement.
+
+    The same weights scored on these and on :func:`held_out`'s rows tell a generalisation
+    gap (the held-out figure lower) from a task the network does not fit even where it
+    learnt (both figures low alike; README, *Vision stage in figures*).
+
+    Examples
+    --------
+    >>> rows = [{"source": "elsewhere", "photo": "p", "name": "p"}]  # a source never trained on
+    >>> trained_on(rows), len(held_out(rows))
+    ([], 1)
+    """
+    held = _never_trained_on(weights)
+    return [r for r in rows if not held(r)]
+
+
+def _never_trained_on(weights):
+    """A predicate on rows: True where the weights never trained on the row's photograph."""
     meta = read_meta(weights)
     held = set(meta.get("held_out_photos", []))
     seen = set(meta.get("train_photos", {}))
-    return [r for r in rows if r["source"] not in seen or f"{r['source']}/{r['photo']}" in held]
+    return lambda r: r["source"] not in seen or f"{r['source']}/{r['photo']}" in held
 
 
 def read_meta(path=None) -> dict:
