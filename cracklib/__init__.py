@@ -44,4 +44,4 @@ pipeline
     (``python -m cracklib``).
 """
 
-__version__ = "0.29.0"
+__version__ = "0.30.0"
