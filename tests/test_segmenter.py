@@ -459,7 +459,7 @@ def test_score_held_out_per_source_and_crops_pooled():
 
 
 def test_scores_by_width_file_each_image_under_its_true_cracks_width():
-    """f1_by_width files score_held_out's own rows (every scored image once) by the true
+    """f1_by_width files score_held_out's own rows (each image with a crack once) by the true
     mask's centre-line width; a bar's width is measured exactly where it is odd."""
     from cracklib.metrics import mask_width_px
     from cracklib.pipeline import evaluate
@@ -476,7 +476,9 @@ def test_scores_by_width_file_each_image_under_its_true_cracks_width():
         img, mask = _bar((96, 160), width=w)
         return {"name": name, "photo": name, "grey": img, "mask": mask}
 
-    sets = {"a": [bar("a2", 3), bar("a12", 13), bar("a25", 25)], "b": [bar("b5", 5)]}
+    blank = {"name": "a0", "photo": "a0", "grey": np.full((96, 160), 180, np.uint8),
+             "mask": np.zeros((96, 160), bool)}  # no crack: no width, in no band
+    sets = {"a": [bar("a3", 3), bar("a13", 13), bar("a25", 25), blank], "b": [bar("b5", 5)]}
     s = evaluate.score_held_out(sets, methods=["paper", "robust"])
     rows = evaluate.f1_by_width(s, sets, method="robust", edges_px=(10, 20))
     assert [(r["source"], r["band"], r["images"], r["width_px"]) for r in rows] == [
@@ -484,10 +486,10 @@ def test_scores_by_width_file_each_image_under_its_true_cracks_width():
         ("b", "0-10 px", 1, 5.0),
     ]  # fmt: skip
     by_image = {x["image"]: x["f1"] for x in s["rows"] if x["method"] == "robust"}
-    assert [r["f1"] for r in rows] == [by_image[n] for n in ("a2", "a12", "a25", "b5")]
+    assert [r["f1"] for r in rows] == [by_image[n] for n in ("a3", "a13", "a25", "b5")]
     one = evaluate.f1_by_width(s, sets, method="robust", edges_px=(100,))
     assert [(r["source"], r["images"]) for r in one] == [("a", 3), ("b", 1)]
-    assert one[0]["f1"] == pytest.approx(np.mean([by_image[n] for n in ("a2", "a12", "a25")]))
+    assert one[0]["f1"] == pytest.approx(np.mean([by_image[n] for n in ("a3", "a13", "a25")]))
     for bad in [(), (20, 10), (0, 5), (float("nan"),)]:
         with pytest.raises(ValueError, match="'edges_px'"):
             evaluate.f1_by_width(s, sets, edges_px=bad)

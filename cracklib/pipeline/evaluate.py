@@ -375,7 +375,8 @@ def f1_by_width(
     error is a small share of a wide crack and a large one of a hairline; and a wide
     crack's centre line is only as sure as its hand-drawn outline. Each image's score
     (``scores["rows"]``, from :func:`score_held_out`) is filed under its true mask's
-    width (:func:`cracklib.metrics.mask_width_px`) in the bands that ``edges_px`` cut.
+    width (:func:`cracklib.metrics.mask_width_px`) in the bands that ``edges_px`` cut;
+    an image whose mask is empty has no width and is in no band.
 
     Parameters
     ----------
