@@ -476,8 +476,12 @@ def test_scores_by_width_file_each_image_under_its_true_cracks_width():
         img, mask = _bar((96, 160), width=w)
         return {"name": name, "photo": name, "grey": img, "mask": mask}
 
-    blank = {"name": "a0", "photo": "a0", "grey": np.full((96, 160), 180, np.uint8),
-             "mask": np.zeros((96, 160), bool)}  # no crack: no width, in no band
+    blank = {
+        "name": "a0",
+        "photo": "a0",
+        "grey": np.full((96, 160), 180, np.uint8),
+        "mask": np.zeros((96, 160), bool),
+    }  # no crack: no width, in no band
     sets = {"a": [bar("a3", 3), bar("a13", 13), bar("a25", 25), blank], "b": [bar("b5", 5)]}
     s = evaluate.score_held_out(sets, methods=["paper", "robust"])
     rows = evaluate.f1_by_width(s, sets, method="robust", edges_px=(10, 20))
