@@ -12,7 +12,7 @@ Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
    (1c) the same weights on the photographs they trained on, beside the held-out figure
    (equal figures: a task the network does not fit, not a generalisation gap); (1d) the
    held-out images' scores by their true crack's width (a fixed tolerance in pixels is a
-   small share of a wide crack);
+   small share of a wide crack), and scored at half that width;
 2. the scale check: the held-out images resampled by 2x and 0.5x, scored with
    ``scale`` left at 1 and with ``scale`` set to 1 / factor (the tolerance
    scales with the image);
@@ -168,6 +168,13 @@ def main() -> None:
             f"{r['source']:<12s} {r['band']:>9s} {r['images']:4d} images, median "
             f"{r['width_px']:5.1f} px: {r['precision']:.2f}/{r['recall']:.2f}/{r['f1']:.3f}"
         )
+    half = evaluate.score_held_out(
+        {source: rows for source, (rows, _) in held.items()}, methods=["learned"],
+        tol_px=TOL_PX, tol_width_fraction=0.5,
+    )  # fmt: skip
+    print("scored at half the true width (at least the tolerance; tol_width_fraction=0.5): "
+          + ", ".join(f"{source} {v['learned']['f1']:.3f}"
+                      for source, v in half["per_source"].items()))  # fmt: skip
 
     print(
         "\n2. scale: held-out images resampled by a factor; learned F1, scale=1 -> scale=1/factor"

@@ -501,6 +501,28 @@ def test_scores_by_width_file_each_image_under_its_true_cracks_width():
         evaluate.f1_by_width(s, {"a": sets["a"][:1]}, method="robust")
 
 
+def test_a_width_relative_tolerance_accepts_a_centre_line_inside_the_drawn_crack():
+    """A crack drawn 21 px wide whose dark core is its upper 11 px: the found centre line runs
+    ~5 px from the drawn one's, outside 3 px, inside half the drawn width."""
+    from cracklib.pipeline import evaluate
+
+    img = np.full((96, 160), 180, np.uint8)
+    img[40:51, 10:-10] = 60  # the dark core
+    drawn = np.zeros(img.shape, bool)
+    drawn[40:61, 10:-10] = True  # the annotator's polygon, 21 px
+    images = {"offset": (img, drawn)}
+    fixed = evaluate.score_vision(images, methods=["paper"], tol_px=3.0)[0]
+    half = evaluate.score_vision(images, methods=["paper"], tol_px=3.0, tol_width_fraction=0.5)[0]
+    assert fixed["f1"] < 0.2 and half["f1"] > 0.9
+    tiny = evaluate.score_vision(images, methods=["paper"], tol_px=3.0, tol_width_fraction=0.01)[0]
+    assert tiny["f1"] == fixed["f1"]  # never below tol_px
+    rows = [{"name": "offset", "photo": "offset", "grey": img, "mask": drawn}]
+    held = evaluate.score_held_out({"c": rows}, methods=["paper"], tol_width_fraction=0.5)
+    assert held["per_source"]["c"]["paper"]["f1"] == half["f1"]
+    with pytest.raises(ValueError, match="'tol_width_fraction'"):
+        evaluate.score_vision(images, methods=["paper"], tol_width_fraction=-0.5)
+
+
 # --- leave one data set out ---------------------------------------------------------
 def test_use_weights_sets_and_restores_the_variable(monkeypatch, tmp_path):
     monkeypatch.delenv("CRACKLIB_SEGMENTER_WEIGHTS", raising=False)

@@ -31,6 +31,7 @@ def score_vision(
     methods: Iterable[str] = ("paper", "robust"),
     n_repeats: int = 1,
     tol_px: float = 5.0,
+    tol_width_fraction: float = 0.0,
     scale: float = 1.0,
     progress: bool = False,
 ) -> list[dict]:
@@ -46,6 +47,11 @@ def score_vision(
         Timing repeats per image; the median is reported.
     tol_px : float
         Matching tolerance of :func:`skeleton_prf`, pixels.
+    tol_width_fraction : float
+        Where > 0, an image's tolerance is the larger of ``tol_px`` and this fraction of
+        its true crack's width (:func:`cracklib.metrics.mask_width_px`): 0.5 accepts a
+        centre line anywhere inside the drawn crack, which a fixed tolerance does not for
+        cracks wider than twice it (README, *Where CRACK500's figure stops*).
     scale : float
         ``scale`` of the ``'learned'`` front end (the others ignore it).
     progress : bool
@@ -70,6 +76,7 @@ def score_vision(
     methods = [check_option("methods", m, METHODS) for m in methods]
     n_repeats = check_int("n_repeats", n_repeats, low=1)
     tol_px = check_positive("tol_px", tol_px, allow_zero=True)
+    tol_width_fraction = check_positive("tol_width_fraction", tol_width_fraction, allow_zero=True)
     from cracklib.progress import progress_bar as tqdm
 
     rows = []
@@ -81,7 +88,11 @@ def score_vision(
             t0 = time.perf_counter()
             graph = analyse(image, method=method, scale=scale if method == "learned" else 1.0)
             times.append(time.perf_counter() - t0)
-        p, r, f = skeleton_prf(graph.skeleton, truth, tol_px=tol_px)
+        tol = tol_px
+        if tol_width_fraction > 0:
+            width = mask_width_px(truth)
+            tol = max(tol, tol_width_fraction * width) if np.isfinite(width) else tol
+        p, r, f = skeleton_prf(graph.skeleton, truth, tol_px=tol)
         rows.append(
             {
                 "image": image_id,
@@ -207,6 +218,7 @@ def score_held_out(
     tol_px: Mapping[str, float] | None = None,
     default_tol_px: float = 3.0,
     photographs: Iterable[str] = ("CrackForest",),
+    tol_width_fraction: float = 0.0,
 ) -> dict:
     """Skeleton scores of held-out image sets: per source, and pooled over the crop sets.
 
@@ -225,6 +237,8 @@ def score_held_out(
     photographs : iterable of str
         Sources of whole photographs; every other source is a crop set, and
         the crop sets are also scored together (``crops_pooled``).
+    tol_width_fraction : float
+        As in :func:`score_vision` (0: the fixed tolerances alone).
 
     Returns
     -------
@@ -264,6 +278,7 @@ def score_held_out(
             {r["name"]: (r["grey"], r["mask"]) for r in images},
             methods=methods,
             tol_px=tol_px.get(source, default_tol_px),
+            tol_width_fraction=tol_width_fraction,
         )
         for x in scored:
             x["source"] = source
@@ -296,6 +311,7 @@ def score_leave_one_out(
     tol_px: Mapping[str, float] | None = None,
     default_tol_px: float = 3.0,
     photographs: Iterable[str] = ("CrackForest",),
+    tol_width_fraction: float = 0.0,
 ) -> dict:
     """The learned front end on data sets it never saw, each scored by weights trained without it.
 
@@ -311,7 +327,7 @@ def score_leave_one_out(
     weights_dir : path, optional
         Folder of the leave-one-out weights (default
         :data:`cracklib.vision.segmenter.LODO_WEIGHTS`).
-    tol_px, default_tol_px, photographs
+    tol_px, default_tol_px, photographs, tol_width_fraction
         As in :func:`score_held_out`.
 
     Returns
@@ -350,6 +366,7 @@ def score_leave_one_out(
                 {r["name"]: (r["grey"], r["mask"]) for r in images},
                 methods=["learned"],
                 tol_px=tol_px.get(source, default_tol_px),
+                tol_width_fraction=tol_width_fraction,
             )
         scores = {k: float(np.mean([x[k] for x in rows])) if rows else float("nan")
                   for k in ("precision", "recall", "f1")}  # fmt: skip
