@@ -79,7 +79,7 @@ def score_vision(
     tol_width_fraction = check_positive("tol_width_fraction", tol_width_fraction, allow_zero=True)
     from cracklib.progress import progress_bar as tqdm
 
-    rows = []
+    rows, widths = [], {}
     jobs = [(i, m) for i in images for m in methods]
     for image_id, method in tqdm(jobs, desc="vision", disable=not progress):
         image, truth = images[image_id]
@@ -90,8 +90,10 @@ def score_vision(
             times.append(time.perf_counter() - t0)
         tol = tol_px
         if tol_width_fraction > 0:
-            width = mask_width_px(truth)
-            tol = max(tol, tol_width_fraction * width) if np.isfinite(width) else tol
+            if image_id not in widths:  # once per image, not per front end
+                widths[image_id] = mask_width_px(truth)
+            if np.isfinite(widths[image_id]):
+                tol = max(tol, tol_width_fraction * widths[image_id])
         p, r, f = skeleton_prf(graph.skeleton, truth, tol_px=tol)
         rows.append(
             {
