@@ -109,14 +109,14 @@ def main() -> None:
             f"  (no DeepCrack / CRACK500 crops under {paths.REAL_CRACKS_TRAIN}: CrackForest only)"
         )
 
+    held_rows = {source: rows for source, (rows, _) in held.items()}
+
     print("\n1. held-out photographs (never trained on): skeleton precision / recall / F1")
     print(
         f"{'source':<12s} {'images':>6s} {'photos':>6s} {'tol':>4s}  "
         + "  ".join(f"{m:>17s}" for m in vision.METHODS)
     )
-    scores = evaluate.score_held_out(
-        {source: rows for source, (rows, _) in held.items()}, methods=vision.METHODS, tol_px=TOL_PX
-    )
+    scores = evaluate.score_held_out(held_rows, methods=vision.METHODS, tol_px=TOL_PX)
     for source, (rows, tol) in held.items():
         s = scores["per_source"][source]
         cells = "  ".join(
@@ -160,18 +160,15 @@ def main() -> None:
 
     print("\n1d. held-out images by their true crack's width (metrics.mask_width_px), "
           "learned precision / recall / F1")  # fmt: skip
-    by_width = evaluate.f1_by_width(
-        scores, {source: rows for source, (rows, _) in held.items()}, method="learned"
-    )
+    by_width = evaluate.f1_by_width(scores, held_rows, method="learned")
     for r in by_width:
         print(
             f"{r['source']:<12s} {r['band']:>9s} {r['images']:4d} images, median "
             f"{r['width_px']:5.1f} px: {r['precision']:.2f}/{r['recall']:.2f}/{r['f1']:.3f}"
         )
     half = evaluate.score_held_out(
-        {source: rows for source, (rows, _) in held.items()}, methods=["learned"],
-        tol_px=TOL_PX, tol_width_fraction=0.5,
-    )  # fmt: skip
+        held_rows, methods=["learned"], tol_px=TOL_PX, tol_width_fraction=0.5
+    )
     print("scored at half the true width (at least the tolerance; tol_width_fraction=0.5): "
           + ", ".join(f"{source} {v['learned']['f1']:.3f}"
                       for source, v in half["per_source"].items()))  # fmt: skip
