@@ -116,7 +116,10 @@ def main() -> None:
         f"{'source':<12s} {'images':>6s} {'photos':>6s} {'tol':>4s}  "
         + "  ".join(f"{m:>17s}" for m in vision.METHODS)
     )
-    scores = evaluate.score_held_out(held_rows, methods=vision.METHODS, tol_px=TOL_PX)
+    graphs = {}  # the held-out graphs, analysed once and scored at two tolerances (1d)
+    scores = evaluate.score_held_out(
+        held_rows, methods=vision.METHODS, tol_px=TOL_PX, graphs=graphs
+    )
     for source, (rows, tol) in held.items():
         s = scores["per_source"][source]
         cells = "  ".join(
@@ -167,7 +170,7 @@ def main() -> None:
             f"{r['width_px']:5.1f} px: {r['precision']:.2f}/{r['recall']:.2f}/{r['f1']:.3f}"
         )
     half = evaluate.score_held_out(
-        held_rows, methods=["learned"], tol_px=TOL_PX, tol_width_fraction=0.5
+        held_rows, methods=["learned"], tol_px=TOL_PX, tol_width_fraction=0.5, graphs=graphs
     )
     print("scored at half the true width (at least the tolerance; tol_width_fraction=0.5): "
           + ", ".join(f"{source} {v['learned']['f1']:.3f}"

@@ -523,6 +523,49 @@ def test_a_width_relative_tolerance_accepts_a_centre_line_inside_the_drawn_crack
         evaluate.score_vision(images, methods=["paper"], tol_width_fraction=-0.5)
 
 
+def test_graphs_analysed_once_score_at_a_second_tolerance_as_a_fresh_call(monkeypatch):
+    """``graphs=`` reuses a graph only for the same image array, front end and thresholds."""
+    from cracklib.pipeline import evaluate
+    from cracklib.vision import graph as vgraph
+
+    img = np.full((96, 160), 180, np.uint8)
+    img[40:51, 10:-10] = 60
+    drawn = np.zeros(img.shape, bool)
+    drawn[40:61, 10:-10] = True
+    calls = []
+    real = vgraph.analyse
+    monkeypatch.setattr(
+        vgraph, "analyse", lambda *a, **k: calls.append(k["method"]) or real(*a, **k)
+    )
+    rows = [{"name": "offset", "photo": "offset", "grey": img, "mask": drawn}]
+    cache = {}
+    first = evaluate.score_held_out({"c": rows}, methods=["paper", "learned"], graphs=cache)
+    assert sorted(calls) == ["learned", "paper"]
+    half = evaluate.score_held_out(
+        {"c": rows}, methods=["paper", "learned"], tol_width_fraction=0.5, graphs=cache
+    )
+    assert len(calls) == 2  # scored from the first call's graphs
+    calls.clear()
+    fresh = evaluate.score_held_out(
+        {"c": rows}, methods=["paper", "learned"], tol_width_fraction=0.5
+    )
+    assert len(calls) == 2
+    key = ["image", "method", "precision", "recall", "f1", "n_branches"]
+    assert [{k: r[k] for k in key} for r in half["rows"]] == [
+        {k: r[k] for k in key} for r in fresh["rows"]
+    ]
+    assert [r["ms"] for r in half["rows"]] == [r["ms"] for r in first["rows"]]
+    assert half["per_source"]["c"]["paper"]["f1"] > first["per_source"]["c"]["paper"]["f1"]
+    calls.clear()
+    with segmenter.use_thresholds(low=segmenter.THRESHOLD):  # another mask rule: analysed anew
+        evaluate.score_held_out({"c": rows}, methods=["learned"], graphs=cache)
+    copy = [{**rows[0], "grey": img.copy()}]  # another array under the same name: analysed anew
+    evaluate.score_held_out({"c": copy}, methods=["paper"], graphs=cache)
+    assert calls == ["learned", "paper"]
+    with pytest.raises(TypeError, match="'graphs'"):
+        evaluate.score_vision({"x": (img, drawn)}, methods=["paper"], graphs=[])
+
+
 # --- leave one data set out ---------------------------------------------------------
 def test_use_weights_sets_and_restores_the_variable(monkeypatch, tmp_path):
     monkeypatch.delenv("CRACKLIB_SEGMENTER_WEIGHTS", raising=False)

@@ -34,6 +34,7 @@ def score_vision(
     tol_width_fraction: float = 0.0,
     scale: float = 1.0,
     progress: bool = False,
+    graphs: dict | None = None,
 ) -> list[dict]:
     """Skeleton F1 and time per image of each vision front end.
 
@@ -56,6 +57,12 @@ def score_vision(
         ``scale`` of the ``'learned'`` front end (the others ignore it).
     progress : bool
         Show a progress bar.
+    graphs : dict, optional
+        Graphs to reuse, filled as they are analysed: pass one dict to two calls on the
+        same images (another tolerance) and the second scores the first's graphs instead
+        of analysing every image again (its ``ms`` are the first call's). A graph is reused
+        only for the same image array (``is``), front end and ``scale``, and for
+        ``'learned'`` the same weights file and thresholds.
 
     Returns
     -------
@@ -67,9 +74,14 @@ def score_vision(
     Examples
     --------
     >>> from cracklib.pipeline.io import load_real_crack
-    >>> rows = score_vision({"001": load_real_crack("001")}, methods=["robust"])
+    >>> images = {"001": load_real_crack("001")}
+    >>> cache = {}
+    >>> rows = score_vision(images, methods=["robust"], graphs=cache)
     >>> sorted(rows[0])
     ['f1', 'image', 'method', 'ms', 'n_branches', 'precision', 'recall']
+    >>> wide = score_vision(images, methods=["robust"], tol_px=8.0, graphs=cache)  # no re-analysis
+    >>> wide[0]["ms"] == rows[0]["ms"], wide[0]["f1"] >= rows[0]["f1"]
+    (True, True)
     """
     from cracklib.vision.graph import METHODS, analyse
 
@@ -79,15 +91,26 @@ def score_vision(
     tol_width_fraction = check_positive("tol_width_fraction", tol_width_fraction, allow_zero=True)
     from cracklib.progress import progress_bar as tqdm
 
+    if graphs is not None and not isinstance(graphs, dict):
+        raise TypeError(f"'graphs' must be a dict (or None), got {type(graphs).__name__}.")
     rows, widths = [], {}
     jobs = [(i, m) for i in images for m in methods]
     for image_id, method in tqdm(jobs, desc="vision", disable=not progress):
         image, truth = images[image_id]
-        times = []
-        for _ in range(n_repeats):
-            t0 = time.perf_counter()
-            graph = analyse(image, method=method, scale=scale if method == "learned" else 1.0)
-            times.append(time.perf_counter() - t0)
+        own_scale = scale if method == "learned" else 1.0
+        key = (image_id, method, own_scale, _front_end_state(method))
+        cached = graphs.get(key) if graphs is not None else None
+        if cached is not None and cached[0] is image:
+            _, graph, ms = cached
+        else:
+            times = []
+            for _ in range(n_repeats):
+                t0 = time.perf_counter()
+                graph = analyse(image, method=method, scale=own_scale)
+                times.append(time.perf_counter() - t0)
+            ms = 1000.0 * float(np.median(times))
+            if graphs is not None:
+                graphs[key] = (image, graph, ms)
         tol = tol_px
         if tol_width_fraction > 0:
             if image_id not in widths:  # once per image, not per front end
@@ -102,11 +125,20 @@ def score_vision(
                 "precision": p,
                 "recall": r,
                 "f1": f,
-                "ms": 1000.0 * float(np.median(times)),
+                "ms": ms,
                 "n_branches": graph.n_branches,
             }
         )
     return rows
+
+
+def _front_end_state(method: str) -> tuple:
+    """What a front end's graph depends on besides the image and scale (:func:`score_vision`)."""
+    if method != "learned":
+        return ()
+    from cracklib.vision import segmenter
+
+    return (str(segmenter.weights_path()), segmenter.LOW_THRESHOLD, segmenter.THRESHOLD)
 
 
 def split_indices(y, *, fractions=(0.6, 0.2, 0.2), seed) -> tuple:
@@ -221,6 +253,7 @@ def score_held_out(
     default_tol_px: float = 3.0,
     photographs: Iterable[str] = ("CrackForest",),
     tol_width_fraction: float = 0.0,
+    graphs: dict | None = None,
 ) -> dict:
     """Skeleton scores of held-out image sets: per source, and pooled over the crop sets.
 
@@ -241,6 +274,9 @@ def score_held_out(
         the crop sets are also scored together (``crops_pooled``).
     tol_width_fraction : float
         As in :func:`score_vision` (0: the fixed tolerances alone).
+    graphs : dict, optional
+        As in :func:`score_vision` (one entry per source): a second call with the same
+        dict scores the first's graphs at another tolerance.
 
     Returns
     -------
@@ -281,6 +317,7 @@ def score_held_out(
             methods=methods,
             tol_px=tol_px.get(source, default_tol_px),
             tol_width_fraction=tol_width_fraction,
+            graphs=None if graphs is None else graphs.setdefault(source, {}),
         )
         for x in scored:
             x["source"] = source
@@ -314,6 +351,7 @@ def score_leave_one_out(
     default_tol_px: float = 3.0,
     photographs: Iterable[str] = ("CrackForest",),
     tol_width_fraction: float = 0.0,
+    graphs: dict | None = None,
 ) -> dict:
     """The learned front end on data sets it never saw, each scored by weights trained without it.
 
@@ -329,7 +367,7 @@ def score_leave_one_out(
     weights_dir : path, optional
         Folder of the leave-one-out weights (default
         :data:`cracklib.vision.segmenter.LODO_WEIGHTS`).
-    tol_px, default_tol_px, photographs, tol_width_fraction
+    tol_px, default_tol_px, photographs, tol_width_fraction, graphs
         As in :func:`score_held_out`.
 
     Returns
@@ -369,6 +407,7 @@ def score_leave_one_out(
                 methods=["learned"],
                 tol_px=tol_px.get(source, default_tol_px),
                 tol_width_fraction=tol_width_fraction,
+                graphs=None if graphs is None else graphs.setdefault(source, {}),
             )
         scores = {k: float(np.mean([x[k] for x in rows])) if rows else float("nan")
                   for k in ("precision", "recall", "f1")}  # fmt: skip
