@@ -17,7 +17,7 @@ REAL_CRACKS_TRAIN ?= ../shared/real_cracks_train
 SEGMENTER ?= cracklib/vision/weights/segmenter.pt
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test test-fast report report-quick sensitivity segmenter segmenter-lodo lab lint bench lock clean clean-venv
+.PHONY: help venv test test-fast report report-quick sensitivity segmenter segmenter-lodo segmenter-folds lab lint bench lock clean clean-venv
 
 help: ## List the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -68,6 +68,15 @@ segmenter-lodo: $(STAMP) ## Train the leave-one-data-set-out segmenters into $(L
 		--data CrackForest=data/samples/real_cracks --data Crack500=$(REAL_CRACKS_TRAIN)/Crack500
 	$(BIN)/python -m cracklib train-segmenter --out $(LODO_DIR)/without-Crack500.pt \
 		--data CrackForest=data/samples/real_cracks --data DeepCrack=$(REAL_CRACKS_TRAIN)/DeepCrack
+
+FOLDS_DIR ?= data/processed/segmenter-folds
+segmenter-folds: $(STAMP) ## Train the segmenter's cross-validation folds 1-3 into $(FOLDS_DIR) (fold 0: $(SEGMENTER))
+	for k in 1 2 3; do \
+		$(BIN)/python -m cracklib train-segmenter --fold $$k --out $(FOLDS_DIR)/fold-$$k.pt \
+			--data CrackForest=data/samples/real_cracks \
+			--data DeepCrack=$(REAL_CRACKS_TRAIN)/DeepCrack \
+			--data Crack500=$(REAL_CRACKS_TRAIN)/Crack500 || exit 1; \
+	done
 
 lab: $(STAMP) ## JupyterLab on the notebooks (adds --allow-root when run as root, e.g. in a container)
 	$(BIN)/jupyter lab --notebook-dir=notebooks $$( [ "$$(id -u)" = 0 ] && echo --allow-root ) $(LAB_ARGS)

@@ -12,7 +12,9 @@ Run ``python benchmarks/bench_vision.py`` (or ``make bench``). Prints
    (1c) the same weights on the photographs they trained on, beside the held-out figure
    (equal figures: a task the network does not fit, not a generalisation gap); (1d) the
    held-out images' scores by their true crack's width (a fixed tolerance in pixels is a
-   small share of a wide crack), and scored at half that width;
+   small share of a wide crack), and scored at half that width; (1e) cross-validation by
+   photograph: every photograph scored by the fold's weights that never trained on it (the
+   shipped file and ``make segmenter-folds``' three), where those files are there;
 2. the scale check: the held-out images resampled by 2x and 0.5x, scored with
    ``scale`` left at 1 and with ``scale`` set to 1 / factor (the tolerance
    scales with the image);
@@ -175,6 +177,27 @@ def main() -> None:
     print("scored at half the true width (at least the tolerance; tol_width_fraction=0.5): "
           + ", ".join(f"{source} {v['learned']['f1']:.3f}"
                       for source, v in half["per_source"].items()))  # fmt: skip
+
+    print(
+        "\n1e. cross-validation by photograph: each photograph scored by the fold that held it"
+        " out (the shipped weights and make segmenter-folds), learned precision / recall / F1"
+    )
+    folds = [segmenter.DEFAULT_WEIGHTS, *sorted(paths.SEGMENTER_FOLDS.glob("fold-*.pt"))]
+    if len(folds) == 1:
+        print(f"  (no fold weights in {paths.SEGMENTER_FOLDS}: make segmenter-folds)")
+    else:
+        cv = evaluate.score_folds(everything, folds, tol_px=TOL_PX)
+        for source, r in cv["per_source"].items():
+            per_fold = " / ".join(f"{f[source]:.3f}" for f in cv["per_fold"] if source in f)
+            tol = TOL_PX.get(source, 3.0)
+            print(
+                f"{source:<12s} {r['images']:6d} {r['photos']:6d} {tol:4.0f}  "
+                f"{r['precision']:.2f}/{r['recall']:.2f}/{r['f1']:.3f}   (folds: {per_fold})"
+            )
+        print(f"{'crops':<12s} mean F1 over the crop sets' images: {cv['crops_mean']:.3f}")
+        if cv["unscored"]:
+            left = ", ".join(f"{s} {len(p)}" for s, p in cv["unscored"].items())
+            print(f"  (photographs no fold held out: {left})")
 
     print(
         "\n2. scale: held-out images resampled by a factor; learned F1, scale=1 -> scale=1/factor"

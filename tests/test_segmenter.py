@@ -171,7 +171,7 @@ def test_soft_skeleton_of_a_batch_is_each_maps_own():
     assert torch.equal(segmenter._target_skeleton(many), plain(many))
 
 
-def test_train_from_folders_caches_and_holds_photos_out(tmp_path):
+def test_train_from_folders_caches_and_holds_photos_out(tmp_path, capsys):
     folder = tmp_path / "set"
     (folder / "image").mkdir(parents=True)
     (folder / "mask").mkdir()
@@ -200,6 +200,16 @@ def test_train_from_folders_caches_and_holds_photos_out(tmp_path):
     )
     assert trained
     assert not list(tmp_path.glob("*.tmp*"))
+    other = tmp_path / "fold-1.pt"  # another block of the photographs held out
+    training.train_from_folders([folder], other, config=cfg, progress=False, fold=1)
+    folded = segmenter.read_meta(other)
+    assert folded["fold"] == 1 and len(folded["held_out_photos"]) == 1
+    assert folded["held_out_photos"] != meta["held_out_photos"]
+    from cracklib.pipeline.cli import main
+
+    bad = ["train-segmenter", "--data", str(folder), "--out", str(other), "--fold", "4"]
+    assert main(bad) == 2
+    assert "'fold' must be an integer in [0, 4)" in capsys.readouterr().err
 
 
 def test_folded_network_matches_the_trained_one(tmp_path):
@@ -600,6 +610,47 @@ def test_leave_one_out_scores_each_source_with_the_weights_that_never_saw_it(tmp
     training.save_weights(segmenter.train(rows_a, cfg), tmp_path / "without-a.pt")
     with pytest.raises(ValueError, match="trained on 'a'"):
         evaluate.score_leave_one_out({"a": rows_a}, weights_dir=tmp_path)
+
+
+def test_folds_score_each_photograph_once_by_the_weights_that_held_it_out(tmp_path):
+    """split_by_photo's folds hold out every photograph once; score_folds scores each with
+    the fold's weights that never trained on it (the figures score_vision gives), names
+    photographs no fold held out, and refuses two files holding out one photograph."""
+    import json
+
+    from cracklib.pipeline import evaluate
+
+    rows = _rows(4, 2, source="a", seed=6)
+    cfg = segmenter.TrainConfig(steps=20, batch=4, patch_px=64, threads=1)
+    files = []
+    for k in range(2):
+        train_rows, test_rows = segmenter.split_by_photo(rows, test_fraction=0.5, fold=k)
+        blob = segmenter.train(train_rows, cfg)
+        meta = json.loads(blob["meta"])
+        meta["held_out_photos"] = sorted(f"a/{r['photo']}" for r in test_rows)
+        blob["meta"] = json.dumps(meta)
+        files.append(training.save_weights(blob, tmp_path / f"fold-{k}.pt"))
+    s = evaluate.score_folds({"a": rows}, files)
+    assert s["per_source"]["a"]["photos"] == 4 and s["per_source"]["a"]["images"] == 8
+    assert s["unscored"] == {}
+    want = []
+    for path in files:
+        held = segmenter.held_out(rows, path)
+        assert len({r["photo"] for r in held}) == 2
+        with segmenter.use_weights(path):
+            got = evaluate.score_vision(
+                {r["name"]: (r["grey"], r["mask"]) for r in held}, methods=["learned"], tol_px=3.0
+            )
+        want += [x["f1"] for x in got]
+    assert s["per_source"]["a"]["f1"] == pytest.approx(np.mean(want))
+    assert s["crops_mean"] == pytest.approx(np.mean(want))
+    assert [f["weights"] for f in s["per_fold"]] == ["fold-0.pt", "fold-1.pt"]
+    one = evaluate.score_folds({"a": rows}, files[:1])
+    assert len(one["unscored"]["a"]) == 2 and one["per_source"]["a"]["photos"] == 2
+    with pytest.raises(ValueError, match="held out by both"):
+        evaluate.score_folds({"a": rows}, [files[0], files[0]])
+    with pytest.raises(ValueError, match="'fold' must be an integer in \\[0, 2\\)"):
+        segmenter.split_by_photo(rows, test_fraction=0.5, fold=2)
 
 
 def test_shipped_leave_one_out_weights_never_saw_their_source():

@@ -95,6 +95,11 @@ def main(argv: list[str] | None = None) -> int:
         "--test-fraction", type=float, default=0.25,
         help="share of each source's photographs held out, never trained on (0: train on all)",
     )  # fmt: skip
+    t.add_argument(
+        "--fold", type=int, default=0,
+        help="which block of each source's photographs is held out (0: the shipped split; "
+        "0-3 of --test-fraction 0.25 hold out each photograph once)",
+    )  # fmt: skip
     t.add_argument("--force", action="store_true", help="retrain even if OUT matches")
     t.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
@@ -181,7 +186,7 @@ def _train_segmenter(args) -> int:
     try:
         path, trained = training.train_from_folders(
             folders, args.out, config=config, test_fraction=args.test_fraction,
-            force=args.force, progress=not args.no_progress,
+            force=args.force, progress=not args.no_progress, fold=args.fold,
         )  # fmt: skip
     except (FileNotFoundError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -21,6 +21,7 @@ __all__ = [
     "format_mean_std",
     "score_held_out",
     "score_leave_one_out",
+    "score_folds",
     "f1_by_width",
 ]
 
@@ -420,6 +421,107 @@ def score_leave_one_out(
         "per_source": per_source,
         "crops_mean": float(np.mean(crop_f1)) if crop_f1 else float("nan"),
         "missing": missing,
+    }
+
+
+def score_folds(
+    sets: Mapping[str, Iterable[Mapping]],
+    weights: Iterable,
+    *,
+    tol_px: Mapping[str, float] | None = None,
+    default_tol_px: float = 3.0,
+    photographs: Iterable[str] = ("CrackForest",),
+    tol_width_fraction: float = 0.0,
+) -> dict:
+    """Cross-validation by photograph: every photograph scored by the fold that held it out.
+
+    The shipped weights hold out one block of each data set's photographs
+    (:func:`cracklib.vision.segmenter.split_by_photo`, ``fold=0``); on 3 CrackForest
+    photographs that is a thin figure. ``make segmenter-folds`` trains the other blocks'
+    weights (``fold=1..3``): with the shipped file, each photograph is held out once, and its
+    images are scored (``method="learned"``) by the weights that never trained on it.
+
+    Parameters
+    ----------
+    sets : mapping of str to iterable of dict
+        Source name -> all its images (:func:`cracklib.pipeline.training.load_folder`).
+    weights : iterable of path
+        The folds' weights files; each scores the rows it holds out
+        (:func:`cracklib.vision.segmenter.held_out`). Two files that hold out one photograph
+        are refused (not folds of one split).
+    tol_px, default_tol_px, photographs, tol_width_fraction
+        As in :func:`score_held_out`.
+
+    Returns
+    -------
+    dict
+        ``per_source``: ``{source: {'precision', 'recall', 'f1', 'images', 'photos'}}``,
+        means over the source's scored images (sorted by name); ``per_fold``: one dict a
+        weights file, ``weights`` (its name) and ``{source: f1}`` of the rows it held out;
+        ``crops_mean``: the mean F1 over the crop sources' scored images (NaN without any);
+        ``unscored``: ``{source: photographs no file held out}`` (empty when the folds cover
+        every photograph); ``rows``: :func:`score_held_out`'s rows, ``weights`` added.
+
+    Examples
+    --------
+    >>> score_folds({"CrackForest": []}, [])
+    Traceback (most recent call last):
+    ...
+    ValueError: 'weights' is empty: give the folds' weights files (make segmenter-folds).
+    """
+    from pathlib import Path
+
+    from cracklib.vision import segmenter
+
+    files = [Path(w) for w in weights]
+    if not files:
+        raise ValueError(
+            "'weights' is empty: give the folds' weights files (make segmenter-folds)."
+        )
+    sets = {source: list(images) for source, images in sets.items()}
+    photographs = set(photographs)
+    held_by, rows, per_fold = {}, [], []
+    for i, path in enumerate(files):
+        held = {source: segmenter.held_out(images, path) for source, images in sets.items()}
+        for source, images in held.items():
+            for r in images:
+                other = held_by.setdefault((source, r["photo"]), i)
+                if other != i:
+                    raise ValueError(
+                        f"photograph {source}/{r['photo']} is held out by both {files[other]} and "
+                        f"{path}: not folds of one split."
+                    )
+        held = {source: images for source, images in held.items() if images}
+        with segmenter.use_weights(path):
+            scored = score_held_out(
+                held, methods=["learned"], tol_px=tol_px, default_tol_px=default_tol_px,
+                photographs=photographs, tol_width_fraction=tol_width_fraction,
+            )  # fmt: skip
+        for x in scored["rows"]:
+            x["weights"] = path.name
+        rows += scored["rows"]
+        f1 = {source: v["learned"]["f1"] for source, v in scored["per_source"].items()}
+        per_fold.append({"weights": path.name, **f1})
+    per_source = {}
+    for source in sorted(sets):
+        mine = [x for x in rows if x["source"] == source]
+        if mine:
+            per_source[source] = {k: float(np.mean([x[k] for x in mine]))
+                                  for k in ("precision", "recall", "f1")}  # fmt: skip
+            per_source[source]["images"] = len(mine)
+            per_source[source]["photos"] = sum(1 for s, _ in held_by if s == source)
+    unscored = {}
+    for source, images in sets.items():
+        left = sorted({r["photo"] for r in images} - {p for s, p in held_by if s == source})
+        if left:
+            unscored[source] = left
+    crop_f1 = [x["f1"] for x in rows if x["source"] not in photographs]
+    return {
+        "per_source": per_source,
+        "per_fold": per_fold,
+        "crops_mean": float(np.mean(crop_f1)) if crop_f1 else float("nan"),
+        "unscored": unscored,
+        "rows": rows,
     }
 
 

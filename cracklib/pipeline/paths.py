@@ -22,6 +22,9 @@ RAW = DATA / "raw"
 PROCESSED = DATA / "processed"
 REPORTS = ROOT / "reports"
 REAL_CRACKS = SAMPLES / "real_cracks"
+#: The segmenter's cross-validation folds 1-3 (``make segmenter-folds``: ``fold-1.pt`` ..
+#: ``fold-3.pt``; fold 0 is the shipped weights), scored by ``evaluate.score_folds``.
+SEGMENTER_FOLDS = PROCESSED / "segmenter-folds"
 #: The DeepCrack / CRACK500 training crops (``DeepCrack/``, ``Crack500/``, each
 #: with ``image/`` and ``mask/``). Not in the repository (their licences
 #: restrict redistribution): ``$CRACKLIB_REAL_CRACKS_TRAIN``, else

@@ -129,7 +129,7 @@ def cache_key(train_rows, config: TrainConfig) -> dict:
 
 def train_from_folders(
     folders, out, *, config: TrainConfig = TrainConfig(),  # noqa: B008 (a frozen dataclass)
-    test_fraction: float = 0.25, force: bool = False, progress: bool = True,
+    test_fraction: float = 0.25, force: bool = False, progress: bool = True, fold: int = 0,
 ) -> tuple[Path, bool]:  # fmt: skip
     """Train on the training photographs of image / mask folders and save the weights.
 
@@ -147,6 +147,10 @@ def train_from_folders(
     force : bool
         Retrain even if ``out`` was trained on the same data with the same
         settings (otherwise it is kept: the cache).
+    fold : int
+        Which block of each source's ranked photographs :func:`split_by_photo` holds out
+        (0: the shipped weights' split; folds 0-3 of ``test_fraction=0.25`` hold out every
+        photograph once).
 
     Returns
     -------
@@ -156,7 +160,7 @@ def train_from_folders(
     for f in folders:
         folder, source = f if isinstance(f, tuple) else (f, None)
         rows += load_folder(folder, source=source)
-    train_rows, test_rows = split_by_photo(rows, test_fraction=test_fraction)
+    train_rows, test_rows = split_by_photo(rows, test_fraction=test_fraction, fold=fold)
     if not train_rows:
         raise ValueError(f"test_fraction={test_fraction} leaves no photograph to train on.")
     key = cache_key(train_rows, config)
@@ -172,6 +176,7 @@ def train_from_folders(
     meta = json.loads(blob["meta"])
     meta["cache_key"] = key
     meta["test_fraction"] = test_fraction
+    meta["fold"] = fold
     meta["held_out_photos"] = sorted({f"{r['source']}/{r['photo']}" for r in test_rows})
     blob["meta"] = json.dumps(meta, sort_keys=True)
     return save_weights(blob, out), True

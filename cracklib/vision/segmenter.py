@@ -142,12 +142,15 @@ def photo_id(name: str) -> str:
     return stem if sep and tail.isdigit() and stem else name
 
 
-def split_by_photo(rows, *, test_fraction: float = 0.25, salt: str = "cracklib"):
+def split_by_photo(rows, *, test_fraction: float = 0.25, salt: str = "cracklib", fold: int = 0):
     """Hold out a share of every source's photographs, never a crop of a training one.
 
     Photographs are ranked by a hash of ``salt/source/photo`` (stable across
-    machines and versions) and the first ``round(test_fraction * n)`` of each
-    source are held out.
+    machines and versions); of each source's ``n`` photographs, ``k = round(test_fraction
+    * n)`` are held out: the ``fold``-th block of ``k`` in that ranking (``fold=0``, the
+    first ``k``, is the shipped weights' split). Folds ``0 .. ceil(1 / test_fraction) - 1``
+    hold out every photograph once (the last fold takes what the rounding leaves, a few
+    photographs more or fewer): cross-validation by photograph.
 
     Returns
     -------
@@ -159,16 +162,35 @@ def split_by_photo(rows, *, test_fraction: float = 0.25, salt: str = "cracklib")
     >>> train, test = split_by_photo(rows)
     >>> len(train), len(test), {r["photo"] for r in train} & {r["photo"] for r in test}
     (9, 3, set())
+    >>> folds = [{r["photo"] for r in split_by_photo(rows, fold=k)[1]} for k in range(4)]
+    >>> sorted(p for f in folds for p in f) == [f"p{i}" for i in range(4)]  # each once
+    True
+    >>> ten = [{"source": "s", "photo": f"p{i}"} for i in range(10)]  # 2 a fold, 4 in the last
+    >>> [len(split_by_photo(ten, fold=k)[1]) for k in range(4)]
+    [2, 2, 2, 4]
     """
     if not 0.0 <= test_fraction < 1.0:
         raise ValueError(f"'test_fraction' must be in [0, 1), got {test_fraction!r}.")
+    n_folds = int(np.ceil(1.0 / test_fraction - 1e-9)) if test_fraction > 0 else 1
+    if (
+        isinstance(fold, bool)
+        or not isinstance(fold, (int, np.integer))
+        or not 0 <= fold < n_folds
+    ):
+        raise ValueError(
+            f"'fold' must be an integer in [0, {n_folds}) for test_fraction={test_fraction:g}, "
+            f"got {fold!r}."
+        )
     held = set()
     for source in sorted({r["source"] for r in rows}):
         photos = sorted({r["photo"] for r in rows if r["source"] == source})
         ranked = sorted(
             photos, key=lambda p: hashlib.sha256(f"{salt}/{source}/{p}".encode()).hexdigest()
         )
-        held |= {(source, p) for p in ranked[: int(round(test_fraction * len(photos)))]}
+        k = int(round(test_fraction * len(photos)))
+        # the last fold takes what rounding left over, so that the folds cover every photograph
+        end = (fold + 1) * k if fold < n_folds - 1 else (len(photos) if k else 0)
+        held |= {(source, p) for p in ranked[fold * k : end]}
     train = [r for r in rows if (r["source"], r["photo"]) not in held]
     test = [r for r in rows if (r["source"], r["photo"]) in held]
     return train, test
