@@ -44,4 +44,4 @@ pipeline
     (``python -m cracklib``).
 """
 
-__version__ = "0.30.0"
+__version__ = "0.31.0"

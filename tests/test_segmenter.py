@@ -212,6 +212,31 @@ def test_train_from_folders_caches_and_holds_photos_out(tmp_path, capsys):
     assert "'fold' must be an integer in [0, 4)" in capsys.readouterr().err
 
 
+def test_faint_augmentation_makes_the_crack_shallower_and_leaves_the_texture():
+    """faint_share=1: every crack patch's crack lies closer to its background (in the
+    network's normalised units), the background's spread is the same, the label unchanged."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(3)
+    img, mask = _bar((128, 128), width=4)
+    img = np.clip(img + rng.normal(0, 8, img.shape), 0, 255).astype(np.uint8)
+    always = segmenter.TrainConfig(patch_px=64, scale_range=(1.0, 1.0 + 1e-9), faint_share=1.0)
+    depth, spread = {}, {}
+    for share in (0.0, 1.0):
+        cfg = replace(always, faint_share=share)
+        rng = np.random.default_rng(0)
+        z_crack, z_bg = [], []
+        for _ in range(40):
+            x, y = segmenter._augment(img, mask, rng, cfg)
+            if y.any():
+                assert y.sum() % 1 == 0 and set(np.unique(y)) <= {0.0, 1.0}
+                z_crack.append(np.median(x[y > 0.5]))
+                z_bg.append(np.median(np.abs(x[y == 0])))
+        depth[share], spread[share] = -np.median(z_crack), np.median(z_bg)
+    assert depth[1.0] < 0.75 * depth[0.0] and depth[1.0] > 0
+    assert spread[1.0] == pytest.approx(spread[0.0], rel=0.2)
+
+
 def test_folded_network_matches_the_trained_one(tmp_path):
     import torch
 
@@ -275,7 +300,7 @@ def test_shipped_weights_are_small_and_never_saw_their_held_out_photographs():
 #: sha256 (first 16 hex) of the shipped weights' training settings, canonical JSON: a change of
 #: ``TrainConfig``'s defaults fails here until the weights are retrained (``make segmenter
 #: segmenter-lodo``) and this pin is updated with them.
-SHIPPED_CONFIG_SHA = "7dd3ebd5fbe41e38"
+SHIPPED_CONFIG_SHA = "472043fa751e88b9"
 
 
 def _config_sha(config: dict) -> str:
@@ -405,8 +430,8 @@ def test_the_faint_rim_of_a_wide_crack_does_not_widen_its_mask():
     """On the product's path: across a wide crack with soft edges the mask is its sure part,
     where the plain hysteresis adds the faint rim (and moves the skeleton where it is uneven)."""
     img = np.full((96, 240), 180.0)
-    img[41:55, 20:220] = 90  # a 14 px groove, its edges blurred over ~5 px
-    img = cv2.GaussianBlur(img, (0, 0), 5)
+    img[41:55, 20:220] = 90  # a 14 px groove, its edges blurred over ~6 px
+    img = cv2.GaussianBlur(img, (0, 0), 6)  # 0.31's weights: a 1.4 px rim (0.3 px at 5 px)
     img = np.clip(img + np.random.default_rng(0).normal(0, 5, img.shape), 0, 255).astype(np.uint8)
     out = segmenter.segment(img)
     prob, mask = out["probability"], out["mask"]

@@ -18,8 +18,9 @@ module is the learned alternative behind ``vision.analyse(method="learned")``:
   and ReLU; 77 k parameters (0.33 MB). Its output is P(crack) per pixel.
 * **Training** (:func:`train`): seeded; random patches of every source in
   equal shares; augmentation by the dihedral group, log-uniform rescaling
-  (``SCALE_RANGE``), brightness / contrast / gamma, a linear illumination
-  ramp, blur and sensor noise; loss = BCE + soft Dice + clDice (the soft
+  (``SCALE_RANGE``), fainter cracks (in half the patches the crack is blended
+  30-85 % of the way to its background, :data:`TrainConfig.faint_share`),
+  brightness / contrast / gamma, a linear illumination ramp, blur and sensor noise; loss = BCE + soft Dice + clDice (the soft
   skeletons' overlap, :data:`TrainConfig.skeleton_weight`: a thin crack's
   centre line counts as much as a wide one's area). Run it with
   ``python -m cracklib train-segmenter`` (see
@@ -585,6 +586,14 @@ class TrainConfig:
     step 2.5x slower (the soft skeletons' 10 min / max pooling rounds: 91 against 37 ms a
     step on one AVX2 core; 269 ms until 0.29, before they pooled the batch as one
     channels-last image; ``benchmarks/bench_vision.py train``).
+
+    ``faint_share`` of the patches that hold a crack get a fainter crack (:func:`_fainter`:
+    blended a uniform ``faint_range`` share of the way to the background under it). Contrast,
+    gamma and brightness jitter do not make a crack fainter: the input normalisation divides
+    them out, so the network only ever met its photographs' own crack depths against their
+    texture; CrackForest's faint hairlines (crack 1.5-2 spreads below the background, where
+    the others lie at 4-5) were what it missed on photographs it never saw (README, *Vision
+    stage in figures*, 0.31).
     """
 
     seed: int = 0
@@ -597,6 +606,8 @@ class TrainConfig:
     widths: tuple = WIDTHS
     scale_range: tuple = SCALE_RANGE
     skeleton_weight: float = 1.0
+    faint_share: float = 0.5
+    faint_range: tuple = (0.3, 0.85)
     threads: int = field(default=0, compare=False)  # 0: torch's default
 
 
@@ -630,6 +641,8 @@ def _augment(grey, mask, rng, cfg: TrainConfig):
     interp = cv2.INTER_AREA if q > p else cv2.INTER_LINEAR
     g = cv2.resize(g, (p, p), interpolation=interp).astype(np.float32)
     m = cv2.resize(m, (p, p), interpolation=cv2.INTER_LINEAR) > 0.5
+    if cfg.faint_share > 0 and m.any() and rng.random() < cfg.faint_share:
+        g = _fainter(g, m, rng.uniform(*cfg.faint_range))
     # photometric: contrast, gamma, brightness, illumination ramp, blur, noise
     g = g / 255.0
     g = np.clip(g, 1e-3, 1.0) ** float(np.exp(rng.normal(0, 0.25)))
@@ -647,6 +660,35 @@ def _augment(grey, mask, rng, cfg: TrainConfig):
     if rng.random() < 0.5:
         g, m = g[:, ::-1], m[:, ::-1]
     return normalise(np.ascontiguousarray(g)), np.ascontiguousarray(m, dtype=np.float32)
+
+
+_FAINT_DILATE = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+#: Side of the median filter that estimates a patch's background under a crack, px.
+FAINT_MEDIAN_PX = 11
+
+
+def _fainter(g: np.ndarray, m: np.ndarray, amount: float) -> np.ndarray:
+    """The patch ``g`` with its crack ``m`` blended ``amount`` of the way to the background.
+
+    The background under the crack is the patch's median over ``FAINT_MEDIAN_PX`` pixels
+    (a crack narrower than half that is gone from it, the texture's grains stay); the blend
+    covers the mask dilated by 2 px with a soft (1 px Gaussian) edge, so no outline is left.
+    The crack keeps its shape and its label; its depth against the texture falls by
+    ``amount``.
+
+    Examples
+    --------
+    >>> g = np.full((32, 32), 150.0, np.float32)
+    >>> g[15:18, 4:28] = 90.0                   # a 3 px crack, 60 grey levels deep
+    >>> m = g < 120
+    >>> out = _fainter(g, m, 0.75)
+    >>> float(150 - out[16, 16]), float(out[5, 16])  # a quarter as deep; the rest as it was
+    (15.0, 150.0)
+    """
+    bg = cv2.medianBlur(np.clip(g, 0, 255).astype(np.uint8), FAINT_MEDIAN_PX).astype(np.float32)
+    cover = cv2.dilate(np.ascontiguousarray(m, dtype=np.uint8), _FAINT_DILATE).astype(np.float32)
+    soft = cv2.GaussianBlur(cover, (0, 0), 1.0)
+    return g + amount * soft * (bg - g)
 
 
 def train(rows, config: TrainConfig = TrainConfig(), *, progress: bool = False):
