@@ -20,9 +20,10 @@ module is the learned alternative behind ``vision.analyse(method="learned")``:
   equal shares; augmentation by the dihedral group, log-uniform rescaling
   (``SCALE_RANGE``), fainter cracks (in half the patches the crack is blended
   30-85 % of the way to its background, :data:`TrainConfig.faint_share`),
-  brightness / contrast / gamma, a linear illumination ramp, blur and sensor noise; loss = BCE + soft Dice + clDice (the soft
-  skeletons' overlap, :data:`TrainConfig.skeleton_weight`: a thin crack's
-  centre line counts as much as a wide one's area). Run it with
+  brightness / contrast / gamma, a linear illumination ramp, blur and sensor noise;
+  loss = BCE + soft Dice + clDice (the soft skeletons' overlap,
+  :data:`TrainConfig.skeleton_weight`: a thin crack's centre line counts as much
+  as a wide one's area). Run it with
   ``python -m cracklib train-segmenter`` (see
   :func:`cracklib.pipeline.training.train_from_folders`).
 * **Scale**: the network saw cracks of the training photographs over
