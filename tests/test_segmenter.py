@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 
 import cv2
 import numpy as np
@@ -558,7 +559,7 @@ def test_a_width_relative_tolerance_accepts_a_centre_line_inside_the_drawn_crack
         evaluate.score_vision(images, methods=["paper"], tol_width_fraction=-0.5)
 
 
-def test_graphs_analysed_once_score_at_a_second_tolerance_as_a_fresh_call(monkeypatch):
+def test_graphs_analysed_once_score_at_a_second_tolerance_as_a_fresh_call(monkeypatch, tmp_path):
     """``graphs=`` reuses a graph only for the same image array, front end and thresholds."""
     from cracklib.pipeline import evaluate
     from cracklib.vision import graph as vgraph
@@ -597,6 +598,15 @@ def test_graphs_analysed_once_score_at_a_second_tolerance_as_a_fresh_call(monkey
     copy = [{**rows[0], "grey": img.copy()}]  # another array under the same name: analysed anew
     evaluate.score_held_out({"c": copy}, methods=["paper"], graphs=cache)
     assert calls == ["learned", "paper"]
+    mine = tmp_path / "w.pt"  # the same path retrained in place: analysed anew
+    shutil.copyfile(segmenter.DEFAULT_WEIGHTS, mine)
+    with segmenter.use_weights(mine):
+        evaluate.score_held_out({"c": rows}, methods=["learned"], graphs=cache)
+        evaluate.score_held_out({"c": rows}, methods=["learned"], graphs=cache)
+        assert calls == ["learned", "paper", "learned"]
+        os.utime(mine, ns=(mine.stat().st_atime_ns, mine.stat().st_mtime_ns + 10**9))
+        evaluate.score_held_out({"c": rows}, methods=["learned"], graphs=cache)
+    assert calls == ["learned", "paper", "learned", "learned"]
     with pytest.raises(TypeError, match="'graphs'"):
         evaluate.score_vision({"x": (img, drawn)}, methods=["paper"], graphs=[])
 

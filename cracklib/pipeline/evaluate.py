@@ -63,7 +63,7 @@ def score_vision(
         same images (another tolerance) and the second scores the first's graphs instead
         of analysing every image again (its ``ms`` are the first call's). A graph is reused
         only for the same image array (``is``), front end and ``scale``, and for
-        ``'learned'`` the same weights file and thresholds.
+        ``'learned'`` the same weights file (path and modification time) and thresholds.
 
     Returns
     -------
@@ -139,7 +139,9 @@ def _front_end_state(method: str) -> tuple:
         return ()
     from cracklib.vision import segmenter
 
-    return (str(segmenter.weights_path()), segmenter.LOW_THRESHOLD, segmenter.THRESHOLD)
+    path = segmenter.weights_path()
+    version = path.stat().st_mtime_ns if path.exists() else None  # a file retrained in place
+    return (str(path.resolve()), version, segmenter.LOW_THRESHOLD, segmenter.THRESHOLD)
 
 
 def split_indices(y, *, fractions=(0.6, 0.2, 0.2), seed) -> tuple:
