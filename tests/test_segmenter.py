@@ -210,7 +210,7 @@ def test_train_from_folders_caches_and_holds_photos_out(tmp_path, capsys):
 
     bad = ["train-segmenter", "--data", str(folder), "--out", str(other), "--fold", "4"]
     assert main(bad) == 2
-    assert "'fold' must be an integer in [0, 4)" in capsys.readouterr().err
+    assert "'fold' must be an integer in [0, 3]" in capsys.readouterr().err
 
 
 def test_faint_augmentation_makes_the_crack_shallower_and_leaves_the_texture():
@@ -684,7 +684,7 @@ def test_folds_score_each_photograph_once_by_the_weights_that_held_it_out(tmp_pa
     assert len(one["unscored"]["a"]) == 2 and one["per_source"]["a"]["photos"] == 2
     with pytest.raises(ValueError, match="held out by both"):
         evaluate.score_folds({"a": rows}, [files[0], files[0]])
-    with pytest.raises(ValueError, match="'fold' must be an integer in \\[0, 2\\)"):
+    with pytest.raises(ValueError, match="'fold' must be an integer in \\[0, 1\\]"):
         segmenter.split_by_photo(rows, test_fraction=0.5, fold=2)
 
 

@@ -99,7 +99,8 @@ def score_vision(
     for image_id, method in tqdm(jobs, desc="vision", disable=not progress):
         image, truth = images[image_id]
         own_scale = scale if method == "learned" else 1.0
-        key = (image_id, method, own_scale, _front_end_state(method))
+        if graphs is not None:  # the key stats the weights file: only where there is a cache
+            key = (image_id, method, own_scale, _front_end_state(method))
         cached = graphs.get(key) if graphs is not None else None
         if cached is not None and cached[0] is image:
             _, graph, ms = cached
@@ -131,6 +132,12 @@ def score_vision(
             }
         )
     return rows
+
+
+def _mean_scores(rows) -> dict:
+    """Means of ``precision``, ``recall`` and ``f1`` over score rows (NaN where there are none)."""
+    return {k: float(np.mean([x[k] for x in rows])) if rows else float("nan")
+            for k in ("precision", "recall", "f1")}  # fmt: skip
 
 
 def _front_end_state(method: str) -> tuple:
@@ -412,8 +419,7 @@ def score_leave_one_out(
                 tol_width_fraction=tol_width_fraction,
                 graphs=None if graphs is None else graphs.setdefault(source, {}),
             )
-        scores = {k: float(np.mean([x[k] for x in rows])) if rows else float("nan")
-                  for k in ("precision", "recall", "f1")}  # fmt: skip
+        scores = _mean_scores(rows)
         photos = len({r["photo"] for r in images})
         per_source[source] = {**scores, "images": len(images), "photos": photos,
                               "weights": weights.name}  # fmt: skip
@@ -508,10 +514,8 @@ def score_folds(
     for source in sorted(sets):
         mine = [x for x in rows if x["source"] == source]
         if mine:
-            per_source[source] = {k: float(np.mean([x[k] for x in mine]))
-                                  for k in ("precision", "recall", "f1")}  # fmt: skip
-            per_source[source]["images"] = len(mine)
-            per_source[source]["photos"] = sum(1 for s, _ in held_by if s == source)
+            photos = sum(1 for s, _ in held_by if s == source)
+            per_source[source] = {**_mean_scores(mine), "images": len(mine), "photos": photos}
     unscored = {}
     for source, images in sets.items():
         left = sorted({r["photo"] for r in images} - {p for s, p in held_by if s == source})
@@ -596,7 +600,6 @@ def f1_by_width(
             out.append({
                 "source": source, "band": label, "images": len(sel),
                 "width_px": float(np.median([width[x["image"]] for x in sel])),
-                **{key: float(np.mean([x[key] for x in sel]))
-                   for key in ("precision", "recall", "f1")},
+                **_mean_scores(sel),
             })  # fmt: skip
     return out

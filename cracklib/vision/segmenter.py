@@ -65,7 +65,7 @@ import cv2
 import numpy as np
 
 from cracklib._ndimage import hysteresis
-from cracklib.check import check_image, check_positive
+from cracklib.check import check_image, check_int, check_positive
 
 __all__ = [
     "DEFAULT_WEIGHTS",
@@ -174,15 +174,7 @@ def split_by_photo(rows, *, test_fraction: float = 0.25, salt: str = "cracklib",
     if not 0.0 <= test_fraction < 1.0:
         raise ValueError(f"'test_fraction' must be in [0, 1), got {test_fraction!r}.")
     n_folds = int(np.ceil(1.0 / test_fraction - 1e-9)) if test_fraction > 0 else 1
-    if (
-        isinstance(fold, bool)
-        or not isinstance(fold, (int, np.integer))
-        or not 0 <= fold < n_folds
-    ):
-        raise ValueError(
-            f"'fold' must be an integer in [0, {n_folds}) for test_fraction={test_fraction:g}, "
-            f"got {fold!r}."
-        )
+    fold = check_int("fold", fold, low=0, high=n_folds - 1)
     held = set()
     for source in sorted({r["source"] for r in rows}):
         photos = sorted({r["photo"] for r in rows if r["source"] == source})
