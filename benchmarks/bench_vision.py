@@ -102,10 +102,12 @@ def main() -> None:
     cfg = meta["config"]
     print(f"learned segmenter: {segmenter.weights_path().name}, trained on photographs "
           f"{meta['train_photos']} ({cfg['steps']} steps, seed {cfg['seed']})")  # fmt: skip
-    held = {}
-    for folder, source in training.development_sets():
-        rows = segmenter.held_out(training.load_folder(folder, source=source))
-        held[source] = (rows, TOL_PX.get(source, 3.0))
+    # every image once: the held-out rows are its subsets, so sections 1, 1b-1e share arrays
+    everything = {s: training.load_folder(f, source=s) for f, s in training.development_sets()}
+    held = {
+        source: (segmenter.held_out(rows), TOL_PX.get(source, 3.0))
+        for source, rows in everything.items()
+    }
     if len(held) == 1:
         print(
             f"  (no DeepCrack / CRACK500 crops under {paths.REAL_CRACKS_TRAIN}: CrackForest only)"
@@ -118,7 +120,7 @@ def main() -> None:
         f"{'source':<12s} {'images':>6s} {'photos':>6s} {'tol':>4s}  "
         + "  ".join(f"{m:>17s}" for m in vision.METHODS)
     )
-    graphs = {}  # the held-out graphs, analysed once and scored at two tolerances (1d)
+    graphs = {}  # the held-out graphs, analysed once: scored again in 1d and 1e (fold 0)
     scores = evaluate.score_held_out(
         held_rows, methods=vision.METHODS, tol_px=TOL_PX, graphs=graphs
     )
@@ -139,7 +141,6 @@ def main() -> None:
 
     print("\n1b. left out whole: each data set scored by weights trained without it "
           "(make segmenter-lodo), learned precision / recall / F1")  # fmt: skip
-    everything = {s: training.load_folder(f, source=s) for f, s in training.development_sets()}
     lodo = evaluate.score_leave_one_out(everything, tol_px=TOL_PX)
     for source, r in lodo["per_source"].items():
         split = scores["per_source"][source]["learned"]["f1"]
@@ -186,7 +187,7 @@ def main() -> None:
     if len(folds) == 1:
         print(f"  (no fold weights in {paths.SEGMENTER_FOLDS}: make segmenter-folds)")
     else:
-        cv = evaluate.score_folds(everything, folds, tol_px=TOL_PX)
+        cv = evaluate.score_folds(everything, folds, tol_px=TOL_PX, graphs=graphs)
         for source, r in cv["per_source"].items():
             per_fold = " / ".join(f"{f[source]:.3f}" for f in cv["per_fold"] if source in f)
             tol = TOL_PX.get(source, 3.0)

@@ -680,6 +680,11 @@ def test_folds_score_each_photograph_once_by_the_weights_that_held_it_out(tmp_pa
     assert s["per_source"]["a"]["f1"] == pytest.approx(np.mean(want))
     assert s["crops_mean"] == pytest.approx(np.mean(want))
     assert [f["weights"] for f in s["per_fold"]] == ["fold-0.pt", "fold-1.pt"]
+    cache = {}
+    first = evaluate.score_folds({"a": rows}, files, graphs=cache)
+    again = evaluate.score_folds({"a": rows}, files, graphs=cache)  # from the first's graphs
+    assert first["per_source"] == again["per_source"] == s["per_source"]
+    assert [x["ms"] for x in again["rows"]] == [x["ms"] for x in first["rows"]]
     one = evaluate.score_folds({"a": rows}, files[:1])
     assert len(one["unscored"]["a"]) == 2 and one["per_source"]["a"]["photos"] == 2
     with pytest.raises(ValueError, match="held out by both"):

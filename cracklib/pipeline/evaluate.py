@@ -440,6 +440,7 @@ def score_folds(
     default_tol_px: float = 3.0,
     photographs: Iterable[str] = ("CrackForest",),
     tol_width_fraction: float = 0.0,
+    graphs: dict | None = None,
 ) -> dict:
     """Cross-validation by photograph: every photograph scored by the fold that held it out.
 
@@ -457,8 +458,9 @@ def score_folds(
         The folds' weights files; each scores the rows it holds out
         (:func:`cracklib.vision.segmenter.held_out`). Two files that hold out one photograph
         are refused (not folds of one split).
-    tol_px, default_tol_px, photographs, tol_width_fraction
-        As in :func:`score_held_out`.
+    tol_px, default_tol_px, photographs, tol_width_fraction, graphs
+        As in :func:`score_held_out` (a ``graphs`` dict filled by :func:`score_held_out` with
+        the shipped weights on their held-out rows serves fold 0 without analysing again).
 
     Returns
     -------
@@ -503,7 +505,7 @@ def score_folds(
         with segmenter.use_weights(path):
             scored = score_held_out(
                 held, methods=["learned"], tol_px=tol_px, default_tol_px=default_tol_px,
-                photographs=photographs, tol_width_fraction=tol_width_fraction,
+                photographs=photographs, tol_width_fraction=tol_width_fraction, graphs=graphs,
             )  # fmt: skip
         for x in scored["rows"]:
             x["weights"] = path.name
